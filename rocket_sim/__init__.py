@@ -1,0 +1,22 @@
+"""rocket_sim: stochastic six-degree-of-freedom flight simulator for passively controlled rockets.
+
+After Box, Bishop and Hunt, "A stochastic six-degree-of-freedom flight simulator for passively
+controlled high power rockets". Conventions (used throughout, SI units):
+
+- World frame ENU: x east, y north, z up, origin at the launch pad (REP 103).
+- Body frame: x yaw axis, y pitch axis, z roll axis, the roll axis pointing from tail to nose.
+  The reference orientation (identity quaternion) is the rocket standing vertical.
+- Positions along the body (x_cm, x_cp, x_f, accelerometer) are measured from the nose tip, aft positive.
+- Wind W is the air's velocity; the rocket's air-relative velocity is V = X_dot - W.
+
+A flight in a few lines::
+
+    from rocket_sim import load_rocket, fly
+    config = load_rocket("launch_configs/rockets/paper_l730.yaml")
+    result = fly(config)
+    print(result.summary())
+"""
+from rocket_sim.flight.scenarios import SCENARIOS, fly
+from rocket_sim.io.config import default_rocket_path, load_rocket
+
+__all__ = ["SCENARIOS", "default_rocket_path", "fly", "load_rocket"]

@@ -1,0 +1,1 @@
+"""Physics core: numpy/scipy only, no ROS and no file formats."""

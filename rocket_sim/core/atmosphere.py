@@ -1,0 +1,132 @@
+"""Atmosphere: US Standard Atmosphere 1976 (from the `fluids` library) with an optional measured or
+forecast profile laid over it.
+
+A profile gives wind (east, north, up) and optionally temperature, pressure and density against
+altitude above mean sea level. Between its points everything is linearly interpolated; outside its
+range the wind is held at the end values and the thermodynamic state keeps the profile's last
+deviation from the standard atmosphere, so nothing jumps at the profile's top.
+"""
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from fluids.atmosphere import ATMOSPHERE_1976
+
+from rocket_sim.core.constants import GAMMA_AIR, R_AIR
+from rocket_sim.core.tables import ColumnTable
+
+_STANDARD_GRID = np.arange(-1000.0, 86000.0 + 1.0, 20.0)
+"""Altitudes (m MSL) at which the standard atmosphere is tabulated; linear interpolation on this
+grid matches the library to about 1e-6 relative."""
+
+
+@lru_cache(maxsize=None)
+def _standard_columns():
+    states = [ATMOSPHERE_1976(float(z)) for z in _STANDARD_GRID]
+    return (np.array([s.T for s in states]), np.array([s.P for s in states]),
+            np.array([s.rho for s in states]))
+
+
+def standard_atmosphere(altitude_msl):
+    """Temperature (K), pressure (Pa), density (kg/m^3) of the 1976 standard at altitudes (m MSL)."""
+    z = np.asarray(altitude_msl, dtype=float)
+    return tuple(np.interp(z, _STANDARD_GRID, col) for col in _standard_columns())
+
+
+@dataclass
+class Profile:
+    """Atmospheric profile against altitude above mean sea level.
+
+    Attributes are 1-D arrays of equal length, altitude strictly increasing (m MSL). Wind is the air's
+    velocity (m/s, ENU). ``temperature`` (K), ``pressure`` (Pa), ``density`` (kg/m^3) are optional.
+    """
+    altitude: np.ndarray
+    wind_east: np.ndarray
+    wind_north: np.ndarray
+    wind_up: np.ndarray = None
+    temperature: np.ndarray = None
+    pressure: np.ndarray = None
+    density: np.ndarray = None
+    source: str = field(default="profile")
+
+    def __post_init__(self):
+        self.altitude = np.asarray(self.altitude, dtype=float)
+        n = self.altitude.size
+        for name in ("wind_east", "wind_north", "wind_up", "temperature", "pressure", "density"):
+            value = getattr(self, name)
+            if value is None:
+                if name == "wind_up":
+                    setattr(self, name, np.zeros(n))
+                continue
+            value = np.asarray(value, dtype=float)
+            if value.shape != (n,):
+                raise ValueError(f"profile column '{name}' has {value.size} values, altitude has {n}")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"profile column '{name}' contains NaN or infinite values")
+            setattr(self, name, value)
+        if n < 1 or not np.all(np.isfinite(self.altitude)):
+            raise ValueError("profile altitude must be a non-empty list of finite numbers")
+        if n > 1 and not np.all(np.diff(self.altitude) > 0):
+            raise ValueError("profile altitude must be strictly increasing")
+
+    def with_wind(self, east, north, up=None):
+        """A copy with other wind components on the same altitudes (used by the wind model)."""
+        return Profile(self.altitude, east, north, self.wind_up if up is None else up,
+                       self.temperature, self.pressure, self.density, self.source)
+
+
+class Atmosphere:
+    """Density, temperature, pressure and wind at an altitude above the launch pad.
+
+    Parameters
+    ----------
+    site_altitude : float
+        Launch site altitude above mean sea level, m. The world frame's z = 0 is the pad.
+    profile : Profile, optional
+        Overrides the standard atmosphere and supplies wind; without it the air is still.
+    """
+
+    COLUMNS = ("density", "temperature", "pressure", "wind_east", "wind_north", "wind_up")
+
+    def __init__(self, site_altitude=0.0, profile=None):
+        self.site_altitude = float(site_altitude)
+        self.profile = profile
+        t_std, p_std, rho_std = _standard_columns()
+        grid = _STANDARD_GRID
+        if profile is None:
+            zero = np.zeros_like(grid)
+            columns = (rho_std, t_std, p_std, zero, zero, zero)
+        else:
+            if profile.altitude[0] > self.site_altitude + 1.0:
+                raise ValueError(
+                    f"the wind profile starts at {profile.altitude[0]:.1f} m MSL, above the launch site at "
+                    f"{self.site_altitude:.1f} m: it must reach the ground")
+            grid = np.union1d(grid, profile.altitude)
+            columns = self._overlay(grid, profile, *standard_atmosphere(grid))
+        self.table = ColumnTable(grid, dict(zip(self.COLUMNS, columns)), axis_name="altitude")
+
+    @staticmethod
+    def _overlay(grid, profile, t_std, p_std, rho_std):
+        z = profile.altitude
+        t_std_k, p_std_k, rho_std_k = standard_atmosphere(z)
+        temperature = t_std_k if profile.temperature is None else profile.temperature
+        pressure = p_std_k if profile.pressure is None else profile.pressure
+        if profile.density is not None:
+            density = profile.density
+        elif profile.temperature is None and profile.pressure is None:
+            density = rho_std_k
+        else:
+            density = pressure / (R_AIR * temperature)
+        dt = np.interp(grid, z, temperature - t_std_k)
+        rp = np.interp(grid, z, pressure / p_std_k)
+        rr = np.interp(grid, z, density / rho_std_k)
+        return (rho_std * rr, t_std + dt, p_std * rp,
+                np.interp(grid, z, profile.wind_east), np.interp(grid, z, profile.wind_north),
+                np.interp(grid, z, profile.wind_up))
+
+    def __call__(self, z):
+        """[density, temperature, pressure, wind_east, wind_north, wind_up] at height z (m above the pad)."""
+        return self.table(z + self.site_altitude)[0]
+
+    def speed_of_sound(self, temperature):
+        return (GAMMA_AIR * R_AIR * temperature) ** 0.5

@@ -1,0 +1,108 @@
+"""Solid motors and the mass properties of a rocket carrying one.
+
+The propellant burns in proportion to impulse delivered (as RASP-based simulators assume), the motor
+is a uniform cylinder of its case length and diameter, and the nozzle is at its aft end.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocket_sim.core.rocket import MASS_COLUMNS
+from rocket_sim.core.tables import ColumnTable
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A thrust curve with its masses and case dimensions.
+
+    time, thrust : (n,) arrays, s and N, time from ignition, starting at 0.
+    """
+    name: str
+    time: np.ndarray
+    thrust: np.ndarray
+    propellant_mass: float
+    total_mass: float
+    length: float
+    diameter: float
+
+    def __post_init__(self):
+        t, f = np.asarray(self.time, float), np.asarray(self.thrust, float)
+        problems = []
+        if t.ndim != 1 or t.size < 2 or t.shape != f.shape:
+            problems.append("needs at least two (time, thrust) points")
+        elif not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
+            problems.append("thrust curve contains NaN or infinite values")
+        elif t[0] < 0 or np.any(np.diff(t) < 0):
+            problems.append("times must start at or after 0 and never decrease")
+        elif np.any(f < 0):
+            problems.append("thrust must not be negative")
+        if not 0 <= self.propellant_mass <= self.total_mass:
+            problems.append(f"propellant mass {self.propellant_mass} kg must be between 0 and the total "
+                            f"mass {self.total_mass} kg")
+        if problems:
+            raise ValueError(f"motor {self.name}: " + "; ".join(problems))
+        # RASP files may repeat a time to mark a step; nudge repeats apart so the curve is a function.
+        t = t.copy()
+        t[1:][np.diff(t) == 0] += 1e-6
+        if t[0] > 0:
+            t, f = np.r_[0.0, t], np.r_[0.0, f]
+        if f[-1] != 0:
+            t, f = np.r_[t, t[-1] + 1e-6], np.r_[f, 0.0]
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "thrust", f)
+
+    @property
+    def impulse(self):
+        """Cumulative impulse (N s) at each time sample."""
+        return np.r_[0.0, np.cumsum(np.diff(self.time) * 0.5 * (self.thrust[1:] + self.thrust[:-1]))]
+
+    @property
+    def total_impulse(self):
+        return float(self.impulse[-1])
+
+    @property
+    def burn_time(self):
+        return float(self.time[np.flatnonzero(self.thrust > 0)[-1] + 1])
+
+    def thrust_table(self):
+        return ColumnTable(self.time, {"thrust": self.thrust})
+
+
+@dataclass(frozen=True)
+class DryMass:
+    """The rocket without its motor: mass (kg), centre of mass (m from the nose), inertia about its own
+    centre of mass (kg m^2): i_xx = i_yy transverse, i_zz roll."""
+    mass: float
+    x_cm: float
+    i_xx: float
+    i_zz: float
+    i_yy: float = None
+
+
+def mass_properties(dry, motor, motor_position, samples=200):
+    """ColumnTable of MASS_COLUMNS against time since ignition for a dry rocket carrying ``motor``
+    with its forward end ``motor_position`` m from the nose tip.
+
+    c_da is the jet-damping coefficient m_dot (x_nozzle - x_cm)^2 (kg m^2/s).
+    """
+    t = np.union1d(motor.time, np.linspace(0.0, motor.time[-1], samples))
+    impulse = np.interp(t, motor.time, motor.impulse)
+    fraction_left = 1.0 - impulse / max(motor.total_impulse, 1e-300)
+    m_motor = motor.total_mass - motor.propellant_mass * (1.0 - fraction_left)
+    mdot = motor.propellant_mass * np.interp(t, motor.time, motor.thrust) / max(motor.total_impulse, 1e-300)
+    radius = motor.diameter / 2
+    x_motor = motor_position + motor.length / 2
+    mass = dry.mass + m_motor
+    x_cm = (dry.mass * dry.x_cm + m_motor * x_motor) / mass
+    i_motor_t = m_motor * (3 * radius**2 + motor.length**2) / 12
+    i_yy_dry = dry.i_xx if dry.i_yy is None else dry.i_yy
+    transfer = dry.mass * (dry.x_cm - x_cm) ** 2 + m_motor * (x_motor - x_cm) ** 2 + i_motor_t
+    columns = {
+        "mass": mass,
+        "x_cm": x_cm,
+        "i_xx": dry.i_xx + transfer,
+        "i_yy": i_yy_dry + transfer,
+        "i_zz": dry.i_zz + 0.5 * m_motor * radius**2,
+        "c_da": mdot * (motor_position + motor.length - x_cm) ** 2,
+    }
+    return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})

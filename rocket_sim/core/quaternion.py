@@ -1,0 +1,72 @@
+"""Unit quaternions Q = [s, vx, vy, vz] (scalar first, as in the paper's eq. (1)).
+
+The hot path of the dynamics works on Python floats: for 3-vectors plain arithmetic is several
+times faster than numpy, whose per-call overhead dominates at this size.
+"""
+import math
+
+import numpy as np
+
+
+def rotation_matrix(s, vx, vy, vz):
+    """Rotation matrix of a unit quaternion, eq. (2), as a row-major 9-tuple.
+
+    R maps body-frame vectors to world-frame vectors: x_world = R x_body.
+    """
+    return (
+        1.0 - 2.0 * (vy * vy + vz * vz), 2.0 * (vx * vy - s * vz), 2.0 * (vx * vz + s * vy),
+        2.0 * (vx * vy + s * vz), 1.0 - 2.0 * (vx * vx + vz * vz), 2.0 * (vy * vz - s * vx),
+        2.0 * (vx * vz - s * vy), 2.0 * (vy * vz + s * vx), 1.0 - 2.0 * (vx * vx + vy * vy),
+    )
+
+
+def rotate(r, x, y, z):
+    """R (x, y, z): body to world."""
+    return (r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z, r[6] * x + r[7] * y + r[8] * z)
+
+
+def rotate_inverse(r, x, y, z):
+    """R^T (x, y, z): world to body."""
+    return (r[0] * x + r[3] * y + r[6] * z, r[1] * x + r[4] * y + r[7] * z, r[2] * x + r[5] * y + r[8] * z)
+
+
+def derivative(s, vx, vy, vz, wx, wy, wz):
+    """Quaternion rate for a world-frame angular velocity omega, eqs. (7)-(9).
+
+    The paper's (7) drops the sign: s_dot = -1/2 omega . v (from Q_dot = 1/2 [0, omega] Q).
+    """
+    return (
+        -0.5 * (wx * vx + wy * vy + wz * vz),
+        0.5 * (s * wx + wy * vz - wz * vy),
+        0.5 * (s * wy + wz * vx - wx * vz),
+        0.5 * (s * wz + wx * vy - wy * vx),
+    )
+
+
+def from_two_vectors(a, b):
+    """The unit quaternion of the shortest rotation taking unit vector a onto unit vector b."""
+    ax, ay, az = a
+    bx, by, bz = b
+    dot = ax * bx + ay * by + az * bz
+    if dot < -1.0 + 1e-12:
+        # Antiparallel: any axis normal to a will do.
+        axis = np.cross(a, (1.0, 0.0, 0.0) if abs(ax) < 0.9 else (0.0, 1.0, 0.0))
+        axis /= np.linalg.norm(axis)
+        return np.array([0.0, *axis])
+    q = np.array([1.0 + dot, ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
+    return q / np.linalg.norm(q)
+
+
+def rotation_matrices(q):
+    """Rotation matrices of an array of quaternions, shape (n, 4) -> (n, 3, 3)."""
+    s, vx, vy, vz = np.asarray(q, dtype=float).T
+    return np.stack([np.stack(rows, axis=-1) for rows in (
+        (1 - 2 * (vy**2 + vz**2), 2 * (vx * vy - s * vz), 2 * (vx * vz + s * vy)),
+        (2 * (vx * vy + s * vz), 1 - 2 * (vx**2 + vz**2), 2 * (vy * vz - s * vx)),
+        (2 * (vx * vz - s * vy), 2 * (vy * vz + s * vx), 1 - 2 * (vx**2 + vy**2)),
+    )], axis=-2)
+
+
+def unit_norm(x):
+    """Euclidean norm of a 3-tuple."""
+    return math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])

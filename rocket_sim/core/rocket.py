@@ -1,0 +1,150 @@
+"""The parameter database of the dynamic models (the paper's Tables 3 and 5) as plain data.
+
+Everything here is in SI units, angles in radians, body positions from the nose tip (aft positive).
+Building these objects from a file is the I/O layer's job (rocket_sim.io.config).
+"""
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from rocket_sim.core.tables import ColumnTable, Table
+
+MASS_COLUMNS = ("mass", "x_cm", "i_xx", "i_yy", "i_zz", "c_da")
+
+
+@dataclass(frozen=True)
+class Aerodynamics:
+    """Aerodynamic coefficients, each a Table over a subset of its allowed axes.
+
+    c_a, c_n : axes among ("re", "alpha", "mach").  c_r : among ("re", "alpha_f", "mach").
+    x_cp : among ("alpha", "mach"), m from the nose tip.  c_a_power_off replaces c_a once the
+    motor has stopped; None keeps c_a.
+    A c_a without an "alpha" axis is its small-angle value; the model scales it by cos(alpha)
+    so that a rocket flying backwards is pushed forwards.
+    """
+    c_a: Table
+    c_n: Table
+    x_cp: Table
+    c_r: Table = field(default_factory=lambda: Table.constant(0.0))
+    c_a_power_off: Table = None
+    n_fin_points: int = 4
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """x_rb body length (m); a_rb reference area (m^2); x_f fin plane (m); r_f roll arm (m);
+    eta fin cant (rad); x_accel accelerometer position (m)."""
+    x_rb: float
+    a_rb: float
+    x_f: float
+    r_f: float
+    eta: float = 0.0
+    x_accel: float = 0.0
+
+    @property
+    def diameter(self):
+        return math.sqrt(4.0 * self.a_rb / math.pi)
+
+
+@dataclass(frozen=True)
+class Parachute:
+    """A recovery device: drag coefficient c_d, area (m^2), deployed at apogee or at an altitude (m
+    above the pad, on the way down), ``delay`` seconds after its trigger."""
+    name: str
+    c_d: float
+    area: float
+    deploy_altitude: float = None
+    delay: float = 0.0
+
+    @property
+    def at_apogee(self):
+        return self.deploy_altitude is None
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """Parachutes in deployment order. A deployed parachute replaces the previous one's C_D A_P:
+    each altitude range has its own values (the paper's Table 5)."""
+    parachutes: tuple = ()
+    failure_probability: float = 0.0
+
+
+@dataclass(frozen=True)
+class RocketConfiguration:
+    """One rigid body's parameter database (one of the paper's 'configurations').
+
+    thrust : ColumnTable over time since ignition with column "thrust" (N).
+    mass_properties : ColumnTable over time since ignition with MASS_COLUMNS (kg, m, kg m^2, kg m^2/s).
+    ignition_time : flight time (s) at which this configuration's motor time starts.
+    """
+    name: str
+    thrust: ColumnTable
+    mass_properties: ColumnTable
+    aero: Aerodynamics
+    geometry: Geometry
+    recovery: Recovery = Recovery()
+    ignition_time: float = 0.0
+
+    @property
+    def burnout_time(self):
+        """Flight time of the last non-zero thrust sample."""
+        t, thrust = self.thrust.axis, self.thrust.column("thrust")
+        burning = np.flatnonzero(thrust > 0)
+        if burning.size == 0:
+            return self.ignition_time
+        return self.ignition_time + t[min(burning[-1] + 1, t.size - 1)]
+
+    def mass_at(self, t):
+        return self.mass_properties(t - self.ignition_time)[0][0]
+
+    def with_ignition(self, ignition_time):
+        return replace(self, ignition_time=ignition_time)
+
+
+@dataclass(frozen=True)
+class LaunchTower:
+    """length (m), elevation above the horizon (rad), azimuth clockwise from north (rad)."""
+    length: float = 0.0
+    elevation: float = math.pi / 2
+    azimuth: float = 0.0
+
+    def direction(self):
+        ce = math.cos(self.elevation)
+        return (ce * math.sin(self.azimuth), ce * math.cos(self.azimuth), math.sin(self.elevation))
+
+
+@dataclass(frozen=True)
+class LaunchSite:
+    latitude: float = 0.0
+    longitude: float = 0.0
+    altitude: float = 0.0
+
+
+@dataclass(frozen=True)
+class Stages:
+    """Two-stage flight: the complete rocket flies until ``separation_time``; then the upper stage
+    (its motor igniting ``upper_ignition_delay`` later) and the booster fly on separately."""
+    separation_time: float
+    upper: RocketConfiguration
+    booster: RocketConfiguration
+    upper_ignition_delay: float = 0.0
+
+
+@dataclass(frozen=True)
+class Integration:
+    rtol: float = 1e-6
+    atol: float = 1e-6
+    max_step: float = 1.0
+    max_time: float = 1200.0
+
+
+@dataclass(frozen=True)
+class FlightConfig:
+    """Everything one deterministic flight needs besides the atmosphere."""
+    rocket: RocketConfiguration
+    tower: LaunchTower = LaunchTower()
+    site: LaunchSite = LaunchSite()
+    stages: Stages = None
+    integration: Integration = Integration()
+    source: str = "<memory>"

@@ -1,0 +1,137 @@
+"""The paper's building blocks (Figures 2 and 3): run one model from a handed-over state until a
+stop condition, and hand the final state on.
+
+Every block is ``run_block``: a model, the state it starts from, the events that stop it. The
+functions below only choose models and events; none has a loop of its own.
+"""
+import numpy as np
+
+from rocket_sim.core import quaternion as quat
+from rocket_sim.core.parachute_model import ParachuteModel
+from rocket_sim.core.rkf45 import Event, integrate
+from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.flight.result import FlightEvent, KinematicState, Segment
+
+
+class FlightError(RuntimeError):
+    """A flight that could not be completed (time limit reached, integration failure)."""
+
+
+def _kinematics(model, t, y):
+    if isinstance(model, RocketModel):
+        f = model.forces(t, y)
+        r = f.rotation
+        omega = quat.rotate(r, *f.omega_body)
+        return KinematicState(t, y[0:3].copy(), np.array(f.velocity), y[3:7].copy(), np.array(omega))
+    return KinematicState(t, y[0:3].copy(), y[3:6] / model.mass, None, None)
+
+
+def run_block(body, phase, model, start, events, integration):
+    """Integrate ``model`` from KinematicState ``start`` until one of its terminal ``events``.
+
+    Returns (Segment, final KinematicState, name of the event that stopped it). Located events are
+    appended to ``body.events``; reaching the configuration's time limit first raises FlightError.
+    """
+    if isinstance(model, RocketModel):
+        y0 = model.state(start.position, start.quaternion, start.velocity, start.omega, start.t)
+        project = model.normalise
+    else:
+        y0 = model.state(start.position, start.velocity)
+        project = None
+    try:
+        sol = integrate(model, start.t, y0, integration.max_time, events, rtol=integration.rtol,
+                        atol=integration.atol, max_step=integration.max_step, project=project)
+    except FloatingPointError as exc:
+        raise FlightError(f"{body.name} {phase}: integration failed ({exc})") from exc
+    if sol.status == "t_end":
+        raise FlightError(f"{body.name} {phase}: reached the time limit of {integration.max_time} s at "
+                          f"altitude {sol.y[-1, 2]:.1f} m before '{events[0].name}'")
+    segment = Segment(body.name, phase, model, sol)
+    body.segments.append(segment)
+    for rec in sol.events:
+        k = _kinematics(model, rec.t, rec.y)
+        body.events.append(FlightEvent(rec.name, rec.t, k.position, k.velocity, body.name))
+    return segment, _kinematics(model, sol.t[-1], sol.y[-1]), sol.status
+
+
+def time_event(name, t_event, terminal=True):
+    return Event(name, lambda t, y: t - t_event, terminal=terminal, direction=1)
+
+
+def ground_event():
+    return Event("landed", lambda t, y: y[2], terminal=True, direction=-1)
+
+
+def pad_state(tower):
+    """The rocket at rest on the pad, aligned with the tower."""
+    q = quat.from_two_vectors((0.0, 0.0, 1.0), tower.direction())
+    return KinematicState(0.0, np.zeros(3), np.zeros(3), q, np.zeros(3))
+
+
+def launch(body, config, atmosphere, tower, integration, gravity):
+    """Tower block: from ignition until the rocket has travelled the tower's length."""
+    start = pad_state(tower)
+    if tower.length <= 0:
+        return start
+    model = RocketModel(config, atmosphere, rail=tower, gravity=gravity)
+    ex, ey, ez = tower.direction()
+    liftoff = Event("liftoff", lambda t, y: y[7] * ex + y[8] * ey + y[9] * ez - 1e-9, terminal=False, direction=1)
+    clear = Event("tower_clear", model.tower_travel(tower.length), terminal=True, direction=1)
+    _, end, _ = run_block(body, "tower", model, start, [clear, liftoff], integration)
+    return end
+
+
+def climb(body, config, atmosphere, start, integration, gravity, until=None):
+    """Free flight to apogee, or to ``until`` = (event name, time) if that comes first (staging).
+
+    The flight is split at ignition and burnout so that no step straddles a thrust discontinuity.
+    """
+    model = RocketModel(config, atmosphere, gravity=gravity)
+    apogee = Event("apogee", RocketModel.vertical_momentum, terminal=True, direction=-1)
+    if until is None and start.velocity[2] <= 0.0:
+        body.events.append(FlightEvent("apogee", start.t, start.position, start.velocity, body.name))
+        return start
+    stops = [(name, t) for name, t in (("ignition", config.ignition_time), ("burnout", config.burnout_time))
+             if start.t < t and (until is None or t < until[1])]
+    stops += [until] if until else []
+    state = start
+    for name, t_stop in stops:
+        _, state, status = run_block(body, _phase(config, state.t), model, state,
+                                     [time_event(name, t_stop), apogee], integration)
+        if status == "apogee":
+            return state
+    if until is None:
+        _, state, _ = run_block(body, _phase(config, state.t), model, state, [apogee], integration)
+    return state
+
+
+def _phase(config, t):
+    return "powered" if config.ignition_time <= t < config.burnout_time else "coast"
+
+
+def descend(body, config, atmosphere, start, integration, gravity, failed=False):
+    """From apogee to the ground: under each parachute in turn (Table 5), or ballistic in six degrees
+    of freedom if the deployment failed."""
+    rocket = RocketModel(config, atmosphere, gravity=gravity)
+    chutes = () if failed else config.recovery.parachutes
+    if failed and config.recovery.parachutes:
+        body.events.append(FlightEvent("parachute_failure", start.t, start.position, start.velocity, body.name))
+    model, state, phase = rocket, start, "ballistic"
+    for chute in chutes:
+        if not chute.at_apogee and state.position[2] > chute.deploy_altitude:
+            below = Event(f"{chute.name}_trigger", lambda t, y, h=chute.deploy_altitude: y[2] - h,
+                          terminal=True, direction=-1)
+            _, state, status = run_block(body, phase, model, state, [ground_event(), below], integration)
+            if status == "landed":
+                return state
+        if chute.delay > 0:
+            _, state, status = run_block(body, phase, model, state,
+                                         [ground_event(), time_event(f"{chute.name}_delay", state.t + chute.delay)],
+                                         integration)
+            if status == "landed":
+                return state
+        body.events.append(FlightEvent(chute.name, state.t, state.position, state.velocity, body.name))
+        mass = config.mass_at(state.t)
+        model, phase = ParachuteModel(mass, chute.c_d * chute.area, atmosphere, gravity=gravity), chute.name
+    _, state, _ = run_block(body, phase, model, state, [ground_event()], integration)
+    return state

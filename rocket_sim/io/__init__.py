@@ -1,0 +1,1 @@
+"""Files in and out: rocket descriptions, motors, atmosphere profiles, results."""
