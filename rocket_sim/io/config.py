@@ -317,7 +317,7 @@ def load_rocket(path):
         where = f"line {mark.line + 1}" if mark else ""
         raise InputError(path, where, f"malformed YAML ({getattr(exc, 'problem', None) or exc})") from None
     top = Section(path, "", data if data is not None else {})
-    base = path.parent
+    base = path.resolve().parent
     rocket = _configuration(top, base, path.stem)
     tower, site = _launch(top.section("launch"))
     integration = _integration(top.section("integration"))

@@ -1,0 +1,55 @@
+"""``rocket-sim bench``: wall time of one full flight of the demo rocket and derivative throughput.
+
+Figures, not assertions: the README quotes what this prints on the project's machine.
+"""
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.flight.scenarios import fly
+from rocket_sim.io.config import default_rocket_path, load_rocket
+
+
+def _time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        value = fn()
+        times.append(time.perf_counter() - t0)
+    return times, value
+
+
+def run(repeats=20):
+    config = load_rocket(default_rocket_path())
+    atmosphere = Atmosphere(config.site.altitude)
+    fly(config, atmosphere)  # warm caches (standard atmosphere table, imports)
+    times, result = _time(lambda: fly(config, atmosphere), repeats)
+    nfev = sum(seg.solution.nfev for body in result.bodies.values() for seg in body.segments)
+    steps = sum(seg.solution.nsteps for body in result.bodies.values() for seg in body.segments)
+    with_outputs, _ = _time(lambda: fly(config, atmosphere).summary(), max(3, repeats // 4))
+
+    model = RocketModel(config.rocket, atmosphere)
+    q = np.array([np.cos(0.05), np.sin(0.05), 0.0, 0.0])
+    y = model.state([0.0, 10.0, 500.0], q, [5.0, 20.0, 200.0], [0.1, -0.2, 3.0], t=1.0)
+    n = 20000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        model(1.0, y)
+    per_eval = (time.perf_counter() - t0) / n
+
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
+    print(f"rocket: {config.rocket.name} ({default_rocket_path().name}), simple flight, still air, "
+          f"rtol {config.integration.rtol:g}, atol {config.integration.atol:g}")
+    print(f"full flight (ascent + descent): median {statistics.median(times) * 1e3:.1f} ms, "
+          f"min {min(times) * 1e3:.1f} ms over {repeats} runs")
+    print(f"  with time-history outputs and summary: median {statistics.median(with_outputs) * 1e3:.1f} ms")
+    print(f"  {steps} accepted steps, {nfev} derivative evaluations, "
+          f"{nfev / statistics.median(times):,.0f} evaluations/s inside the integrator")
+    print(f"6-DOF rocket derivative alone: {per_eval * 1e6:.1f} us, {1 / per_eval:,.0f} evaluations/s")
+    return 0

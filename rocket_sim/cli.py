@@ -1,0 +1,99 @@
+"""The ``rocket-sim`` command line."""
+import argparse
+import json
+import sys
+
+from rocket_sim.flight.blocks import FlightError
+from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
+from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.profile import load_atmosphere
+from rocket_sim.io.results import summary_json, write_csv, write_summary
+
+SUMMARY_ROWS = (
+    ("tower_clear_speed_mps", "Launch tower clearance velocity", "m/s", "{:.1f}"),
+    ("max_speed_mps", "Maximum velocity", "m/s", "{:.1f}"),
+    ("max_mach", "Maximum Mach number", "", "{:.2f}"),
+    ("max_acceleration_mps2", "Maximum acceleration", "m/s^2", "{:.1f}"),
+    ("static_margin_cal", "Static margin at tower clearance", "cal", "{:.2f}"),
+    ("apogee_m", "Apogee altitude", "m", "{:.1f}"),
+    ("time_to_apogee_s", "Time to apogee", "s", "{:.2f}"),
+    ("flight_time_s", "Total flight time", "s", "{:.1f}"),
+    ("landing_speed_mps", "Landing speed", "m/s", "{:.1f}"),
+)
+
+
+def format_summary(result):
+    lines = []
+    for body in result.bodies:
+        s = result.summary(body)
+        lines.append(f"{result.scenario} flight, body '{body}'" + (" (parachute failed)" if s["parachute_failed"] else ""))
+        for key, label, unit, fmt in SUMMARY_ROWS:
+            lines.append(f"  {label:<36} {fmt.format(s[key]):>10} {unit}")
+        lines.append(f"  {'Landing position [E, N]':<36} [{s['landing_east_m']:.1f}, {s['landing_north_m']:.1f}] m")
+    return "\n".join(lines)
+
+
+def _fly(args):
+    config = load_rocket(args.config or default_rocket_path())
+    atmosphere = load_atmosphere(args.wind, config.site.altitude)
+    result = fly(config, atmosphere, scenario=args.scenario)
+    written = []
+    if args.out:
+        written += write_csv(result, args.out)
+        written.append(write_summary(result, args.out))
+        if args.plot:
+            from rocket_sim.io.plots import plot_flight
+            written += plot_flight(result, args.out)
+    if args.json:
+        print(json.dumps(summary_json(result)))
+    else:
+        print(format_summary(result))
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _demo(args):
+    args.config, args.wind, args.scenario, args.json, args.plot = None, None, None, False, True
+    args.out = args.out or "out/demo"
+    print(f"Flying the embedded demonstration rocket {default_rocket_path().name} (still air)")
+    return _fly(args)
+
+
+def _bench(args):
+    from rocket_sim.benchmark import run
+    return run(repeats=args.repeats)
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="rocket-sim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("fly", help="fly one deterministic flight and print its summary")
+    p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
+    p.add_argument("--wind", metavar="PROFILE", help="atmosphere/wind profile, CSV or YAML")
+    p.add_argument("--scenario", choices=sorted(SCENARIOS), help="default: two_stage with stages, else simple")
+    p.add_argument("--out", metavar="DIR", help="write CSV time histories, events and summary.json here")
+    p.add_argument("--plot", action="store_true", help="with --out, also write PNG plots")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=_fly)
+    p = sub.add_parser("demo", help="fly the embedded demo rocket, write CSV and plots to out/demo")
+    p.add_argument("--out", metavar="DIR")
+    p.set_defaults(func=_demo)
+    p = sub.add_parser("bench", help="print single-flight performance figures")
+    p.add_argument("--repeats", type=int, default=20)
+    p.set_defaults(func=_bench)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, ScenarioError, FlightError) as exc:
+        print(f"rocket-sim: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,93 @@
+"""Atmosphere profiles from CSV or YAML files.
+
+Columns (CSV header or YAML keys, each a list): ``altitude`` (m above mean sea level) or ``height``
+(m above the launch site); ``wind_east`` and ``wind_north`` (m/s, the air's velocity), or
+``wind_speed`` (m/s) and ``wind_direction_deg`` (where the wind blows from, clockwise from north);
+optionally ``wind_up`` (m/s), ``temperature`` (K), ``pressure`` (Pa), ``density`` (kg/m^3).
+"""
+import csv
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.io.errors import InputError
+
+OPTIONAL = ("wind_up", "temperature", "pressure", "density")
+KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
+
+
+def _read_columns(path):
+    text = path.read_text()
+    if path.suffix.lower() in (".yaml", ".yml"):
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise InputError(path, "", f"malformed YAML ({exc})") from None
+        if not isinstance(data, dict):
+            raise InputError(path, "", "expected a mapping of column name to list of values")
+        return {str(k): v for k, v in data.items()}
+    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
+    if not rows:
+        raise InputError(path, "", "empty profile")
+    header = [h.strip() for h in rows[0]]
+    columns = {name: [] for name in header}
+    for number, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise InputError(path, f"row {number}", f"has {len(row)} fields, the header has {len(header)}")
+        for name, value in zip(header, row):
+            columns[name].append(value)
+    return columns
+
+
+def load_profile(path, site_altitude=0.0):
+    """Read a profile file into a Profile (altitudes above mean sea level)."""
+    path = Path(path)
+    try:
+        columns = _read_columns(path)
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read profile ({exc.strerror})") from None
+    unknown = sorted(set(columns) - set(KNOWN))
+    if unknown:
+        raise InputError(path, unknown[0], f"unknown column (known: {', '.join(KNOWN)})")
+
+    def column(name):
+        try:
+            values = np.asarray(columns[name], dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(path, name, "contains a value that is not a number") from None
+        if values.ndim != 1 or not np.all(np.isfinite(values)):
+            raise InputError(path, name, "contains NaN, infinite or missing values")
+        return values
+
+    if ("altitude" in columns) == ("height" in columns):
+        raise InputError(path, "altitude", "give exactly one of 'altitude' (m MSL) and 'height' (m above the site)")
+    altitude = column("altitude") if "altitude" in columns else column("height") + site_altitude
+    if {"wind_east", "wind_north"} <= set(columns):
+        east, north = column("wind_east"), column("wind_north")
+    elif {"wind_speed", "wind_direction_deg"} <= set(columns):
+        speed, direction = column("wind_speed"), np.radians(column("wind_direction_deg"))
+        east, north = -speed * np.sin(direction), -speed * np.cos(direction)
+    else:
+        raise InputError(path, "wind_east", "missing column: give wind_east and wind_north, or wind_speed and "
+                         "wind_direction_deg")
+    optional = {name: column(name) for name in OPTIONAL if name in columns}
+    try:
+        return Profile(altitude, east, north, source=str(path), **optional)
+    except ValueError as exc:
+        raise InputError(path, "", str(exc)) from None
+
+
+def load_atmosphere(path, site_altitude):
+    """Atmosphere over the site from a profile file (None gives the still standard atmosphere)."""
+    if path is None:
+        return Atmosphere(site_altitude)
+    profile = load_profile(path, site_altitude)
+    try:
+        return Atmosphere(site_altitude, profile)
+    except ValueError as exc:
+        raise InputError(path, "altitude", str(exc)) from None
+
+
+__all__ = ["load_atmosphere", "load_profile"]

@@ -1,0 +1,60 @@
+"""Flight results to files: CSV time histories and events, JSON summary.
+
+Each file is written under a temporary name and renamed when complete, so an interrupted run never
+leaves a truncated file that looks finished.
+"""
+import csv
+import json
+import math
+from pathlib import Path
+
+from rocket_sim.flight.result import OUTPUT_COLUMNS
+
+
+def _atomic_writer(path):
+    tmp = path.with_name(path.name + ".part")
+    return tmp, open(tmp, "w", newline="")
+
+
+def write_csv(result, directory):
+    """<body>.csv (time histories, OUTPUT_COLUMNS plus phase) and events.csv; returns the paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, body in result.bodies.items():
+        history, phases = body.history()
+        path = directory / f"{name}.csv"
+        tmp, fh = _atomic_writer(path)
+        with fh:
+            writer = csv.writer(fh)
+            writer.writerow([*OUTPUT_COLUMNS, "phase"])
+            for row, phase in zip(history, phases):
+                writer.writerow([f"{v:.9g}" for v in row] + [phase])
+        tmp.replace(path)
+        paths.append(path)
+    path = directory / "events.csv"
+    tmp, fh = _atomic_writer(path)
+    with fh:
+        writer = csv.writer(fh)
+        writer.writerow(["body", "event", "t", "x", "y", "z", "vx", "vy", "vz"])
+        for ev in result.events:
+            writer.writerow([ev.body, ev.name, f"{ev.t:.9g}", *(f"{v:.9g}" for v in (*ev.position, *ev.velocity))])
+    tmp.replace(path)
+    paths.append(path)
+    return paths
+
+
+def summary_json(result):
+    """The main body's summary with the events, as a JSON-ready dict (NaN becomes null)."""
+    summary = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in result.summary().items()}
+    summary["events"] = [ev.as_dict() for ev in result.events]
+    return summary
+
+
+def write_summary(result, directory):
+    path = Path(directory) / "summary.json"
+    tmp, fh = _atomic_writer(path)
+    with fh:
+        json.dump(summary_json(result), fh, indent=2)
+    tmp.replace(path)
+    return path

@@ -1,0 +1,43 @@
+"""rocket_sim: an ament_python package that is also a plain pip-installable Python package.
+
+``colcon build`` (ROS 2 Jazzy) installs the executables under lib/rocket_sim/ for ``ros2 run`` and the
+data files under share/rocket_sim/; ``pip install`` puts the same console scripts on PATH.
+"""
+import os
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+PACKAGE = "rocket_sim"
+
+
+def tree(source, target):
+    """data_files entries reproducing the directory ``source`` below share/rocket_sim/``target``
+    (symbolic links followed: launch_configs/rockets is the package's embedded data)."""
+    entries = []
+    for folder, _, files in sorted(os.walk(source, followlinks=True)):
+        if files:
+            rel = Path(folder).relative_to(source)
+            entries.append((str(Path("share", PACKAGE, target, rel)), sorted(str(Path(folder, f)) for f in files)))
+    return entries
+
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["tests"]),
+    package_data={PACKAGE: ["data/*/*"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        *tree("launch_configs", "launch_configs"),
+    ],
+    python_requires=">=3.10",
+    install_requires=["numpy>=1.26", "scipy>=1.11", "pyyaml>=6", "fluids>=1.0.25", "matplotlib>=3.7", "tqdm>=4.66"],
+    zip_safe=False,
+    maintainer="rocket_sim developers",
+    maintainer_email="rocket-sim@example.org",
+    description="Stochastic 6-DOF flight simulator for passively controlled high-power rockets",
+    license="MIT",
+    entry_points={"console_scripts": [f"rocket-sim = {PACKAGE}.cli:main"]},
+)
