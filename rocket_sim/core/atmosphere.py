@@ -2,9 +2,10 @@
 forecast profile laid over it.
 
 A profile gives wind (east, north, up) and optionally temperature, pressure and density against
-altitude above mean sea level. Between its points everything is linearly interpolated; outside its
-range the wind is held at the end values and the thermodynamic state keeps the profile's last
-deviation from the standard atmosphere, so nothing jumps at the profile's top.
+altitude above mean sea level. Within its range its values are linearly interpolated; outside it the
+wind is held at the end values and the thermodynamic state keeps the profile's end deviation from the
+standard atmosphere (an offset for temperature, a ratio for pressure and density), so nothing jumps
+at the profile's top.
 """
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -109,20 +110,25 @@ class Atmosphere:
     def _overlay(grid, profile, t_std, p_std, rho_std):
         z = profile.altitude
         t_std_k, p_std_k, rho_std_k = standard_atmosphere(z)
-        temperature = t_std_k if profile.temperature is None else profile.temperature
-        pressure = p_std_k if profile.pressure is None else profile.pressure
-        if profile.density is not None:
-            density = profile.density
-        elif profile.temperature is None and profile.pressure is None:
-            density = rho_std_k
-        else:
+        inside = (grid >= z[0]) & (grid <= z[-1])
+
+        def overlay(values, standard_at_knots, standard, relative):
+            if values is None:
+                return standard
+            if relative:
+                outside = standard * np.interp(grid, z, values / standard_at_knots)
+            else:
+                outside = standard + np.interp(grid, z, values - standard_at_knots)
+            return np.where(inside, np.interp(grid, z, values), outside)
+
+        temperature = overlay(profile.temperature, t_std_k, t_std, False)
+        pressure = overlay(profile.pressure, p_std_k, p_std, True)
+        if profile.density is None and (profile.temperature is not None or profile.pressure is not None):
             density = pressure / (R_AIR * temperature)
-        dt = np.interp(grid, z, temperature - t_std_k)
-        rp = np.interp(grid, z, pressure / p_std_k)
-        rr = np.interp(grid, z, density / rho_std_k)
-        return (rho_std * rr, t_std + dt, p_std * rp,
-                np.interp(grid, z, profile.wind_east), np.interp(grid, z, profile.wind_north),
-                np.interp(grid, z, profile.wind_up))
+        else:
+            density = overlay(profile.density, rho_std_k, rho_std, True)
+        return (density, temperature, pressure, np.interp(grid, z, profile.wind_east),
+                np.interp(grid, z, profile.wind_north), np.interp(grid, z, profile.wind_up))
 
     def __call__(self, z):
         """[density, temperature, pressure, wind_east, wind_north, wind_up] at height z (m above the pad)."""

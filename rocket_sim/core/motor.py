@@ -56,6 +56,14 @@ class Motor:
         """Cumulative impulse (N s) at each time sample."""
         return np.r_[0.0, np.cumsum(np.diff(self.time) * 0.5 * (self.thrust[1:] + self.thrust[:-1]))]
 
+    def impulse_at(self, t):
+        """Impulse (N s) delivered by time(s) t: the exact integral of the piecewise-linear curve."""
+        t = np.clip(np.asarray(t, dtype=float), self.time[0], self.time[-1])
+        k = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, self.time.size - 2)
+        dt = t - self.time[k]
+        slope = (self.thrust[k + 1] - self.thrust[k]) / (self.time[k + 1] - self.time[k])
+        return self.impulse[k] + self.thrust[k] * dt + 0.5 * slope * dt**2
+
     @property
     def total_impulse(self):
         return float(self.impulse[-1])
@@ -86,7 +94,7 @@ def mass_properties(dry, motor, motor_position, samples=200):
     c_da is the jet-damping coefficient m_dot (x_nozzle - x_cm)^2 (kg m^2/s).
     """
     t = np.union1d(motor.time, np.linspace(0.0, motor.time[-1], samples))
-    impulse = np.interp(t, motor.time, motor.impulse)
+    impulse = motor.impulse_at(t)
     fraction_left = 1.0 - impulse / max(motor.total_impulse, 1e-300)
     m_motor = motor.total_mass - motor.propellant_mass * (1.0 - fraction_left)
     mdot = motor.propellant_mass * np.interp(t, motor.time, motor.thrust) / max(motor.total_impulse, 1e-300)

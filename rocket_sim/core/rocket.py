@@ -147,4 +147,5 @@ class FlightConfig:
     site: LaunchSite = LaunchSite()
     stages: Stages = None
     integration: Integration = Integration()
+    scenario: str = None
     source: str = "<memory>"

@@ -55,6 +55,7 @@ class Forces:
     velocity: tuple
     rotation: tuple
     constrained: bool
+    rail_force: float
 
 
 class RocketModel:
@@ -180,6 +181,7 @@ class RocketModel:
 
         fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
         fwz -= mass * self.gravity(z + self.atmosphere.site_altitude)
+        rail_force = math.nan
         if self.rail is None:
             dp = (fwx + mdot * vx, fwy + mdot * vy, fwz + mdot * vz)
             wx, wy, wz = quat.rotate(r, wbx, wby, wbz)
@@ -187,7 +189,7 @@ class RocketModel:
             dl = quat.rotate(r, *torque)
         else:
             ex, ey, ez = self.rail
-            along = fwx * ex + fwy * ey + fwz * ez
+            along = rail_force = fwx * ex + fwy * ey + fwz * ez
             v_along = vx * ex + vy * ey + vz * ez
             if v_along <= 0.0 and along <= 0.0:
                 along = 0.0  # held by the launcher
@@ -198,7 +200,7 @@ class RocketModel:
         dydt = [vx, vy, vz, *dq, *dp, *dl]
         return Forces(dydt, mass, mdot, thrust, alpha, alpha_f, point["mach"], reynolds, qa / geo.a_rb,
                       x_cm, x_cp, (fnx, fny, f_axial), torque, (wbx, wby, wbz), (ixx, iyy, izz),
-                      tuple(rates[2:5]), (vx, vy, vz), r, self.rail is not None)
+                      tuple(rates[2:5]), (vx, vy, vz), r, self.rail is not None, rail_force)
 
     # -- outputs ---------------------------------------------------------------------------------
     def accelerometer(self, t, y, forces=None):
@@ -238,6 +240,10 @@ class RocketModel:
     @staticmethod
     def altitude(t, y):
         return y[2]
+
+    def net_force_along_rail(self, t, y):
+        """Thrust, drag and weight along the tower (N): the rocket lifts off when it turns positive."""
+        return self.forces(t, y).rail_force
 
     def tower_travel(self, length):
         ex, ey, ez = self.rail

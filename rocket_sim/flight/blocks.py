@@ -74,8 +74,10 @@ def launch(body, config, atmosphere, tower, integration, gravity):
     if tower.length <= 0:
         return start
     model = RocketModel(config, atmosphere, rail=tower, gravity=gravity)
-    ex, ey, ez = tower.direction()
-    liftoff = Event("liftoff", lambda t, y: y[7] * ex + y[8] * ey + y[9] * ez - 1e-9, terminal=False, direction=1)
+    liftoff = Event("liftoff", model.net_force_along_rail, terminal=False, direction=1)
+    if model.net_force_along_rail(start.t, model.state(start.position, start.quaternion, start.velocity,
+                                                       start.omega, start.t)) > 0:
+        body.events.append(FlightEvent("liftoff", start.t, start.position, start.velocity, body.name))
     clear = Event("tower_clear", model.tower_travel(tower.length), terminal=True, direction=1)
     _, end, _ = run_block(body, "tower", model, start, [clear, liftoff], integration)
     return end

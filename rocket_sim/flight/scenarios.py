@@ -11,8 +11,10 @@ class ScenarioError(ValueError):
 
 
 def _deployment_fails(recovery, rng):
-    """The paper's decision block (Figure 6): random with the configured probability, never without rng."""
-    return rng is not None and recovery.failure_probability > 0 and rng.random() < recovery.failure_probability
+    """The paper's decision block (Figure 6): certain at probability 1, otherwise drawn from ``rng``
+    (a deterministic flight without rng deploys)."""
+    p = recovery.failure_probability
+    return p >= 1.0 or (rng is not None and p > 0 and rng.random() < p)
 
 
 def _single_body(name, config, atmosphere, rng, gravity, failed):
@@ -85,12 +87,13 @@ def fly(config, atmosphere=None, scenario=None, rng=None, gravity=paper_gravity)
     atmosphere : Atmosphere, optional
         Still standard atmosphere at the site's altitude if omitted.
     scenario : str, optional
-        One of SCENARIOS; "two_stage" when the config has stages, else "simple".
+        One of SCENARIOS; by default the description's own ``scenario``, else "two_stage" when it has
+        stages, else "simple".
     rng : numpy.random.Generator, optional
     """
     if atmosphere is None:
         atmosphere = Atmosphere(config.site.altitude)
-    name = scenario or ("two_stage" if config.stages else "simple")
+    name = scenario or config.scenario or ("two_stage" if config.stages else "simple")
     if name not in SCENARIOS:
         raise ScenarioError(f"unknown scenario '{name}'; choose one of {', '.join(SCENARIOS)}")
     return SCENARIOS[name](config, atmosphere, rng=rng, gravity=gravity)

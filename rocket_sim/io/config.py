@@ -17,6 +17,7 @@ from rocket_sim.core.rocket import (
     Recovery, RocketConfiguration, Stages,
 )
 from rocket_sim.core.tables import ColumnTable, Table, TableError
+from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
 
@@ -332,5 +333,8 @@ def load_rocket(path):
         stages = Stages(separation_time=st.number("separation_time", required=True, positive=True),
                         upper_ignition_delay=st.number("upper_ignition_delay", default=0.0, minimum=0.0), **parts)
         st.finish()
+    scenario = top.raw("scenario")
+    if scenario is not None and scenario not in SCENARIOS:
+        raise top.error("scenario", f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     top.finish()
-    return FlightConfig(rocket, tower, site, stages, integration, source=str(path))
+    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, source=str(path))
