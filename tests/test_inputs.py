@@ -1,0 +1,147 @@
+"""Bad input gives one clear error naming the file, the key and the problem."""
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from rocket_sim.io.config import load_rocket
+from rocket_sim.io.eng import load_eng
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.profile import load_atmosphere, load_profile
+
+DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data"
+PAPER = DATA / "rockets" / "paper_l730.yaml"
+
+
+@pytest.fixture
+def rocket_dir(tmp_path):
+    (tmp_path / "rockets").mkdir()
+    shutil.copytree(DATA / "motors", tmp_path / "motors")
+    return tmp_path / "rockets"
+
+
+def write(rocket_dir, data, name="r.yaml"):
+    path = rocket_dir / name
+    path.write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return path
+
+
+def paper_data():
+    return yaml.safe_load(PAPER.read_text())
+
+
+def edited(change):
+    data = paper_data()
+    change(data)
+    return data
+
+
+CASES = [
+    ("unknown top-level key", lambda d: d.update(colour="red"), "colour: unknown key"),
+    ("unknown nested key", lambda d: d["geometry"].update(lenght=2.6), "geometry.lenght: unknown key"),
+    ("missing required", lambda d: d["geometry"].pop("x_rb"), "geometry.x_rb: required key is missing"),
+    ("missing section", lambda d: d.pop("aerodynamics"), "aerodynamics: required key is missing"),
+    ("negative mass", lambda d: d["mass"]["dry"].update(mass=-3.0), "mass.dry.mass: must be positive, got -3"),
+    ("negative inertia", lambda d: d["mass"]["dry"].update(i_xx=-1.0), "mass.dry.i_xx: must be positive"),
+    ("non-monotonic axis", lambda d: d["aerodynamics"]["c_a"].update(mach=[0, 0.6, 0.5, 0.9, 1.0, 1.1, 1.2, 1.5, 2]),
+     "aerodynamics.c_a: axis 'mach' must be strictly increasing"),
+    ("NaN axis", lambda d: d["aerodynamics"]["c_a"]["mach"].__setitem__(3, float("nan")),
+     "aerodynamics.c_a: axis 'mach' contains NaN"),
+    ("NaN value", lambda d: d["aerodynamics"]["c_a"]["values"].__setitem__(3, float("nan")),
+     "aerodynamics.c_a: values contain NaN"),
+    ("wrong table length", lambda d: d["aerodynamics"]["c_a"]["values"].pop(),
+     "aerodynamics.c_a: values have shape (8,), the axes ('mach',) need (9,)"),
+    ("not a number", lambda d: d["geometry"].update(diameter="wide"), "geometry.diameter: expected a number, got 'wide'"),
+    ("bad deploy", lambda d: d["recovery"]["parachutes"][1].update(deploy="soon"),
+     "recovery.parachutes[1].deploy: expected 'apogee' or {altitude: metres}"),
+    ("probability", lambda d: d["recovery"].update(failure_probability=1.5),
+     "recovery.failure_probability: must be between 0 and 1"),
+    ("motor file missing", lambda d: d["motor"].update(file="../motors/nope.eng"), "nope.eng: cannot read motor file"),
+    ("motor position", lambda d: d["motor"].pop("position"), "motor.position: required key is missing"),
+    ("scenario", lambda d: d.update(scenario="orbit"), "scenario: unknown scenario 'orbit'"),
+    ("tower", lambda d: d["launch"]["tower"].update(elevation_deg=120), "launch.tower.elevation_deg: must be in (0, 90]"),
+]
+
+
+@pytest.mark.parametrize("label, change, message", CASES, ids=[c[0] for c in CASES])
+def test_rocket_description_errors_name_file_key_and_problem(rocket_dir, label, change, message):
+    path = write(rocket_dir, edited(change))
+    with pytest.raises(InputError) as err:
+        load_rocket(path)
+    text = str(err.value)
+    assert message in text
+    assert str(path) in text or "nope.eng" in text
+    assert "\n" not in text
+
+
+def test_malformed_yaml_names_the_line(rocket_dir):
+    path = write(rocket_dir, "name: x\ngeometry: {x_rb: 2.6\nmass: 3\n")
+    with pytest.raises(InputError, match=r"r\.yaml: line \d+: malformed YAML"):
+        load_rocket(path)
+
+
+def test_mass_table_and_jet_damping(rocket_dir):
+    data = paper_data()
+    data["mass"] = {"table": {"t": [0, 1, 2], "mass": [6, 5, 4], "x_cm": [1.7, 1.6, 1.5], "i_xx": [3, 2.8, 2.6],
+                              "i_zz": [0.01, 0.01, 0.01]}}
+    config = load_rocket(write(rocket_dir, data))
+    (mass, x_cm, i_xx, i_yy, _, c_da), rates = config.rocket.mass_properties(0.5)
+    assert (mass, x_cm, i_yy) == pytest.approx((5.5, 1.65, 2.9))
+    # Jet damping from the table's own mass flow, nozzle at the motor's aft end (1.951 + 0.649 m).
+    assert c_da == pytest.approx(0.5 * (0.81 + 1.0))
+    assert config.rocket.mass_properties(1.0)[0][5] == pytest.approx(1.0 * (2.6 - 1.6) ** 2)
+    data["mass"]["table"]["i_zz"] = [0.01, -0.01, 0.01]
+    with pytest.raises(InputError, match="mass.table.i_zz: must be positive"):
+        load_rocket(write(rocket_dir, data))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("L730 54 649 0 1.351\n0 10\n1 0\n", "line 1: the header needs 7 fields"),
+    ("L730 54 649 0 1.351 2.247 CTI\n0 10\n0.5 abc\n", "line 3: expected 'time thrust', got '0.5 abc'"),
+    ("L730 54 649 0 1.351 2.247 CTI\n0 10\n", "needs at least two thrust points"),
+    ("L730 54 649 0 3.0 2.247 CTI\n0 10\n1 0\n", "propellant mass 3.0 kg must be between 0 and the total"),
+    ("L730 54 649 0 1.351 2.247 CTI\n0 10\n1 5\n0.5 0\n", "times must start at or after 0 and never decrease"),
+    ("; only comments\n", "no RASP header line found"),
+])
+def test_malformed_eng_file(tmp_path, text, message):
+    path = tmp_path / "bad.eng"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_eng(path)
+    assert message in str(err.value) and "bad.eng" in str(err.value)
+
+
+def test_the_real_l730_file_parses():
+    motor = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    # SOURCE.md: 54 mm x 649 mm, propellant 1.351 kg, total 2.247 kg, about 2764 N s over 3.77 s.
+    assert (motor.diameter, motor.length, motor.propellant_mass, motor.total_mass) == (0.054, 0.649, 1.351, 2.247)
+    assert motor.total_impulse == pytest.approx(2764, rel=0.005)
+    assert motor.burn_time == pytest.approx(3.77, abs=0.01)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("altitude,wind_east\n0,1\n", "wind_east: missing column: give wind_east and wind_north"),
+    ("altitude,wind_east,wind_north\n0,1,2\n100,nan,2\n", "wind_east: contains NaN"),
+    ("altitude,wind_east,wind_north\n0,1,2\n100,1\n", "row 3: has 2 fields, the header has 3"),
+    ("altitude,wind_east,wind_north\n0,1,2\n0,1,2\n", "profile altitude must be strictly increasing"),
+    ("altitude,wind_east,wind_north,humidity\n0,1,2,3\n", "humidity: unknown column"),
+    ("altitude,wind_east,wind_north\n500,1,2\n900,1,2\n", "must reach the ground"),
+])
+def test_bad_profiles(tmp_path, text, message):
+    path = tmp_path / "wind.csv"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_atmosphere(path, site_altitude=100.0)
+    assert message in str(err.value) and "wind.csv" in str(err.value)
+
+
+def test_profile_forms_agree(tmp_path):
+    csv_path = tmp_path / "w.csv"
+    csv_path.write_text("height,wind_speed,wind_direction_deg\n0,10,270\n1000,20,180\n")
+    yaml_path = tmp_path / "w.yaml"
+    yaml_path.write_text("altitude: [100, 1100]\nwind_east: [10, 0]\nwind_north: [0, 20]\n")
+    a, b = load_profile(csv_path, site_altitude=100.0), load_profile(yaml_path)
+    # A westerly (from 270 deg) blows towards the east; a southerly (from 180 deg) towards the north.
+    for name in ("altitude", "wind_east", "wind_north"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), abs=1e-12)

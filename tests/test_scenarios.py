@@ -1,0 +1,101 @@
+"""Flight scenarios on the shipped example rockets, against physical expectations and Table 8."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rocket_sim import fly, load_rocket
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.flight.scenarios import ScenarioError
+
+ROCKETS = Path(__file__).resolve().parent.parent / "launch_configs" / "rockets"
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_rocket(ROCKETS / "paper_l730.yaml")
+
+
+@pytest.fixture(scope="module")
+def windy():
+    """Wind towards the north-east, stronger aloft."""
+    z = np.array([0.0, 500.0, 2000.0, 5000.0])
+    return Atmosphere(0.0, Profile(z, [2.0, 4.0, 7.0, 10.0], [3.0, 5.0, 9.0, 12.0]))
+
+
+def test_paper_rocket_still_air_flight_is_near_table_8(paper):
+    s = fly(paper).summary()
+    assert s["apogee_m"] == pytest.approx(3594.0, rel=0.10)
+    assert s["time_to_apogee_s"] == pytest.approx(24.5, rel=0.15)
+    # Still air and a vertical tower: it comes down on the pad.
+    assert math.hypot(s["landing_east_m"], s["landing_north_m"]) < 1.0
+    assert s["static_margin_cal"] > 1.0
+
+
+def test_dual_deploy_descends_at_the_drogue_then_the_main_rate(paper):
+    result = fly(paper, scenario="dual_deploy")
+    body = result.bodies["rocket"]
+    assert [ev.name for ev in body.events if ev.name in ("apogee", "drogue", "main", "landed")] == \
+        ["apogee", "drogue", "main", "landed"]
+    main = body.event("main")
+    assert main.position[2] == pytest.approx(300.0, abs=1e-3)
+    drogue_seg = next(s for s in body.segments if s.phase == "drogue")
+    main_seg = next(s for s in body.segments if s.phase == "main")
+    mass = drogue_seg.model.mass
+    for seg, chute in ((drogue_seg, paper.rocket.recovery.parachutes[0]),
+                       (main_seg, paper.rocket.recovery.parachutes[1])):
+        z, vz = seg.solution.y[-1, 2] + 1.0, seg.solution.y[-1, 5] / mass
+        rho = Atmosphere(0.0)(z)[0]
+        assert -vz == pytest.approx(math.sqrt(2 * mass * 9.7995 / (rho * chute.c_d * chute.area)), rel=0.02)
+
+
+def test_dual_deploy_refuses_a_single_parachute(paper, tmp_path):
+    text = (ROCKETS / "paper_l730.yaml").read_text().replace(
+        "    - {name: main, c_d: 1.4, diameter: 1.22, deploy: {altitude: 300.0}}\n", "")
+    path = tmp_path / "single.yaml"
+    path.write_text(text.replace("../motors/", str(ROCKETS.parent / "motors") + "/"))
+    with pytest.raises(ScenarioError, match="dual_deploy needs a parachute at apogee followed by one at an altitude"):
+        fly(load_rocket(path), scenario="dual_deploy")
+
+
+def test_parachute_failure_lands_faster_and_elsewhere(paper, windy):
+    ok = fly(paper, windy).summary()
+    failed_result = fly(load_rocket(ROCKETS / "paper_l730_chute_failure.yaml"), windy)
+    failed = failed_result.summary()
+    assert failed["parachute_failed"] and not ok["parachute_failed"]
+    assert failed["landing_speed_mps"] > 5 * ok["landing_speed_mps"]
+    assert failed["flight_time_s"] < ok["flight_time_s"] / 2
+    separation = math.hypot(failed["landing_east_m"] - ok["landing_east_m"], failed["landing_north_m"] - ok["landing_north_m"])
+    assert separation > 100.0
+    # Under parachutes the rocket drifts downwind (north-east) much further than falling ballistically.
+    assert ok["landing_north_m"] > failed["landing_north_m"] and ok["landing_east_m"] > failed["landing_east_m"]
+    assert failed_result.bodies["rocket"].segments[-1].phase == "ballistic"
+
+
+def test_random_failure_follows_the_configured_probability(paper):
+    from dataclasses import replace
+    rocket = replace(paper.rocket, recovery=replace(paper.rocket.recovery, failure_probability=0.5))
+    config = replace(paper, rocket=rocket, integration=replace(paper.integration, rtol=1e-4, atol=1e-4))
+    rng = np.random.default_rng(3)
+    outcomes = [fly(config, rng=rng).summary()["parachute_failed"] for _ in range(40)]
+    assert 8 <= sum(outcomes) <= 32  # binomial(40, 0.5): outside this happens with p < 1e-4
+    assert not fly(config).summary()["parachute_failed"]  # without rng a deterministic flight deploys
+
+
+def test_two_stage_both_bodies_land_and_upper_climbs_higher():
+    config = load_rocket(ROCKETS / "two_stage_example.yaml")
+    result = fly(config)
+    assert set(result.bodies) == {"upper", "booster"}
+    upper, booster = result.summary("upper"), result.summary("booster")
+    assert upper["apogee_m"] > booster["apogee_m"] + 1000.0
+    for body in result.bodies.values():
+        landed = body.event("landed")
+        assert landed is not None and abs(landed.position[2]) < 1e-6
+    sep = next(ev for ev in result.events if ev.name == "separation" and ev.body == "upper")
+    assert sep.t == pytest.approx(config.stages.separation_time, abs=1e-9)
+    ignition = result.bodies["upper"].event("ignition")
+    assert ignition.t == pytest.approx(config.stages.separation_time + config.stages.upper_ignition_delay, abs=1e-9)
+    # Momentum is handed over at separation: both bodies start with the stack's velocity.
+    b_start = result.bodies["booster"].segments[0].outputs[0, 4:7]
+    np.testing.assert_allclose(b_start, sep.velocity, rtol=1e-9)
