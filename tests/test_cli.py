@@ -1,0 +1,64 @@
+"""The rocket-sim command as a user runs it, results read back with independent readers."""
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "rocket_sim.cli", *args], capture_output=True, text=True,
+                          cwd=cwd or ROOT, timeout=120)
+
+
+def test_fly_json_has_the_documented_keys():
+    out = run("fly", "launch_configs/rockets/paper_l730.yaml", "--json")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    for key in ("apogee_m", "time_to_apogee_s", "max_speed_mps", "tower_clear_speed_mps", "flight_time_s",
+                "landing_east_m", "landing_north_m"):
+        assert isinstance(summary[key], float), key
+    assert [e["name"] for e in summary["events"]][-1] == "landed"
+
+
+def test_fly_writes_csv_that_an_independent_reader_agrees_with(tmp_path):
+    wind = tmp_path / "wind.csv"
+    wind.write_text("altitude,wind_east,wind_north\n0,3,0\n3000,8,2\n")
+    out = run("fly", "--wind", str(wind), "--out", str(tmp_path / "o"), "--plot", "--json")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    rows = list(csv.DictReader(open(tmp_path / "o" / "rocket.csv")))
+    z = np.array([float(r["z"]) for r in rows])
+    assert z.max() == pytest.approx(summary["apogee_m"], rel=1e-8)
+    assert float(rows[-1]["x"]) == pytest.approx(summary["landing_east_m"], abs=1e-6)
+    assert {r["phase"] for r in rows} == {"tower", "powered", "coast", "drogue", "main"}
+    events = list(csv.DictReader(open(tmp_path / "o" / "events.csv")))
+    assert [e["event"] for e in events][-1] == "landed"
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["apogee_m"] == summary["apogee_m"]
+    for png in ("flight_path.png", "histories.png"):
+        assert (tmp_path / "o" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list((tmp_path / "o").glob("*.part"))
+
+
+def test_bad_input_exits_non_zero_with_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\n")
+    out = run("fly", str(bad))
+    assert out.returncode == 2
+    assert out.stdout == ""
+    assert out.stderr.splitlines() == [f"rocket-sim: error: {bad}: geometry: required key is missing"]
+    out = run("fly", str(tmp_path / "absent.yaml"))
+    assert out.returncode == 2
+    assert "absent.yaml: cannot read rocket description (No such file or directory)" in out.stderr
+
+
+def test_demo_runs_on_embedded_defaults(tmp_path):
+    out = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "Apogee altitude" in out.stdout
+    assert (tmp_path / "demo" / "flight_path.png").exists()

@@ -1,0 +1,76 @@
+"""Atmosphere, tables and mass properties against their libraries and closed forms."""
+import numpy as np
+import pytest
+from fluids.atmosphere import ATMOSPHERE_1976
+
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.constants import dynamic_viscosity
+from rocket_sim.core.motor import DryMass, Motor, mass_properties
+from rocket_sim.core.tables import ColumnTable, Table, TableError
+
+
+def test_standard_atmosphere_matches_the_library():
+    air = Atmosphere(site_altitude=150.0)
+    for z in np.random.default_rng(0).uniform(0, 30000, 50):
+        rho, temperature, pressure, *wind = air(z)
+        ref = ATMOSPHERE_1976(z + 150.0)
+        assert (rho, temperature, pressure) == pytest.approx((ref.rho, ref.T, ref.P), rel=2e-6)
+        assert wind == [0.0, 0.0, 0.0]
+
+
+def test_profile_overrides_inside_and_keeps_its_deviation_outside():
+    z = np.array([0.0, 1000.0, 2000.0])
+    t_std = np.array([ATMOSPHERE_1976(h).T for h in z])
+    profile = Profile(z, [1.0, 5.0, 9.0], [0.0, -2.0, -4.0], temperature=t_std + 10.0)
+    air = Atmosphere(0.0, profile)
+    rho, temperature, pressure, east, north, up = air(1500.0)
+    assert (east, north, up) == pytest.approx((7.0, -3.0, 0.0))
+    assert temperature == pytest.approx(np.interp(1500.0, z, t_std + 10.0))
+    assert rho == pytest.approx(pressure / (287.0 * temperature))
+    above = air(5000.0)
+    assert above[1] == pytest.approx(ATMOSPHERE_1976(5000.0).T + 10.0, rel=1e-6)
+    assert above[3:5] == pytest.approx([9.0, -4.0])
+
+
+def test_sutherland_viscosity_at_its_reference():
+    assert dynamic_viscosity(291.15) == pytest.approx(1.827e-5)
+    # The paper's constants (C = 120 K at 291.15 K) against the 1976 standard's (C = 110.4 K): close, not equal.
+    assert dynamic_viscosity(288.15) == pytest.approx(ATMOSPHERE_1976(0.0).mu, rel=0.02)
+
+
+def test_multilinear_table_is_exact_for_linear_functions_and_clamps():
+    re, alpha, mach = np.array([1e5, 1e6, 1e7]), np.array([0.0, 0.1, 0.3]), np.array([0.0, 0.5, 1.0, 2.0])
+    R, A, M = np.meshgrid(re, alpha, mach, indexing="ij")
+    table = Table({"re": re, "alpha": alpha, "mach": mach}, 1e-7 * R + 2 * A - 0.5 * M + 0.3)
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        p = {"re": rng.uniform(1e5, 1e7), "alpha": rng.uniform(0, 0.3), "mach": rng.uniform(0, 2)}
+        assert table(p) == pytest.approx(1e-7 * p["re"] + 2 * p["alpha"] - 0.5 * p["mach"] + 0.3, rel=1e-12)
+    assert table({"re": 1e9, "alpha": -1.0, "mach": 5.0}) == pytest.approx(1e-7 * 1e7 + 0 - 1.0 + 0.3)
+    with pytest.raises(TableError, match="axis 'mach' must be strictly increasing"):
+        Table({"mach": [0.0, 0.0]}, [1.0, 2.0])
+
+
+def test_column_table_slopes():
+    table = ColumnTable([0.0, 1.0, 3.0], {"a": [0.0, 2.0, 6.0]})
+    assert table(2.0) == ([4.0], [2.0])
+    assert table(5.0) == ([6.0], [0.0])
+
+
+def test_burning_rear_motor_moves_cm_forward_and_matches_closed_forms():
+    t = np.linspace(0, 2, 21)
+    motor = Motor("m", t, np.full(21, 500.0), propellant_mass=1.0, total_mass=1.6, length=0.5, diameter=0.05)
+    dry = DryMass(mass=4.0, x_cm=1.0, i_xx=2.0, i_zz=0.01)
+    table = mass_properties(dry, motor, motor_position=1.5)
+    x_cm = table.column("x_cm")
+    assert np.all(np.diff(x_cm) <= 1e-15) and x_cm[-1] < x_cm[0]
+    # Loaded: 5.6 kg with the motor's centre at 1.75 m; parallel axes plus a solid cylinder.
+    (mass, xc, ixx, iyy, izz, c_da), _ = table(0.0)
+    assert mass == pytest.approx(5.6)
+    assert xc == pytest.approx((4.0 * 1.0 + 1.6 * 1.75) / 5.6)
+    cyl = 1.6 * (3 * 0.025**2 + 0.5**2) / 12
+    assert ixx == pytest.approx(2.0 + 4.0 * (1.0 - xc) ** 2 + 1.6 * (1.75 - xc) ** 2 + cyl)
+    assert izz == pytest.approx(0.01 + 0.5 * 1.6 * 0.025**2)
+    # Jet damping: m_dot (x_nozzle - x_cm)^2 with m_dot = 1 kg / 2 s.
+    assert c_da == pytest.approx(0.5 * (2.0 - xc) ** 2)
+    assert table(1.0)[1][0] == pytest.approx(-0.5, rel=1e-6)
