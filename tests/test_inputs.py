@@ -96,6 +96,24 @@ def test_mass_table_and_jet_damping(rocket_dir):
         load_rocket(write(rocket_dir, data))
 
 
+def test_thrust_table_motor_equals_the_eng_file(rocket_dir):
+    motor = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    data = paper_data()
+    data["motor"] = {"thrust": {"t": motor.time.tolist(), "values": motor.thrust.tolist()}, "position": 1.951,
+                     "propellant_mass": 1.351, "total_mass": 2.247, "length": 0.649, "diameter": 0.054}
+    from_table = load_rocket(write(rocket_dir, data)).rocket
+    from_file = load_rocket(PAPER).rocket
+    for t in (0.0, 0.3, 1.7, 3.5, 5.0):
+        assert from_table.thrust(t) == from_file.thrust(t)
+        assert from_table.mass_properties(t)[0] == pytest.approx(from_file.mass_properties(t)[0], rel=1e-12)
+    data["motor"]["thrust"]["values"][3] = -5.0
+    with pytest.raises(InputError, match="motor.thrust: motor motor: thrust must not be negative"):
+        load_rocket(write(rocket_dir, data))
+    data["motor"]["file"] = "x.eng"
+    with pytest.raises(InputError, match="motor.file: give exactly one of 'file'"):
+        load_rocket(write(rocket_dir, data))
+
+
 @pytest.mark.parametrize("text, message", [
     ("L730 54 649 0 1.351\n0 10\n1 0\n", "line 1: the header needs 7 fields"),
     ("L730 54 649 0 1.351 2.247 CTI\n0 10\n0.5 abc\n", "line 3: expected 'time thrust', got '0.5 abc'"),

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from rocket_sim.core.motor import DryMass, mass_properties
+from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.rocket import (
     MASS_COLUMNS, Aerodynamics, FlightConfig, Geometry, Integration, LaunchSite, LaunchTower, Parachute,
     Recovery, RocketConfiguration, Stages,
@@ -119,13 +119,26 @@ def _table(section, name, allowed, required=False):
 
 
 def _motor(sec, base):
+    """A RASP file (``file``) or a thrust table (``thrust: {t, values}`` with the masses and case size)."""
     if sec is None:
         return None, None
+    if sec.has("file") == sec.has("thrust"):
+        raise sec.error("file", "give exactly one of 'file' (a RASP .eng motor file) and 'thrust' (a table)")
     if sec.has("file"):
         motor = load_eng(base / sec.raw("file"))
     else:
-        raise sec.error("file", "required key is missing (a RASP .eng motor file)")
-    position = sec.number("position", required=False)
+        curve = sec.section("thrust")
+        t, thrust = (_numbers(curve, k, curve.raw(k, required=True)) for k in ("t", "values"))
+        curve.finish()
+        try:
+            motor = Motor(str(sec.raw("name", "motor")), t, thrust,
+                          propellant_mass=sec.number("propellant_mass", required=True, minimum=0.0),
+                          total_mass=sec.number("total_mass", required=True, positive=True),
+                          length=sec.number("length", required=True, positive=True),
+                          diameter=sec.number("diameter", required=True, positive=True))
+        except ValueError as exc:
+            raise sec.error("thrust", str(exc)) from None
+    position = sec.number("position")
     sec.finish()
     return motor, position
 
