@@ -2,6 +2,7 @@
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
@@ -36,7 +37,7 @@ def format_summary(result):
 
 def _fly(args):
     config = load_rocket(args.config or default_rocket_path())
-    atmosphere = load_atmosphere(args.wind, config.site.altitude)
+    atmosphere = load_atmosphere(args.wind or config.weather, config.site)
     result = fly(config, atmosphere, scenario=args.scenario)
     written = []
     if args.out:
@@ -61,6 +62,38 @@ def _demo(args):
     return _fly(args)
 
 
+def _describe(args):
+    from rocket_sim.describe import format_description
+    config = load_rocket(args.config or default_rocket_path())
+    print(format_description(config))
+    if args.plot:
+        from rocket_sim.io.plots import plot_profile
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        rockets = [config.rocket] + ([config.stages.upper, config.stages.booster] if config.stages else [])
+        for rocket in rockets:
+            print(f"wrote {plot_profile(rocket, out / f'{rocket.name}_profile.png')}")
+    return 0
+
+
+def _validate(args):
+    from rocket_sim.validation import ndrt_2020, plot_ndrt
+    figures, result, log = ndrt_2020()
+    if args.json:
+        print(json.dumps(figures))
+    else:
+        for key, value in figures.items():
+            print(f"  {key:<36} {value:10.2f}")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "ndrt_2020.json").write_text(json.dumps(figures, indent=2))
+        path = plot_ndrt(figures, result, log, out / "ndrt_2020_overlay.png")
+        if not args.json:
+            print(f"wrote {path}")
+    return 0
+
+
 def _bench(args):
     from rocket_sim.benchmark import run
     return run(repeats=args.repeats)
@@ -80,6 +113,15 @@ def build_parser():
     p = sub.add_parser("demo", help="fly the embedded demo rocket, write CSV and plots to out/demo")
     p.add_argument("--out", metavar="DIR")
     p.set_defaults(func=_demo)
+    p = sub.add_parser("describe", help="centre of pressure, centre of mass, static margin and coefficients")
+    p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
+    p.add_argument("--plot", action="store_true", help="draw the rocket's profile with CP and CM")
+    p.add_argument("--out", metavar="DIR", default="out/describe")
+    p.set_defaults(func=_describe)
+    p = sub.add_parser("validate", help="fly NDRT 2020 and compare with its flight log (Raven, ERA5 weather)")
+    p.add_argument("--out", metavar="DIR", help="write the figures (JSON) and the overlay plot here")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_validate)
     p = sub.add_parser("bench", help="print single-flight performance figures")
     p.add_argument("--repeats", type=int, default=20)
     p.set_defaults(func=_bench)

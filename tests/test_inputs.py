@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
@@ -150,7 +151,7 @@ def test_bad_profiles(tmp_path, text, message):
     path = tmp_path / "wind.csv"
     path.write_text(text)
     with pytest.raises(InputError) as err:
-        load_atmosphere(path, site_altitude=100.0)
+        load_atmosphere(path, LaunchSite(altitude=100.0))
     assert message in str(err.value) and "wind.csv" in str(err.value)
 
 

@@ -87,12 +87,16 @@ class DryMass:
     i_yy: float = None
 
 
-def mass_properties(dry, motor, motor_position, samples=200):
+def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
     """ColumnTable of MASS_COLUMNS against time since ignition for a dry rocket carrying ``motor``
-    with its forward end ``motor_position`` m from the nose tip.
+    with its forward end ``motor_position`` m from the nose tip (constant without a motor).
 
     c_da is the jet-damping coefficient m_dot (x_nozzle - x_cm)^2 (kg m^2/s).
     """
+    if motor is None:
+        i_yy = dry.i_xx if dry.i_yy is None else dry.i_yy
+        values = {"mass": dry.mass, "x_cm": dry.x_cm, "i_xx": dry.i_xx, "i_yy": i_yy, "i_zz": dry.i_zz, "c_da": 0.0}
+        return ColumnTable([0.0, 1.0], {name: np.full(2, values[name]) for name in MASS_COLUMNS})
     t = np.union1d(motor.time, np.linspace(0.0, motor.time[-1], samples))
     impulse = motor.impulse_at(t)
     fraction_left = 1.0 - impulse / max(motor.total_impulse, 1e-300)

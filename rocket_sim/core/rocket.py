@@ -85,6 +85,8 @@ class RocketConfiguration:
     geometry: Geometry
     recovery: Recovery = Recovery()
     ignition_time: float = 0.0
+    airframe: object = None
+    """The components the tables were computed from (rocket_sim.aero), if any: for drawing."""
 
     @property
     def burnout_time(self):
@@ -116,9 +118,11 @@ class LaunchTower:
 
 @dataclass(frozen=True)
 class LaunchSite:
+    """latitude, longitude (deg), altitude (m above mean sea level), launch time (aware datetime or None)."""
     latitude: float = 0.0
     longitude: float = 0.0
     altitude: float = 0.0
+    time: object = None
 
 
 @dataclass(frozen=True)
@@ -141,11 +145,13 @@ class Integration:
 
 @dataclass(frozen=True)
 class FlightConfig:
-    """Everything one deterministic flight needs besides the atmosphere."""
+    """Everything one deterministic flight needs besides the atmosphere; ``weather`` names the
+    description's default profile file, if it has one."""
     rocket: RocketConfiguration
     tower: LaunchTower = LaunchTower()
     site: LaunchSite = LaunchSite()
     stages: Stages = None
     integration: Integration = Integration()
     scenario: str = None
+    weather: str = None
     source: str = "<memory>"

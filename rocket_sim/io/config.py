@@ -5,19 +5,24 @@ The format is documented in the README ("Rocket description"); units are SI, ang
 except the keys ending in ``_deg``.
 """
 import math
+from datetime import datetime, timezone
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from rocket_sim.aero import build
+from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMass, Shell
+from rocket_sim.aero.mass import dry_mass
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.rocket import (
     MASS_COLUMNS, Aerodynamics, FlightConfig, Geometry, Integration, LaunchSite, LaunchTower, Parachute,
     Recovery, RocketConfiguration, Stages,
 )
-from rocket_sim.core.tables import ColumnTable, Table, TableError
+from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
 from rocket_sim.flight.scenarios import SCENARIOS
+from rocket_sim.io.drag_curve import load_drag_curve
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
 
@@ -50,6 +55,8 @@ class Section:
         self.data, self.read = data, set()
 
     def where(self, name):
+        if not name:
+            return self.key
         return f"{self.key}.{name}" if self.key else name
 
     def error(self, name, problem):
@@ -143,48 +150,58 @@ def _motor(sec, base):
     return motor, position
 
 
-def _mass(sec, motor, position, x_nozzle):
-    if sec.has("table"):
-        tab = sec.section("table")
-        t = _numbers(tab, "t", tab.raw("t", required=True))
-        columns = {}
-        for name in ("mass", "x_cm", "i_xx", "i_yy", "i_zz", "c_da"):
-            if tab.has(name):
-                columns[name] = _numbers(tab, name, tab.raw(name))
-        if "i_yy" not in columns and "i_xx" in columns:
-            columns["i_yy"] = columns["i_xx"]
-        for name in MASS_COLUMNS[:5]:
-            if name not in columns:
-                raise tab.error(name, "required key is missing")
-        if "c_da" not in columns:
-            # Jet damping from the table's own mass flow.
-            mdot = -np.gradient(columns["mass"], t) if t.size > 1 else np.zeros_like(t)
-            columns["c_da"] = np.clip(mdot, 0.0, None) * (x_nozzle - columns["x_cm"]) ** 2
-        tab.finish()
-        sec.finish()
-        for name in ("mass", "i_xx", "i_yy", "i_zz", "c_da"):
-            if np.any(columns[name] < 0) or (name != "c_da" and np.any(columns[name] == 0)):
-                raise tab.error(name, "must be positive")
-        try:
-            return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
-        except TableError as exc:
-            raise sec.error("table", str(exc)) from None
-    dry_sec = sec.section("dry", required=True)
+def _mass_table(tab, x_nozzle):
+    t = _numbers(tab, "t", tab.raw("t", required=True))
+    try:
+        check_axis("t", t)
+    except TableError as exc:
+        raise tab.error("t", str(exc)) from None
+    columns = {name: _numbers(tab, name, tab.raw(name)) for name in MASS_COLUMNS if tab.has(name)}
+    if "i_yy" not in columns and "i_xx" in columns:
+        columns["i_yy"] = columns["i_xx"]
+    for name in MASS_COLUMNS[:5]:
+        if name not in columns:
+            raise tab.error(name, "required key is missing")
+    tab.finish()
+    for name, col in columns.items():
+        if col.shape != t.shape:
+            raise tab.error(name, f"has {col.size} values, t has {t.size}")
+        if not np.all(np.isfinite(col)):
+            raise tab.error(name, "contains NaN or infinite values")
+        if np.any(col < 0) or (name != "c_da" and np.any(col == 0)):
+            raise tab.error(name, "must be positive")
+    if "c_da" not in columns:
+        # Jet damping from the table's own mass flow.
+        mdot = -np.gradient(columns["mass"], t) if t.size > 1 else np.zeros_like(t)
+        columns["c_da"] = np.clip(mdot, 0.0, None) * (x_nozzle - columns["x_cm"]) ** 2
+    return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
+
+
+def _dry(sec):
+    dry = DryMass(mass=sec.number("mass", required=True, positive=True), x_cm=sec.number("x_cm", required=True),
+                  i_xx=sec.number("i_xx", required=True, positive=True),
+                  i_zz=sec.number("i_zz", required=True, positive=True), i_yy=sec.number("i_yy", positive=True))
     sec.finish()
-    dry = DryMass(mass=dry_sec.number("mass", required=True, positive=True),
-                  x_cm=dry_sec.number("x_cm", required=True),
-                  i_xx=dry_sec.number("i_xx", required=True, positive=True),
-                  i_zz=dry_sec.number("i_zz", required=True, positive=True),
-                  i_yy=dry_sec.number("i_yy", positive=True))
-    dry_sec.finish()
-    if motor is None:
-        zero = np.zeros(2)
-        return ColumnTable([0.0, 1.0], {"mass": zero + dry.mass, "x_cm": zero + dry.x_cm, "i_xx": zero + dry.i_xx,
-                                        "i_yy": zero + (dry.i_yy or dry.i_xx), "i_zz": zero + dry.i_zz, "c_da": zero})
-    if position is None:
-        raise InputError(sec.path, sec.key.replace("mass", "motor.position"),
+    return dry
+
+
+def _mass(sec, motor, position, x_nozzle, parent, components_dry=None):
+    """Mass properties: a table, or a dry rocket (``mass.dry``, else the components' sum) plus the motor."""
+    if sec is not None and sec.has("table"):
+        table = _mass_table(sec.section("table"), x_nozzle)
+        sec.finish()
+        return table
+    if sec is not None:
+        dry = _dry(sec.section("dry", required=True))
+        sec.finish()
+    elif components_dry is not None:
+        dry = components_dry
+    else:
+        raise parent.error("mass", "required key is missing")
+    if motor is not None and position is None:
+        raise InputError(parent.path, parent.where("motor.position"),
                          "required key is missing (the motor's forward end, m from the nose tip)")
-    return mass_properties(dry, motor, position)
+    return mass_properties(dry, motor, position or 0.0)
 
 
 def _geometry(sec):
@@ -265,27 +282,152 @@ def _recovery(sec):
 
 
 def _configuration(sec, base, name_default):
-    """One configuration's keys of ``sec`` (ROCKET_SECTIONS); the caller finishes ``sec``."""
+    """One configuration's keys of ``sec`` (ROCKET_SECTIONS, or components); the caller finishes ``sec``."""
     motor, position = _motor(sec.section("motor"), base)
+    if sec.has("components"):
+        return _component_configuration(sec, base, name_default, motor, position)
     geometry = _geometry(sec.section("geometry", required=True))
     nozzle = position + motor.length if motor is not None and position is not None else geometry.x_rb
-    mass_table = _mass(sec.section("mass", required=True), motor, position, nozzle)
-    thrust = motor.thrust_table() if motor else ColumnTable([0.0, 1.0], {"thrust": [0.0, 0.0]})
-    config = RocketConfiguration(
+    return RocketConfiguration(
         name=str(sec.raw("name", name_default)),
-        thrust=thrust,
-        mass_properties=mass_table,
+        thrust=_thrust(motor),
+        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec),
         aero=_aerodynamics(sec.section("aerodynamics", required=True)),
         geometry=geometry,
         recovery=_recovery(sec.section("recovery")),
     )
-    return config
 
 
-def _launch(sec):
+def _thrust(motor):
+    return motor.thrust_table() if motor else ColumnTable([0.0, 1.0], {"thrust": [0.0, 0.0]})
+
+
+def _component_configuration(sec, base, name_default, motor, position):
+    """Geometry, aerodynamics and dry mass computed from ``components`` (rocket_sim.aero)."""
+    if sec.has("aerodynamics"):
+        raise sec.error("aerodynamics", "give either 'components' (coefficients computed) or 'aerodynamics', not both")
+    airframe = _airframe(sec)
+    geo_sec = sec.section("geometry")
+    x_accel = geo_sec.number("x_accel", default=0.0) if geo_sec else 0.0
+    if geo_sec:
+        geo_sec.finish()
+    nozzle = position + motor.length if motor is not None and position is not None else airframe.length
+    try:
+        components_dry = dry_mass(airframe) if not sec.has("mass") else None
+    except ValueError as exc:
+        raise sec.error("components", f"{exc}") from None
+    axial, scale = _drag(sec.section("drag"), base)
+    motor_radius = motor.diameter / 2 if motor else 0.0
+    return RocketConfiguration(
+        name=str(sec.raw("name", name_default)),
+        thrust=_thrust(motor),
+        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec, components_dry),
+        aero=build.aerodynamics(airframe, axial, scale, motor_radius),
+        geometry=build.geometry(airframe, x_accel),
+        recovery=_recovery(sec.section("recovery")),
+        airframe=airframe,
+    )
+
+
+COMPONENT_TYPES = ("nose_cone", "body_tube", "transition", "fins", "mass")
+
+
+def _airframe(sec):
+    items = sec.raw("components")
+    if not isinstance(items, list) or not items:
+        raise sec.error("components", "expected a non-empty list of components")
+    bodies, fins, masses = [], [], []
+    for k, item in enumerate(items):
+        c = Section(sec.path, f"{sec.where('components')}[{k}]", item)
+        kind = c.raw("type", required=True)
+        if kind not in COMPONENT_TYPES:
+            raise c.error("type", f"unknown component type {kind!r} (known: {', '.join(COMPONENT_TYPES)})")
+        name = str(c.raw("name", f"{kind}_{k + 1}"))
+        try:
+            if kind == "mass":
+                masses.append(PointMass(name, c.number("mass", required=True), c.number("position", required=True)))
+            elif kind == "fins":
+                fins.append(_fin_set(c, name, bodies))
+            else:
+                bodies.append(_shell(c, kind, name, bodies[-1].end if bodies else 0.0))
+        except GeometryError as exc:
+            raise c.error("", str(exc)) from None
+        c.finish()
+    try:
+        return Airframe(tuple(bodies), tuple(fins), tuple(masses))
+    except GeometryError as exc:
+        raise sec.error("components", str(exc)) from None
+
+
+def _shell(c, kind, name, next_position):
+    position = c.number("position", default=next_position)
+    length = c.number("length", required=True)
+    common = dict(mass=c.number("mass", default=0.0), x_cm=c.number("x_cm"))
+    if kind == "nose_cone":
+        return Shell(name, position, length, 0.0, c.number("radius", required=True), str(c.raw("shape", "ogive")),
+                     c.number("parameter"), **common)
+    if kind == "body_tube":
+        radius = c.number("radius", required=True)
+        return Shell(name, position, length, radius, radius, **common)
+    return Shell(name, position, length, c.number("fore_radius", required=True), c.number("aft_radius", required=True),
+                 str(c.raw("shape", "conical")), c.number("parameter"), **common)
+
+
+def _fin_set(c, name, bodies):
+    position = c.number("position", required=True)
+    count = c.raw("count", required=True)
+    if not isinstance(count, int) or isinstance(count, bool) or count < 1:
+        raise c.error("count", f"expected a positive whole number, got {count!r}")
+    body_radius = c.number("body_radius")
+    if body_radius is None:
+        body_radius = max((float(b.radius(position)) for b in bodies), default=0.0)
+    common = dict(thickness=c.number("thickness", default=0.003, minimum=0.0),
+                  cant=math.radians(c.number("cant_deg", default=0.0)), mass=c.number("mass", default=0.0))
+    if c.has("points"):
+        return FinSet(name, count, tuple(map(tuple, _numbers(c, "points", c.raw("points")).tolist())), position,
+                      body_radius, **common)
+    span = c.number("span", required=True)
+    if c.has("sweep_angle_deg") and c.has("sweep"):
+        raise c.error("sweep", "give either 'sweep' (m) or 'sweep_angle_deg', not both")
+    sweep = (span * math.tan(math.radians(c.number("sweep_angle_deg"))) if c.has("sweep_angle_deg")
+             else c.number("sweep", default=0.0))
+    return FinSet.trapezoidal(name, count, c.number("root_chord", required=True), c.number("tip_chord", required=True),
+                              span, sweep, position, body_radius, **common)
+
+
+def _drag(sec, base):
+    """((C_A power on, power off) Tables or None for the estimate, scale factor)."""
     if sec is None:
-        return LaunchTower(), LaunchSite()
+        return None, 1.0
+    scale = sec.number("scale", default=1.0, positive=True)
+    given = [k for k in ("c_d", "file", "estimate") if sec.has(k)]
+    if len(given) != 1:
+        raise sec.error("c_d", "give exactly one of 'c_d' (a number), 'file' (a CSV drag curve) and 'estimate: true'")
+    if given == ["estimate"]:
+        if sec.raw("estimate") is not True:
+            raise sec.error("estimate", "expected true")
+        axial = None
+    elif given == ["c_d"]:
+        constant = Table.constant(sec.number("c_d", positive=True))
+        axial = (constant, None)
+    else:
+        axial = load_drag_curve(base / sec.raw("file"))
+    sec.finish()
+    return axial, scale
+
+
+def _launch(sec, base):
+    if sec is None:
+        return LaunchTower(), LaunchSite(), None
     tower_sec, site_sec = sec.section("tower"), sec.section("site")
+    weather = sec.raw("weather")
+    when = sec.raw("time")
+    if when is not None:
+        try:
+            when = when if isinstance(when, datetime) else datetime.fromisoformat(str(when).replace("Z", "+00:00"))
+        except ValueError:
+            raise sec.error("time", f"expected an ISO 8601 time such as 2020-02-23T16:00:00Z, got {when!r}") from None
+        when = when if when.tzinfo else when.replace(tzinfo=timezone.utc)
     sec.finish()
     tower = LaunchTower()
     if tower_sec:
@@ -295,14 +437,15 @@ def _launch(sec):
         tower = LaunchTower(tower_sec.number("length", default=0.0, minimum=0.0), math.radians(elevation),
                             math.radians(tower_sec.number("azimuth_deg", default=0.0)))
         tower_sec.finish()
-    site = LaunchSite()
+    site = LaunchSite(time=when)
     if site_sec:
         lat = site_sec.number("latitude", default=0.0)
         if not -90 <= lat <= 90:
             raise site_sec.error("latitude", f"must be within [-90, 90] degrees, got {lat:g}")
-        site = LaunchSite(lat, site_sec.number("longitude", default=0.0), site_sec.number("altitude", default=0.0))
+        site = LaunchSite(lat, site_sec.number("longitude", default=0.0), site_sec.number("altitude", default=0.0),
+                          when)
         site_sec.finish()
-    return tower, site
+    return tower, site, (str(base / weather) if weather is not None else None)
 
 
 def _integration(sec):
@@ -333,7 +476,7 @@ def load_rocket(path):
     top = Section(path, "", data if data is not None else {})
     base = path.resolve().parent
     rocket = _configuration(top, base, path.stem)
-    tower, site = _launch(top.section("launch"))
+    tower, site, weather = _launch(top.section("launch"), base)
     integration = _integration(top.section("integration"))
     stages = None
     st = top.section("stages")
@@ -350,4 +493,4 @@ def load_rocket(path):
     if scenario is not None and scenario not in SCENARIOS:
         raise top.error("scenario", f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     top.finish()
-    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, source=str(path))
+    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather, source=str(path))

@@ -66,3 +66,69 @@ def plot_flight(result, directory):
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     return [plot_path(result, directory / "flight_path.png"), plot_histories(result, directory / "histories.png")]
+
+
+def plot_profile(rocket, path):
+    """Side view of the rocket with its centres of pressure (Mach 0.3) and of mass (loaded, burnt out),
+    like OpenRocket's design view."""
+    fig, ax = plt.subplots(figsize=(10, 3))
+    frame = rocket.airframe
+    if frame is not None:
+        for body in frame.bodies:
+            x, r = body.stations()
+            ax.fill_between(x, -r, r, color="0.85", lw=0)
+            ax.plot(x, r, "k", lw=1)
+            ax.plot(x, -r, "k", lw=1)
+        for fins in frame.fins:
+            outline = np.vstack([fins.outline, fins.outline[:1]])
+            for sign in (1, -1):
+                ax.plot(fins.position + outline[:, 0], sign * (fins.body_radius + outline[:, 1]), "k", lw=1)
+    else:
+        radius = rocket.geometry.diameter / 2
+        ax.add_patch(matplotlib.patches.Rectangle((0, -radius), rocket.geometry.x_rb, 2 * radius, fc="0.85", ec="k"))
+    burn = rocket.burnout_time - rocket.ignition_time
+    x_cp = rocket.aero.x_cp({"alpha": 0.0, "mach": 0.3})
+    size = rocket.geometry.diameter / 2
+    for t, style, label in ((0.0, "o", "CM loaded"), (burn, "s", "CM burnt out")):
+        x_cm = rocket.mass_properties(t)[0][1]
+        ax.plot([x_cm], [0], style, mfc="none", mec="b", ms=10, label=f"{label} {x_cm:.3f} m")
+    ax.plot([x_cp], [0], "x", color="r", ms=12, mew=2, label=f"CP {x_cp:.3f} m")
+    x_cm0 = rocket.mass_properties(0.0)[0][1]
+    ax.set_title(f"{rocket.name}: static margin {(x_cp - x_cm0) / rocket.geometry.diameter:.2f} cal at launch")
+    ax.set_xlabel("distance from the nose tip (m)")
+    ax.set_ylabel("m")
+    ax.set_aspect("equal")
+    ax.set_ylim(-4 * size, 4 * size)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_log_overlay(result, log, launch_time, path, title=""):
+    """Simulated against measured altitude, and axial specific force during the boost."""
+    body = result.bodies[result.main]
+    h, _ = body.history()
+    liftoff = body.event("liftoff").t
+    t_sim = h[:, 0] - liftoff
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 8))
+    top.plot(log.baro_time - launch_time, log.altitude, ".", ms=2, color="k", label="measured (barometric)")
+    top.plot(t_sim, h[:, _C("z")], color="C0", label="simulated")
+    top.set_xlabel("time since launch (s)")
+    top.set_ylabel("altitude above the pad (m)")
+    top.set_title(title)
+    boost = (log.accel_time - launch_time >= -0.5) & (log.accel_time - launch_time <= 6.0)
+    bottom.plot(log.accel_time[boost] - launch_time, log.specific_force[boost, 2], lw=0.6, color="k",
+                label="measured")
+    shown = t_sim <= 6.0
+    bottom.plot(t_sim[shown], h[shown, _C("accel_z")], color="C1", label="simulated")
+    bottom.set_xlabel("time since launch (s)")
+    bottom.set_ylabel("axial specific force (m/s²)")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

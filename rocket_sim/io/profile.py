@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.io.era5 import load_era5_profile
 from rocket_sim.io.errors import InputError
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
@@ -79,13 +80,20 @@ def load_profile(path, site_altitude=0.0):
         raise InputError(path, "", str(exc)) from None
 
 
-def load_atmosphere(path, site_altitude):
-    """Atmosphere over the site from a profile file (None gives the still standard atmosphere)."""
+def load_atmosphere(path, site):
+    """Atmosphere over a LaunchSite from a profile file: CSV, YAML, or ERA5 netCDF (``.nc``, read at the
+    site's latitude, longitude and launch time). None gives the still standard atmosphere."""
     if path is None:
-        return Atmosphere(site_altitude)
-    profile = load_profile(path, site_altitude)
+        return Atmosphere(site.altitude)
+    path = Path(path)
+    if path.suffix.lower() == ".nc":
+        if site.time is None:
+            raise InputError(path, "launch.time", "reading ERA5 weather needs the launch time in the rocket description")
+        profile = load_era5_profile(path, site.latitude, site.longitude, site.time)
+    else:
+        profile = load_profile(path, site.altitude)
     try:
-        return Atmosphere(site_altitude, profile)
+        return Atmosphere(site.altitude, profile)
     except ValueError as exc:
         raise InputError(path, "altitude", str(exc)) from None
 

@@ -1,0 +1,64 @@
+"""Components to the paper's parameter tables, so the dynamics stay unchanged: C_N(alpha, Ma),
+X_cp(alpha, Ma), C_R(alpha_f, Ma), C_A(Ma) power on and off, and the geometry the model needs."""
+import math
+
+import numpy as np
+
+from rocket_sim.aero.barrowman import normal_force, roll_arm, single_fin_slope
+from rocket_sim.aero.drag import axial_curve
+from rocket_sim.core.rocket import Aerodynamics, Geometry
+from rocket_sim.core.tables import Table
+
+MACH_GRID = np.array([0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0])
+ALPHA_GRID = np.radians(np.r_[np.arange(0.0, 30.0, 1.0), np.arange(30.0, 181.0, 5.0)])
+ALPHA_F_LIMIT = math.radians(20.0)
+"""Fin angle of attack up to which C_R grows linearly; beyond, the table clamps (a crude stall)."""
+
+
+def main_fin_set(airframe):
+    """The fin set that dominates the normal force: its plane, roll arm and cant go to the model."""
+    if not airframe.fins:
+        return None
+    return max(airframe.fins, key=lambda f: single_fin_slope(f, airframe.reference_area, 0.0) * f.count)
+
+
+def geometry(airframe, x_accel=0.0):
+    fins = main_fin_set(airframe)
+    if fins is None:
+        x_f, r_f, eta = airframe.length, airframe.reference_radius, 0.0
+    else:
+        mac, _, x_mac, _ = fins.planform
+        x_f, r_f, eta = fins.position + x_mac + mac / 4, roll_arm(fins), fins.cant
+    return Geometry(x_rb=airframe.length, a_rb=airframe.reference_area, x_f=x_f, r_f=r_f, eta=eta, x_accel=x_accel)
+
+
+def normal_force_tables(airframe):
+    c_n = np.empty((ALPHA_GRID.size, MACH_GRID.size))
+    x_cp = np.empty_like(c_n)
+    for j, mach in enumerate(MACH_GRID):
+        c_n[:, j], x_cp[:, j], _ = normal_force(airframe, ALPHA_GRID, mach)
+    axes = {"alpha": ALPHA_GRID, "mach": MACH_GRID}
+    return Table(axes, c_n), Table(axes, x_cp)
+
+
+def roll_table(airframe):
+    """C_R(alpha_f, Ma) summed over the fin sets, referred to the main set's roll arm."""
+    main = main_fin_set(airframe)
+    if main is None:
+        return Table.constant(0.0)
+    slope = np.array([sum(f.count * single_fin_slope(f, airframe.reference_area, m) * roll_arm(f) / roll_arm(main)
+                          for f in airframe.fins) for m in MACH_GRID])
+    alpha_f = np.array([-ALPHA_F_LIMIT, ALPHA_F_LIMIT])
+    return Table({"alpha_f": alpha_f, "mach": MACH_GRID}, np.outer(alpha_f, slope))
+
+
+def aerodynamics(airframe, axial=None, scale=1.0, motor_radius=0.0):
+    """Aerodynamics from the components; ``axial`` = (c_a_power_on, c_a_power_off) Tables replaces the
+    drag estimate. ``scale`` multiplies the axial force either way."""
+    if axial is None:
+        on = axial_curve(airframe, MACH_GRID, powered=True, motor_radius=motor_radius)
+        off = axial_curve(airframe, MACH_GRID, powered=False, motor_radius=motor_radius)
+        axial = (Table({"mach": MACH_GRID}, on), Table({"mach": MACH_GRID}, off))
+    c_a, c_a_off = (t.scaled(scale) if t is not None else None for t in axial)
+    c_n, x_cp = normal_force_tables(airframe)
+    return Aerodynamics(c_a=c_a, c_n=c_n, x_cp=x_cp, c_r=roll_table(airframe), c_a_power_off=c_a_off)

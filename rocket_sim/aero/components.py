@@ -1,0 +1,256 @@
+"""Rocket components as geometry: bodies of revolution (nose cones, tubes, transitions), fin sets and
+point masses. Positions are from the nose tip, aft positive; lengths in m, masses in kg.
+
+A nose cone is a transition from radius 0; every body of revolution has a normalised shape
+f(xi), xi in [0, 1] from its fore to its aft end, with radius r = r_fore + (r_aft - r_fore) f(xi).
+"""
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+SAMPLES = 401
+"""Points along a body (odd, for Simpson's rule) for volumes, areas and inertias."""
+
+
+def _conical(xi, k, length, radius):
+    return xi
+
+
+def _ogive(xi, k, length, radius):
+    # Secant ogive through the tip and the base (k = 1: tangent ogive): an arc of a circle of radius
+    # rho whose centre lies y0 below the axis, over a chord of length length / k.
+    if k < 1e-3 or radius == 0:
+        return xi
+    rho = math.sqrt((length**2 + radius**2) * ((2 - k) ** 2 * length**2 + k**2 * radius**2) / (4 * k**2 * radius**2))
+    arc = length / k
+    y0 = math.sqrt(max(rho**2 - arc**2, 0.0))
+    return (np.sqrt(np.clip(rho**2 - (arc - xi * length) ** 2, 0, None)) - y0) / radius
+
+
+def _parabolic(xi, k, length, radius):
+    return (2 * xi - k * xi**2) / (2 - k)
+
+
+def _elliptical(xi, k, length, radius):
+    return np.sqrt(np.clip(1 - (1 - xi) ** 2, 0, None))
+
+
+def _power(xi, k, length, radius):
+    return xi**k
+
+
+def _haack(xi, k, length, radius):
+    theta = np.arccos(np.clip(1 - 2 * xi, -1, 1))
+    return np.sqrt(np.clip(theta - np.sin(2 * theta) / 2 + k * np.sin(theta) ** 3, 0, None) / math.pi)
+
+
+SHAPES = {
+    "conical": (_conical, 0.0),
+    "ogive": (_ogive, 1.0),
+    "tangent_ogive": (_ogive, 1.0),
+    "parabolic": (_parabolic, 1.0),
+    "elliptical": (_elliptical, 0.0),
+    "power_series": (_power, 0.5),
+    "haack": (_haack, 0.0),
+    "von_karman": (_haack, 0.0),
+    "lv_haack": (_haack, 1 / 3),
+}
+"""Shape name -> (normalised profile f(xi, parameter, length, radius), default parameter)."""
+
+
+class GeometryError(ValueError):
+    """A component whose geometry is impossible; the message names the component."""
+
+
+@dataclass(frozen=True)
+class Shell:
+    """A body of revolution: nose cone (fore_radius 0), body tube (equal radii) or transition.
+
+    mass : kg, spread over the surface (a thin shell) unless ``x_cm`` places it.
+    """
+    name: str
+    position: float
+    length: float
+    fore_radius: float
+    aft_radius: float
+    shape: str = "conical"
+    parameter: float = None
+    mass: float = 0.0
+    x_cm: float = None
+
+    def __post_init__(self):
+        if not self.length > 0:
+            raise GeometryError(f"{self.name}: length must be positive, got {self.length:g}")
+        if self.fore_radius < 0 or self.aft_radius < 0 or max(self.fore_radius, self.aft_radius) <= 0:
+            raise GeometryError(f"{self.name}: radii must be non-negative and not both zero")
+        if self.shape not in SHAPES:
+            raise GeometryError(f"{self.name}: unknown shape '{self.shape}' (known: {', '.join(SHAPES)})")
+        if self.mass < 0:
+            raise GeometryError(f"{self.name}: mass must not be negative")
+
+    @property
+    def end(self):
+        return self.position + self.length
+
+    def radius(self, x):
+        """Radius (m) at body stations x (m from the nose tip), zero outside the component."""
+        x = np.asarray(x, dtype=float)
+        xi = np.clip((x - self.position) / self.length, 0.0, 1.0)
+        profile, default = SHAPES[self.shape]
+        k = default if self.parameter is None else self.parameter
+        f = profile(xi, k, self.length, abs(self.aft_radius - self.fore_radius))
+        r = self.fore_radius + (self.aft_radius - self.fore_radius) * f
+        return np.where((x >= self.position) & (x <= self.end), r, 0.0)
+
+    def stations(self):
+        x = np.linspace(self.position, self.end, SAMPLES)
+        return x, self.radius(x)
+
+
+@dataclass(frozen=True)
+class FinSet:
+    """``count`` identical flat fins. ``points``: the fin outline, (x aft from the root leading edge,
+    y outwards from the body), starting at (0, 0) and returning to the root (y = 0) at the trailing edge.
+    ``position`` is the root leading edge; ``cant`` in rad."""
+    name: str
+    count: int
+    points: tuple
+    position: float
+    body_radius: float
+    thickness: float = 0.003
+    cant: float = 0.0
+    mass: float = 0.0
+
+    def __post_init__(self):
+        pts = np.asarray(self.points, dtype=float)
+        if self.count < 1:
+            raise GeometryError(f"{self.name}: count must be at least 1")
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
+            raise GeometryError(f"{self.name}: the outline needs at least three (x, y) points")
+        if np.any(pts[:, 1] < 0):
+            raise GeometryError(f"{self.name}: outline points must not go inside the body (y < 0)")
+        if self.span <= 0:
+            raise GeometryError(f"{self.name}: span must be positive")
+        if self.area <= 0:
+            raise GeometryError(f"{self.name}: the outline encloses no area")
+        if self.body_radius <= 0 or self.thickness < 0 or self.mass < 0:
+            raise GeometryError(f"{self.name}: body radius must be positive, thickness and mass not negative")
+
+    @classmethod
+    def trapezoidal(cls, name, count, root_chord, tip_chord, span, sweep, position, body_radius, **kw):
+        """``sweep``: distance (m) from the root to the tip leading edge, aft positive."""
+        for label, value in (("root chord", root_chord), ("span", span)):
+            if not value > 0:
+                raise GeometryError(f"{name}: {label} must be positive, got {value:g}")
+        if tip_chord < 0:
+            raise GeometryError(f"{name}: tip chord must not be negative, got {tip_chord:g}")
+        points = ((0.0, 0.0), (sweep, span), (sweep + tip_chord, span), (root_chord, 0.0))
+        return cls(name, count, points, position, body_radius, **kw)
+
+    @property
+    def outline(self):
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def span(self):
+        return float(self.outline[:, 1].max())
+
+    @property
+    def area(self):
+        x, y = self.outline.T
+        return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+    @cached_property
+    def chords(self):
+        """Spanwise stations y and, at each, the leading-edge x and the chord (m)."""
+        pts = self.outline
+        ys = np.linspace(0.0, self.span, SAMPLES)
+        lead, chord = np.empty(SAMPLES), np.empty(SAMPLES)
+        closed = np.vstack([pts, pts[:1]])
+        for i, yy in enumerate(ys):
+            xs = []
+            for (x0, y0), (x1, y1) in zip(closed[:-1], closed[1:]):
+                if (y0 - yy) * (y1 - yy) <= 0 and y0 != y1:
+                    xs.append(x0 + (yy - y0) * (x1 - x0) / (y1 - y0))
+                elif y0 == y1 == yy:
+                    xs += [x0, x1]
+            lead[i], chord[i] = (min(xs), max(xs) - min(xs)) if xs else (0.0, 0.0)
+        return ys, lead, chord
+
+    @cached_property
+    def planform(self):
+        """Mean aerodynamic chord (m), its spanwise station (m) and leading edge (m from the root LE),
+        and the midchord sweep angle (rad)."""
+        ys, lead, chord = self.chords
+        area = np.trapezoid(chord, ys)
+        mac = np.trapezoid(chord**2, ys) / area
+        y_mac = np.trapezoid(ys * chord, ys) / area
+        x_mac = np.trapezoid(lead * chord, ys) / area
+        mid_root, mid_tip = lead[0] + chord[0] / 2, lead[-1] + chord[-1] / 2
+        return mac, y_mac, x_mac, math.atan2(mid_tip - mid_root, self.span)
+
+    @cached_property
+    def centroid(self):
+        """Area centroid (x from the root LE, y from the root)."""
+        ys, lead, chord = self.chords
+        area = np.trapezoid(chord, ys)
+        return np.trapezoid((lead + chord / 2) * chord, ys) / area, np.trapezoid(ys * chord, ys) / area
+
+
+@dataclass(frozen=True)
+class PointMass:
+    """A concentrated mass (avionics, parachute, ballast) at ``position``."""
+    name: str
+    mass: float
+    position: float
+
+    def __post_init__(self):
+        if self.mass < 0:
+            raise GeometryError(f"{self.name}: mass must not be negative")
+
+
+@dataclass(frozen=True)
+class Airframe:
+    """The components of one rocket, bodies ordered from the nose."""
+    bodies: tuple
+    fins: tuple = ()
+    masses: tuple = field(default_factory=tuple)
+
+    def __post_init__(self):
+        if not self.bodies:
+            raise GeometryError("an airframe needs at least one body component (nose cone, tube, transition)")
+        first = self.bodies[0]
+        if abs(first.position) > 1e-9:
+            raise GeometryError(f"{first.name}: the first body must start at the nose tip (position 0)")
+        for prev, cur in zip(self.bodies[:-1], self.bodies[1:]):
+            if cur.position < prev.end - 1e-6:
+                raise GeometryError(f"{cur.name}: overlaps {prev.name} (starts at {cur.position:g} m, "
+                                    f"{prev.name} ends at {prev.end:g} m)")
+            if cur.position > prev.end + 1e-6:
+                raise GeometryError(f"{cur.name}: leaves a gap after {prev.name} (starts at {cur.position:g} m, "
+                                    f"{prev.name} ends at {prev.end:g} m)")
+            if abs(cur.fore_radius - prev.aft_radius) > 1e-4:
+                raise GeometryError(f"{cur.name}: fore radius {cur.fore_radius:g} m does not meet {prev.name}'s "
+                                    f"aft radius {prev.aft_radius:g} m")
+        for fin in self.fins:
+            root_end = fin.position + fin.outline[:, 0].max()
+            if fin.position < 0 or root_end > self.length + 1e-6:
+                raise GeometryError(f"{fin.name}: the fins ({fin.position:g} to {root_end:g} m) are not on the "
+                                    f"airframe (0 to {self.length:g} m)")
+
+    @property
+    def length(self):
+        return self.bodies[-1].end
+
+    @property
+    def reference_radius(self):
+        return max(max(b.fore_radius, b.aft_radius) for b in self.bodies)
+
+    @property
+    def reference_area(self):
+        return math.pi * self.reference_radius**2
+
+    def radius_at(self, x):
+        return max(float(b.radius(x)) for b in self.bodies)

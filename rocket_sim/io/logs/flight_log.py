@@ -1,0 +1,50 @@
+"""The common form of a recorded flight: specific force on body axes, rates, pressure or altitude,
+each channel with its own time base (s from the start of the recording), SI units.
+
+Body axes as in the simulator: x yaw, y pitch, z roll (nose forwards); a channel a unit does not
+record is None, and a missing accelerometer axis is NaN.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+G0 = 9.80665
+
+
+@dataclass
+class FlightLog:
+    source: str
+    accel_time: np.ndarray = None
+    specific_force: np.ndarray = None
+    """(n, 3) m/s^2, what the accelerometer measures: +g along the roll axis at rest on the pad."""
+    gyro_time: np.ndarray = None
+    angular_rate: np.ndarray = None
+    """(n, 3) rad/s."""
+    baro_time: np.ndarray = None
+    pressure: np.ndarray = None
+    """Pa."""
+    altitude: np.ndarray = None
+    """m above the launch site."""
+    events: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+
+    @property
+    def launch_time(self):
+        return detect_launch(self.accel_time, self.specific_force[:, 2])
+
+    def apogee(self):
+        """(time s, altitude m) of the highest altitude sample."""
+        k = int(np.nanargmax(self.altitude))
+        return float(self.baro_time[k]), float(self.altitude[k])
+
+
+def detect_launch(t, axial, threshold=3.0 * G0, rise=1.5 * G0):
+    """Time of launch from the axial specific force (m/s^2): the first sample above ``threshold``
+    marks the boost; the launch is the last sample before it still below ``rise`` (about 0.5 g above
+    the pad reading), which finds the start of the rise rather than a point part-way up it."""
+    above = np.flatnonzero(axial > threshold)
+    if above.size == 0:
+        raise ValueError(f"no launch in the log: the axial specific force never exceeds {threshold / G0:.1f} g")
+    first = above[0]
+    quiet = np.flatnonzero(axial[:first] < rise)
+    return float(t[quiet[-1]] if quiet.size else t[first])
