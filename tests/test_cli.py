@@ -62,3 +62,10 @@ def test_demo_runs_on_embedded_defaults(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "Apogee altitude" in out.stdout
     assert (tmp_path / "demo" / "flight_path.png").exists()
+
+
+def test_describe_prints_margin_and_draws_the_profile(tmp_path):
+    out = run("describe", "launch_configs/rockets/ndrt_2020.yaml", "--plot", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert "margin (cal)" in out.stdout and "C_N_alpha" in out.stdout
+    assert (tmp_path / "ndrt_2020_profile.png").read_bytes()[:4] == b"\x89PNG"
