@@ -55,6 +55,7 @@ class Table:
         if not np.all(np.isfinite(values)):
             raise TableError("values contain NaN or infinite entries")
         self.grids = [g.tolist() for g in grids]
+        self._np_grids = grids
         self.values = values
         self._flat = values.ravel().tolist()
         self._strides = [int(np.prod(shape[k + 1:])) for k in range(len(shape))]
@@ -75,6 +76,28 @@ class Table:
                       [(off + i * stride + step, cw * w) for off, cw in corners if w > 0.0]
         flat = self._flat
         return sum(flat[off] * cw for off, cw in corners)
+
+    def many(self, point):
+        """Values at arrays of coordinates: ``point`` maps axis name to an (n,) array; returns (n,)."""
+        if not self.axis_names:
+            return np.full(np.shape(next(iter(point.values()))), self._flat[0])
+        offsets, weights = None, None
+        for name, grid, stride in zip(self.axis_names, self._np_grids, self._strides):
+            x = np.asarray(point[name], dtype=float)
+            if grid.size == 1:
+                i, w = np.zeros(x.shape, dtype=int), np.zeros(x.shape)
+            else:
+                i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
+                w = np.clip((x - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
+            step = stride if grid.size > 1 else 0
+            lo, hi = i * stride, i * stride + step
+            if offsets is None:
+                offsets, weights = [lo, hi], [1.0 - w, w]
+            else:
+                offsets = [o + lo for o in offsets] + [o + hi for o in offsets]
+                weights = [c * (1.0 - w) for c in weights] + [c * w for c in weights]
+        flat = self.values.ravel()
+        return sum(flat[o] * c for o, c in zip(offsets, weights))
 
     def scaled(self, factor):
         """The same table with every value multiplied by ``factor``."""
@@ -116,14 +139,25 @@ class ColumnTable:
     def __call__(self, x):
         """(values, slopes) at x: two lists ordered as ``names``."""
         grid = self._grid
-        if x <= grid[0]:
+        if x < grid[0]:
             return self._rows[0], self._zero
-        if x >= grid[-1]:
+        if x > grid[-1]:
             return self._rows[-1], self._zero
-        i = bisect_right(grid, x) - 1
+        i = min(bisect_right(grid, x) - 1, len(grid) - 2)
         w = (x - grid[i]) / (grid[i + 1] - grid[i])
         a, b = self._rows[i], self._rows[i + 1]
         return [ai + w * (bi - ai) for ai, bi in zip(a, b)], self._slopes[i]
+
+    def many(self, x):
+        """(values (n, k), slopes (n, k)) at an (n,) array, clamped (slope zero beyond the ends)."""
+        x = np.asarray(x, dtype=float)
+        grid = self.axis
+        i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
+        w = np.clip((x - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
+        lo, hi = self.data[i], self.data[i + 1]
+        slopes = (hi - lo) / (grid[i + 1] - grid[i])[:, None]
+        outside = (x < grid[0]) | (x > grid[-1])
+        return lo + w[:, None] * (hi - lo), np.where(outside[:, None], 0.0, slopes)
 
     def column(self, name):
         return self.data[:, self.names.index(name)]

@@ -1,4 +1,5 @@
-"""Atmosphere profiles from CSV or YAML files.
+"""Atmosphere profiles from CSV or YAML files, radiosonde soundings (SHARPpy/SARS, Wyoming TEXT:LIST,
+recognised by their content) and ERA5 netCDF.
 
 Columns (CSV header or YAML keys, each a list): ``altitude`` (m above mean sea level) or ``height``
 (m above the launch site); ``wind_east`` and ``wind_north`` (m/s, the air's velocity), or
@@ -13,14 +14,14 @@ import yaml
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.io.era5 import load_era5_profile
+from rocket_sim.io import soundings
 from rocket_sim.io.errors import InputError
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
 
 
-def _read_columns(path):
-    text = path.read_text()
+def _read_columns(path, text):
     if path.suffix.lower() in (".yaml", ".yml"):
         try:
             data = yaml.safe_load(text)
@@ -46,9 +47,14 @@ def load_profile(path, site_altitude=0.0):
     """Read a profile file into a Profile (altitudes above mean sea level)."""
     path = Path(path)
     try:
-        columns = _read_columns(path)
+        text = path.read_text(errors="replace")
     except OSError as exc:
         raise InputError(path, "", f"cannot read profile ({exc.strerror})") from None
+    if soundings.is_sharppy(text):
+        return soundings.parse_sharppy(path, text)
+    if soundings.is_wyoming(text):
+        return soundings.parse_wyoming(path, text)
+    columns = _read_columns(path, text)
     unknown = sorted(set(columns) - set(KNOWN))
     if unknown:
         raise InputError(path, unknown[0], f"unknown column (known: {', '.join(KNOWN)})")

@@ -1,0 +1,1 @@
+"""Stochastic layer: noisy rocket parameters, learned wind uncertainty, Monte Carlo."""
