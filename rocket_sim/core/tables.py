@@ -34,6 +34,14 @@ def _bracket(axis, x):
     return i, (x - axis[i]) / (axis[i + 1] - axis[i])
 
 
+def bracket_many(grid, x):
+    """Segment indices i and weights w in [0, 1] of the points x on an increasing grid (clamped)."""
+    i = np.searchsorted(grid, x, side="right") - 1
+    np.minimum(np.maximum(i, 0, out=i), grid.size - 2, out=i)
+    w = (x - grid[i]) / (grid[i + 1] - grid[i])
+    return i, np.minimum(np.maximum(w, 0.0, out=w), 1.0, out=w)
+
+
 class Table:
     """Multilinear interpolation over named axes, clamped at the table edges.
 
@@ -81,16 +89,16 @@ class Table:
         """Values at arrays of coordinates: ``point`` maps axis name to an (n,) array; returns (n,)."""
         if not self.axis_names:
             return np.full(np.shape(next(iter(point.values()))), self._flat[0])
+        if len(self.axis_names) == 1:
+            grid = self._np_grids[0]
+            x = point[self.axis_names[0]]
+            return np.interp(x, grid, self.values) if grid.size > 1 else np.full(np.shape(x), self._flat[0])
         offsets, weights = None, None
         for name, grid, stride in zip(self.axis_names, self._np_grids, self._strides):
-            x = np.asarray(point[name], dtype=float)
             if grid.size == 1:
-                i, w = np.zeros(x.shape, dtype=int), np.zeros(x.shape)
-            else:
-                i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
-                w = np.clip((x - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
-            step = stride if grid.size > 1 else 0
-            lo, hi = i * stride, i * stride + step
+                continue
+            i, w = bracket_many(grid, point[name])
+            lo, hi = i * stride, i * stride + stride
             if offsets is None:
                 offsets, weights = [lo, hi], [1.0 - w, w]
             else:
@@ -134,6 +142,7 @@ class ColumnTable:
         self._rows = data.tolist()
         slopes = np.diff(data, axis=0) / np.diff(grid)[:, None]
         self._slopes = slopes.tolist()
+        self._np_slopes = slopes
         self._zero = [0.0] * len(self.names)
 
     def __call__(self, x):
@@ -150,14 +159,14 @@ class ColumnTable:
 
     def many(self, x):
         """(values (n, k), slopes (n, k)) at an (n,) array, clamped (slope zero beyond the ends)."""
-        x = np.asarray(x, dtype=float)
-        grid = self.axis
-        i = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
-        w = np.clip((x - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
-        lo, hi = self.data[i], self.data[i + 1]
-        slopes = (hi - lo) / (grid[i + 1] - grid[i])[:, None]
-        outside = (x < grid[0]) | (x > grid[-1])
-        return lo + w[:, None] * (hi - lo), np.where(outside[:, None], 0.0, slopes)
+        i, w = bracket_many(self.axis, x)
+        lo = self.data[i]
+        slopes = self._np_slopes[i]
+        values = lo + w[:, None] * (self.data[i + 1] - lo)
+        outside = (x < self.axis[0]) | (x > self.axis[-1])
+        if outside.any():
+            slopes = np.where(outside[:, None], 0.0, slopes)
+        return values, slopes
 
     def column(self, name):
         return self.data[:, self.names.index(name)]

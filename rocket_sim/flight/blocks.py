@@ -111,29 +111,40 @@ def _phase(config, t):
     return "powered" if config.ignition_time <= t < config.burnout_time else "coast"
 
 
+def descent_plan(recovery, failed=False):
+    """The steps of the descent (Table 5), shared by the single-flight and batch engines:
+    ("fall_to", altitude, name) until a deployment altitude, ("wait", seconds, name) for a deployment
+    delay, ("deploy", Parachute). A failed deployment has no steps: ballistic to the ground."""
+    steps = []
+    for chute in () if failed else recovery.parachutes:
+        if not chute.at_apogee:
+            steps.append(("fall_to", chute.deploy_altitude, f"{chute.name}_trigger"))
+        if chute.delay > 0:
+            steps.append(("wait", chute.delay, f"{chute.name}_delay"))
+        steps.append(("deploy", chute, chute.name))
+    return steps
+
+
 def descend(body, config, atmosphere, start, integration, gravity, failed=False):
     """From apogee to the ground: under each parachute in turn (Table 5), or ballistic in six degrees
     of freedom if the deployment failed."""
-    rocket = RocketModel(config, atmosphere, gravity=gravity)
-    chutes = () if failed else config.recovery.parachutes
+    model, state, phase = RocketModel(config, atmosphere, gravity=gravity), start, "ballistic"
     if failed and config.recovery.parachutes:
         body.events.append(FlightEvent("parachute_failure", start.t, start.position, start.velocity, body.name))
-    model, state, phase = rocket, start, "ballistic"
-    for chute in chutes:
-        if not chute.at_apogee and state.position[2] > chute.deploy_altitude:
-            below = Event(f"{chute.name}_trigger", lambda t, y, h=chute.deploy_altitude: y[2] - h,
-                          terminal=True, direction=-1)
-            _, state, status = run_block(body, phase, model, state, [ground_event(), below], integration)
-            if status == "landed":
-                return state
-        if chute.delay > 0:
-            _, state, status = run_block(body, phase, model, state,
-                                         [ground_event(), time_event(f"{chute.name}_delay", state.t + chute.delay)],
-                                         integration)
-            if status == "landed":
-                return state
-        body.events.append(FlightEvent(chute.name, state.t, state.position, state.velocity, body.name))
-        mass = config.mass_at(state.t)
-        model, phase = ParachuteModel(mass, chute.c_d * chute.area, atmosphere, gravity=gravity), chute.name
+    for kind, value, name in descent_plan(config.recovery, failed):
+        if kind == "deploy":
+            body.events.append(FlightEvent(name, state.t, state.position, state.velocity, body.name))
+            model = ParachuteModel(config.mass_at(state.t), value.c_d * value.area, atmosphere, gravity=gravity)
+            phase = name
+            continue
+        if kind == "fall_to":
+            if state.position[2] <= value:
+                continue
+            stop = Event(name, lambda t, y, h=value: y[2] - h, terminal=True, direction=-1)
+        else:
+            stop = time_event(name, state.t + value)
+        _, state, status = run_block(body, phase, model, state, [ground_event(), stop], integration)
+        if status == "landed":
+            return state
     _, state, _ = run_block(body, phase, model, state, [ground_event()], integration)
     return state

@@ -1,0 +1,245 @@
+"""The rocket and parachute models of rocket_model.py and parachute_model.py, vectorised over a batch
+of flights that share a parameter database but each have their own noise coefficients and wind.
+
+The physics is that of the scalar models (their docstrings list the departures from the printed
+paper); tests hold the two to the integrator's tolerance. Arrays are (n,) per flight, or (n, 3).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocket_sim.core.constants import GAMMA_AIR, G_UNIVERSAL, M_EARTH, MU_0, R_AIR, R_EARTH, SUTHERLAND_C, THETA_0
+from rocket_sim.core.rocket_model import ALPHA_TOLERANCE, MAX_ALPHA_ITERATIONS
+from rocket_sim.core.tables import bracket_many
+
+
+@dataclass
+class RowParameters:
+    """Per-flight noise coefficients (multiplicative, 1 = nominal) and offsets, shape (n,).
+
+    wind : (n, G, 3) wind on the atmosphere's altitude grid (m/s, ENU).
+    rail : (n, 3) tower directions.
+    """
+    c_a: np.ndarray
+    c_n: np.ndarray
+    x_cp: np.ndarray
+    c_r: np.ndarray
+    eta: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    thrust: np.ndarray
+    wind: np.ndarray
+    rail: np.ndarray
+
+
+def _gravity(altitude_msl):
+    r = R_EARTH + altitude_msl
+    return G_UNIVERSAL * M_EARTH / (r * r)
+
+
+def _rotation(q):
+    """(n, 3, 3) rotation matrices of (n, 4) quaternions."""
+    s, x, y, z = q.T
+    r = np.empty((q.shape[0], 3, 3))
+    xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
+    r[:, 0, 0] = 1 - 2 * (yy + zz)
+    r[:, 0, 1] = 2 * (xy - sz)
+    r[:, 0, 2] = 2 * (xz + sy)
+    r[:, 1, 0] = 2 * (xy + sz)
+    r[:, 1, 1] = 1 - 2 * (xx + zz)
+    r[:, 1, 2] = 2 * (yz - sx)
+    r[:, 2, 0] = 2 * (xz - sy)
+    r[:, 2, 1] = 2 * (yz + sx)
+    r[:, 2, 2] = 1 - 2 * (xx + yy)
+    return r
+
+
+class BatchAtmosphere:
+    """Density and temperature from an Atmosphere's table, shared; wind (n, G, 3) per flight on its own
+    altitude grid ``wind_grid`` (G,) m above mean sea level, linearly interpolated and held beyond."""
+
+    def __init__(self, atmosphere, wind_grid, wind):
+        table = atmosphere.table
+        self.site_altitude = atmosphere.site_altitude
+        self.grid = table.axis
+        self.density = table.column("density")
+        self.temperature = table.column("temperature")
+        self.wind_grid = np.asarray(wind_grid, dtype=float)
+        self.wind = wind
+
+    def __call__(self, z, rows):
+        """(density, temperature, wind (k, 3), altitude MSL) at heights z above the pad."""
+        h = z + self.site_altitude
+        i, w = bracket_many(self.grid, h)
+        rho = self.density[i] + w * (self.density[i + 1] - self.density[i])
+        temp = self.temperature[i] + w * (self.temperature[i + 1] - self.temperature[i])
+        if self.wind_grid.size == 1:
+            return rho, temp, self.wind[rows, 0], h
+        j, wj = bracket_many(self.wind_grid, h)
+        lo, hi = self.wind[rows, j], self.wind[rows, j + 1]
+        return rho, temp, lo + wj[:, None] * (hi - lo), h
+
+
+class BatchRocketModel:
+    """Six-degree-of-freedom rockets, y (n, 13) = [X, Q, P, L]; ``on_rail`` constrains them to their
+    towers (RowParameters.rail) as the scalar model's rail does."""
+
+    def __init__(self, config, atmosphere, params, on_rail=False):
+        self.config = config
+        self.atm = atmosphere
+        self.p = params
+        self.on_rail = on_rail
+        aero = config.aero
+        self._c_a_cos = "alpha" not in aero.c_a.axis_names
+        self._c_a_off_cos = aero.c_a_power_off is not None and "alpha" not in aero.c_a_power_off.axis_names
+        self._iterate = "alpha" in aero.x_cp.axis_names
+        n = aero.n_fin_points
+        theta = 2 * np.pi * np.arange(n) / n
+        self._fin_cos, self._fin_sin = np.cos(theta), np.sin(theta)
+        geo = config.geometry
+        self._eta_total = geo.eta + params.eta  # (N,)
+
+    def mass_properties(self, t, rows):
+        tm = t - self.config.ignition_time
+        values, slopes = self.config.mass_properties.many(tm)
+        ms, isc = self.p.mass[rows], self.p.inertia[rows]
+        mass, x_cm = values[:, 0] * ms, values[:, 1]
+        inertia = values[:, 2:5] * (isc * ms)[:, None]
+        return mass, slopes[:, 0] * ms, x_cm, inertia, values[:, 5] * ms
+
+    def state(self, position, quaternion, velocity, omega, t, rows):
+        mass, _, _, inertia, _ = self.mass_properties(t, rows)
+        r = _rotation(quaternion)
+        wb = np.einsum("nji,nj->ni", r, omega)
+        angular = np.einsum("nij,nj->ni", r, inertia * wb)
+        return np.concatenate([position, quaternion, mass[:, None] * velocity, angular], axis=1)
+
+    @staticmethod
+    def normalise(y):
+        y = y.copy()
+        y[:, 3:7] /= np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
+        return y
+
+    def __call__(self, t, y, rows):
+        cfg, p = self.config, self.p
+        aero, geo = cfg.aero, cfg.geometry
+        tm = t - cfg.ignition_time
+        mass, mdot, x_cm, inertia, c_da = self.mass_properties(t, rows)
+        thrust = np.where(tm >= 0, cfg.thrust.many(tm)[0][:, 0], 0.0) * p.thrust[rows]
+        rho, temp, wind, h = self.atm(y[:, 2], rows)
+        q = y[:, 3:7]
+        r = _rotation(q)
+        v = y[:, 7:10] / mass[:, None]
+        air = np.einsum("nji,nj->ni", r, v - wind)
+        if self.on_rail:
+            omega = np.zeros_like(air)
+        else:
+            omega = np.einsum("nji,nj->ni", r, y[:, 10:13]) / inertia
+        sound = np.sqrt(GAMMA_AIR * R_AIR * temp)
+        ax, ay, az = air.T
+        wx, wy, wz = omega.T
+        speed = np.sqrt(ax * ax + ay * ay + az * az)
+        safe = np.where(speed > 0, speed, 1.0)
+        alpha = np.where(speed > 0, np.arccos(np.minimum(np.maximum(az / safe, -1.0), 1.0)), 0.0)
+        point = {"alpha": alpha, "mach": speed / sound}
+        converged = np.zeros(alpha.shape, dtype=bool)
+        for _ in range(MAX_ALPHA_ITERATIONS):
+            x_cp = aero.x_cp.many(point) * p.x_cp[rows]
+            arm = x_cp - x_cm
+            cx, cy = ax - wy * arm, ay + wx * arm
+            speed = np.sqrt(cx * cx + cy * cy + az * az)
+            safe = np.where(speed > 0, speed, 1.0)
+            new_alpha = np.where(speed > 0, np.arccos(np.minimum(np.maximum(az / safe, -1.0), 1.0)), 0.0)
+            converged = np.abs(new_alpha - point["alpha"]) < ALPHA_TOLERANCE
+            point = {"alpha": new_alpha, "mach": speed / sound}
+            if not self._iterate or converged.all():
+                break
+        mu = MU_0 * (THETA_0 + SUTHERLAND_C) / (temp + SUTHERLAND_C) * (temp / THETA_0) ** 1.5
+        point["re"] = rho * speed * geo.x_rb / mu
+        qa = 0.5 * rho * speed * speed * geo.a_rb
+        cos_alpha = np.where(speed > 0, az / safe, 1.0)
+        if aero.c_a_power_off is None:
+            c_a = aero.c_a.many(point) * (cos_alpha if self._c_a_cos else 1.0)
+        else:
+            on = aero.c_a.many(point) * (cos_alpha if self._c_a_cos else 1.0)
+            off = aero.c_a_power_off.many(point) * (cos_alpha if self._c_a_off_cos else 1.0)
+            c_a = np.where(thrust > 0, on, off)
+        f_axial = thrust - qa * c_a * p.c_a[rows]
+
+        zf = -(geo.x_f - x_cm)
+        fx, fy = geo.r_f * self._fin_cos[None, :], geo.r_f * self._fin_sin[None, :]
+        eta = self._eta_total[rows][:, None]
+        ce, se = np.cos(eta), np.sin(eta)
+        nx, ny, nz = -self._fin_sin[None, :] * ce, self._fin_cos[None, :] * ce, -se
+        ux = ax[:, None] + (wy * zf)[:, None] - wz[:, None] * fy
+        uy = ay[:, None] + wz[:, None] * fx - (wx * zf)[:, None]
+        uz = az[:, None] + wx[:, None] * fy - wy[:, None] * fx
+        u = np.sqrt(ux * ux + uy * uy + uz * uz)
+        us = np.where(u > 0, u, 1.0)
+        alpha_f = np.mean(np.where(u > 0, -np.arcsin(np.minimum(np.maximum((ux * nx + uy * ny + uz * nz) / us, -1.0), 1.0)), 0.0), axis=1)
+        v_f = np.mean(u, axis=1)
+        point["alpha_f"] = alpha_f
+
+        n = y.shape[0]
+        if self.on_rail:
+            fnx = fny = np.zeros(n)
+            torque = np.zeros((n, 3))
+        else:
+            perp = np.sqrt(cx * cx + cy * cy)
+            fn = np.where(perp > 0, qa * aero.c_n.many(point) * p.c_n[rows] / np.where(perp > 0, perp, 1.0), 0.0)
+            fnx, fny = -fn * cx, -fn * cy
+            roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * p.c_r[rows] * geo.r_f
+            torque = np.stack([arm * fny - c_da * wx, -arm * fnx - c_da * wy, roll], axis=1)
+        force = np.einsum("nij,nj->ni", r, np.stack([fnx, fny, f_axial], axis=1))
+        force[:, 2] -= mass * _gravity(h)
+        dydt = np.empty_like(y)
+        dydt[:, 0:3] = v
+        if self.on_rail:
+            e = p.rail[rows]
+            along = np.einsum("ni,ni->n", force, e)
+            v_along = np.einsum("ni,ni->n", v, e)
+            held = (v_along <= 0) & (along <= 0)
+            along = np.where(held, 0.0, along + mdot * v_along)
+            dydt[:, 3:7] = 0.0
+            dydt[:, 7:10] = along[:, None] * e
+            dydt[:, 10:13] = 0.0
+        else:
+            w_world = np.einsum("nij,nj->ni", r, omega)
+            qv = q[:, 1:]
+            dydt[:, 3] = -0.5 * np.einsum("ni,ni->n", w_world, qv)
+            wx_, wy_, wz_ = w_world.T
+            vx_, vy_, vz_ = qv.T
+            dydt[:, 4] = 0.5 * (q[:, 0] * wx_ + wy_ * vz_ - wz_ * vy_)
+            dydt[:, 5] = 0.5 * (q[:, 0] * wy_ + wz_ * vx_ - wx_ * vz_)
+            dydt[:, 6] = 0.5 * (q[:, 0] * wz_ + wx_ * vy_ - wy_ * vx_)
+            dydt[:, 7:10] = force + mdot[:, None] * v
+            dydt[:, 10:13] = np.einsum("nij,nj->ni", r, torque)
+        return dydt
+
+    def velocity(self, t, y, rows):
+        return y[:, 7:10] / self.mass_properties(t, rows)[0][:, None]
+
+
+class BatchParachuteModel:
+    """Point masses under drag areas, y (n, 6) = [X, P]; mass (N,) and c_d_area (N,) per flight."""
+
+    def __init__(self, mass, c_d_area, atmosphere):
+        self.mass, self.c_d_area, self.atm = mass, c_d_area, atmosphere
+
+    def state(self, position, velocity, rows):
+        return np.concatenate([position, self.mass[rows][:, None] * velocity], axis=1)
+
+    def __call__(self, t, y, rows):
+        m = self.mass[rows]
+        rho, _, wind, h = self.atm(y[:, 2], rows)
+        v = y[:, 3:6] / m[:, None]
+        u = v - wind
+        k = -0.5 * rho * np.linalg.norm(u, axis=1) * self.c_d_area[rows]
+        out = np.empty_like(y)
+        out[:, 0:3] = v
+        out[:, 3:6] = k[:, None] * u
+        out[:, 5] -= m * _gravity(h)
+        return out
+
+    def velocity(self, t, y, rows):
+        return y[:, 3:6] / self.mass[rows][:, None]

@@ -1,0 +1,189 @@
+"""Runge-Kutta-Fehlberg 4(5) over a batch of independent systems, each with its own time, step size
+and events: the same method, error norm and step control as rocket_sim.core.rkf45, row by row, so a
+system integrated in a batch follows the steps it would take alone.
+
+The derivative takes the rows it is asked about: f(t (k,), y (k, m), rows (k,)) -> (k, m), so a model
+can hold per-row parameters. Events are vectorised the same way: g(t, y, rows) -> (k,). Crossings are
+located by the Illinois variant of regula falsi on the step size, each candidate a real Fehlberg step.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocket_sim.core.rkf45 import A, B5, C, E, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY
+
+
+@dataclass
+class BatchEvent:
+    name: str
+    fun: callable
+    terminal: bool = True
+    direction: int = 0
+
+    def crossed(self, g0, g1):
+        up = (g0 < 0.0) & (g1 >= 0.0)
+        down = (g0 > 0.0) & (g1 <= 0.0)
+        if self.direction > 0:
+            return up
+        if self.direction < 0:
+            return down
+        return up | down
+
+
+@dataclass
+class BatchSolution:
+    """Final (or terminal-event) time and state of every row; ``status`` holds the index of the
+    terminal event that stopped the row, -1 for t_end, -2 for an integration failure.
+    ``records`` lists the non-terminal events as (event index, rows, times, states)."""
+    t: np.ndarray
+    y: np.ndarray
+    status: np.ndarray
+    records: list
+    nsteps: np.ndarray
+    nfev: int
+
+
+class BatchRKF45:
+    def __init__(self, fun, rtol=1e-6, atol=1e-6, max_step=np.inf, project=None):
+        self.fun, self.rtol, self.atol, self.max_step, self.project = fun, rtol, atol, max_step, project
+        self.nfev = 0
+
+    def _eval(self, t, y, rows):
+        self.nfev += rows.size
+        return self.fun(t, y, rows)
+
+    def trial(self, t, y, f, h, rows):
+        """One Fehlberg step of sizes h (k,) for ``rows``: (y_new (k, m), error norm (k,))."""
+        k = np.empty((6,) + y.shape)
+        k[0] = f
+        flat = k.reshape(6, -1)
+        hc = h[:, None]
+        for i in range(1, 6):
+            k[i] = self._eval(t + C[i] * h, y + hc * (A[i, :i] @ flat[:i]).reshape(y.shape), rows)
+        y_new = y + hc * (B5 @ flat).reshape(y.shape)
+        scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
+        err = hc * (E @ flat).reshape(y.shape) / scale
+        return y_new, np.sqrt(np.mean(err * err, axis=1))
+
+    def initial_step(self, t, y, f, rows):
+        scale = self.atol + self.rtol * np.abs(y)
+        d0 = np.sqrt(np.mean((y / scale) ** 2, axis=1))
+        d1 = np.sqrt(np.mean((f / scale) ** 2, axis=1))
+        h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
+        f1 = self._eval(t + h0, y + h0[:, None] * f, rows)
+        d2 = np.sqrt(np.mean(((f1 - f) / scale) ** 2, axis=1)) / h0
+        dm = np.maximum(d1, d2)
+        h1 = np.where(dm <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(dm, 1e-300)) ** 0.2)
+        return np.minimum(100 * h0, h1)
+
+    def locate(self, event, t0, y0, f0, h, g0, g1, rows, tol, iterations=60):
+        """Step sizes in (0, h] at which ``event`` crosses zero, for each row (Illinois method)."""
+        lo, hi = np.zeros_like(h), h.copy()
+        glo, ghi = g0.copy(), g1.copy()
+        side = np.zeros(h.shape, dtype=int)
+        for _ in range(iterations):
+            open_ = (hi - lo) > tol
+            if not open_.any():
+                break
+            denom = ghi - glo
+            x = np.where(denom != 0, hi - ghi * (hi - lo) / np.where(denom != 0, denom, 1.0), 0.5 * (lo + hi))
+            x = np.clip(x, lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
+            sel = np.flatnonzero(open_)
+            y_mid = self.trial(t0[sel], y0[sel], f0[sel], x[sel], rows[sel])[0]
+            if self.project:
+                y_mid = self.project(y_mid)
+            gx = np.full(h.shape, np.nan)
+            gx[sel] = event.fun(t0[sel] + x[sel], y_mid, rows[sel])
+            same_lo = np.sign(gx) == np.sign(glo)
+            upd = open_ & same_lo
+            lo[upd], glo[upd] = x[upd], gx[upd]
+            ghi[upd & (side == 1)] *= 0.5
+            upd2 = open_ & ~same_lo
+            hi[upd2], ghi[upd2] = x[upd2], gx[upd2]
+            glo[upd2 & (side == -1)] *= 0.5
+            side = np.where(upd, 1, np.where(upd2, -1, side))
+        return hi
+
+
+def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_step=np.inf, project=None,
+                    event_tol=1e-9, rows=None):
+    """Integrate every row of y0 (n, m) from t0 (n,) until its first terminal event or t_end (n,).
+
+    ``rows`` (n,) are the indices passed to ``fun`` and the events (default 0..n-1).
+    """
+    solver = BatchRKF45(fun, rtol, atol, max_step, project)
+    n = y0.shape[0]
+    rows = np.arange(n) if rows is None else np.asarray(rows)
+    t = np.array(t0, dtype=float).copy()
+    t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (n,)).copy()
+    y = np.array(y0, dtype=float).copy()
+    status = np.full(n, -1)
+    nsteps = np.zeros(n, dtype=int)
+    records = []
+    active = t < t_end
+    if not active.any():
+        return BatchSolution(t, y, status, records, nsteps, 0)
+    f = np.empty_like(y)
+    f[active] = solver._eval(t[active], y[active], rows[active])
+    h = np.zeros(n)
+    h[active] = np.minimum(solver.initial_step(t[active], y[active], f[active], rows[active]), max_step)
+    g_prev = [np.zeros(n) for _ in events]
+    for k, ev in enumerate(events):
+        g_prev[k][active] = ev.fun(t[active], y[active], rows[active])
+    while active.any():
+        idx = np.flatnonzero(active)
+        hh = np.minimum(np.minimum(h[idx], max_step), t_end[idx] - t[idx])
+        y_new, err = solver.trial(t[idx], y[idx], f[idx], hh, rows[idx])
+        finite = np.all(np.isfinite(y_new), axis=1) & np.isfinite(err)
+        ok = finite & (err <= 1.0)
+        with np.errstate(divide="ignore"):
+            factor = np.where(err == 0, MAX_FACTOR, np.clip(SAFETY * err**ERROR_EXPONENT, MIN_FACTOR, MAX_FACTOR))
+        factor = np.where(finite, factor, MIN_FACTOR)
+        h[idx] = hh * factor
+        dead = idx[(~ok) & (h[idx] < 1e-12 * np.maximum(1.0, np.abs(t[idx])))]
+        status[dead], active[dead] = -2, False
+        acc = idx[ok]
+        if acc.size == 0:
+            continue
+        ha = hh[ok]
+        ya = y_new[ok]
+        if project:
+            ya = project(ya)
+        ta = np.where(ha < t_end[acc] - t[acc], t[acc] + ha, t_end[acc])
+        nsteps[acc] += 1
+        first_time = np.full(acc.size, np.inf)
+        first_event = np.full(acc.size, -1)
+        g_new = []
+        for k, ev in enumerate(events):
+            gk = ev.fun(ta, ya, rows[acc])
+            g_new.append(gk)
+            hit = ev.crossed(g_prev[k][acc], gk)
+            if not hit.any():
+                continue
+            sel = np.flatnonzero(hit)
+            h_star = solver.locate(ev, t[acc][sel], y[acc][sel], f[acc][sel], ha[sel], g_prev[k][acc][sel], gk[sel],
+                                   rows[acc][sel], event_tol)
+            if ev.terminal:
+                earlier = h_star < first_time[sel]
+                first_time[sel[earlier]] = h_star[earlier]
+                first_event[sel[earlier]] = k
+            else:
+                y_star = solver.trial(t[acc][sel], y[acc][sel], f[acc][sel], h_star, rows[acc][sel])[0]
+                records.append((k, acc[sel], t[acc][sel] + h_star, project(y_star) if project else y_star))
+        stopped = first_event >= 0
+        if stopped.any():
+            sel = np.flatnonzero(stopped)
+            rows_s = acc[sel]
+            y_star = solver.trial(t[rows_s], y[rows_s], f[rows_s], first_time[sel], rows[rows_s])[0]
+            y[rows_s] = project(y_star) if project else y_star
+            t[rows_s] = t[rows_s] + first_time[sel]
+            status[rows_s] = first_event[sel]
+            active[rows_s] = False
+        go = acc[~stopped]
+        if go.size:
+            t[go], y[go] = ta[~stopped], ya[~stopped]
+            f[go] = solver._eval(t[go], y[go], rows[go])
+            for k in range(len(events)):
+                g_prev[k][go] = g_new[k][~stopped]
+            active[go] = t[go] < t_end[go]
+    return BatchSolution(t, y, status, records, nsteps, solver.nfev)

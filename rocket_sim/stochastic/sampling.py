@@ -1,0 +1,157 @@
+"""Stochastic rocket parameters (the paper's Section 4.2.1) and the per-flight random inputs.
+
+Every flight i of a run with seed S draws all of its random inputs from its own generator
+``numpy.random.default_rng([S, i])``, in a fixed order: one standard normal per parameter of
+PARAMETERS, one uniform for the parachute decision, then the wind difference profiles. A flight's
+inputs therefore depend only on (S, i): not on batch size, worker count or executor, and any flight can
+be re-run alone. Changing a sigma rescales the same normals (common random numbers), which keeps
+sensitivity sweeps (Section 5.4) free of sampling noise between their runs.
+"""
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.rocket import MASS_COLUMNS
+from rocket_sim.core.tables import ColumnTable
+
+# name: (kind, default sigma, what it perturbs). "scale": xi ~ N(1, sigma^2) multiplies every value;
+# "offset": N(0, sigma^2) is added (zero-mean parameters). Defaults are the paper's Table 7.
+PARAMETERS = {
+    "c_a": ("scale", 0.2, "axial force coefficient C_A (power on and off)"),
+    "c_n": ("scale", 0.1, "normal force coefficient C_N"),
+    "x_cp": ("scale", 0.05, "centre of pressure X_cp"),
+    "c_d": ("scale", 0.1, "parachute drag coefficients C_D"),
+    "eta": ("offset", 0.0087, "fin cant eta, rad"),
+    "c_r": ("scale", 0.0, "roll coefficient C_R"),
+    "mass": ("scale", 0.0, "mass (and with it inertia and jet damping)"),
+    "inertia": ("scale", 0.0, "moments of inertia"),
+    "thrust": ("scale", 0.0, "thrust"),
+    "tower_elevation": ("offset", 0.0, "launch tower elevation, rad"),
+    "tower_azimuth": ("offset", 0.0, "launch tower azimuth, rad"),
+}
+DEFAULT_SIGMAS = {name: spec[1] for name, spec in PARAMETERS.items()}
+
+
+class SigmaError(ValueError):
+    """An unknown stochastic parameter or an invalid sigma."""
+
+
+def parse_sigmas(items, base=None):
+    """Sigmas from 'name=value' strings (or a dict) over the defaults; rejects unknown names and
+    negative or non-finite values."""
+    sigmas = dict(DEFAULT_SIGMAS if base is None else base)
+    pairs = items.items() if isinstance(items, dict) else (_split(item) for item in items)
+    for name, value in pairs:
+        if name not in PARAMETERS:
+            raise SigmaError(f"unknown stochastic parameter '{name}' (known: {', '.join(PARAMETERS)})")
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise SigmaError(f"sigma of '{name}' is not a number: {value!r}") from None
+        if not math.isfinite(value) or value < 0:
+            raise SigmaError(f"sigma of '{name}' must be finite and not negative, got {value}")
+        sigmas[name] = value
+    return sigmas
+
+
+def _split(item):
+    if "=" not in item:
+        raise SigmaError(f"expected name=value, got '{item}'")
+    name, value = item.split("=", 1)
+    return name.strip(), value.strip()
+
+
+@dataclass
+class FlightDraw:
+    """One flight's random inputs: values of PARAMETERS (scales or offsets), the deployment failure,
+    and wind difference profiles on the wind model's heights (component -> (M,) array) or None."""
+    index: int
+    values: dict
+    failed: bool
+    wind: dict = None
+
+
+def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, wind_noise=False):
+    rng = np.random.default_rng([seed, index])
+    normals = rng.standard_normal(len(PARAMETERS))
+    values = {}
+    for (name, (kind, _, _)), z in zip(PARAMETERS.items(), normals):
+        values[name] = (1.0 if kind == "scale" else 0.0) + sigmas[name] * z
+    u = rng.random()
+    failed = failure_probability >= 1.0 or (failure_probability > 0 and u < failure_probability)
+    wind = wind_model.sample(rng, noise=wind_noise) if wind_model is not None else None
+    return FlightDraw(index, values, bool(failed), wind)
+
+
+def perturbed_config(config, draw):
+    """The FlightConfig of one stochastic flight: every table of a parameter scaled by its xi."""
+    v = draw.values
+    return replace(config, rocket=perturbed_rocket(config.rocket, v),
+                   tower=replace(config.tower, elevation=config.tower.elevation + v["tower_elevation"],
+                                 azimuth=config.tower.azimuth + v["tower_azimuth"]),
+                   stages=None if config.stages is None else replace(
+                       config.stages, upper=perturbed_rocket(config.stages.upper, v),
+                       booster=perturbed_rocket(config.stages.booster, v)))
+
+
+def perturbed_rocket(rocket, v):
+    aero = rocket.aero
+    aero = replace(aero, c_a=aero.c_a.scaled(v["c_a"]), c_n=aero.c_n.scaled(v["c_n"]), x_cp=aero.x_cp.scaled(v["x_cp"]),
+                   c_r=aero.c_r.scaled(v["c_r"]),
+                   c_a_power_off=None if aero.c_a_power_off is None else aero.c_a_power_off.scaled(v["c_a"]))
+    mp = rocket.mass_properties
+    factors = {"mass": v["mass"], "x_cm": 1.0, "i_xx": v["mass"] * v["inertia"], "i_yy": v["mass"] * v["inertia"],
+               "i_zz": v["mass"] * v["inertia"], "c_da": v["mass"]}
+    mass = ColumnTable(mp.axis, {name: mp.column(name) * factors[name] for name in MASS_COLUMNS})
+    thrust = ColumnTable(rocket.thrust.axis, {"thrust": rocket.thrust.column("thrust") * v["thrust"]})
+    chutes = tuple(replace(c, c_d=c.c_d * v["c_d"]) for c in rocket.recovery.parachutes)
+    return replace(rocket, aero=aero, mass_properties=mass, thrust=thrust,
+                   geometry=replace(rocket.geometry, eta=rocket.geometry.eta + v["eta"]),
+                   recovery=replace(rocket.recovery, parachutes=chutes))
+
+
+def wind_grid(forecast, site_altitude, wind_model):
+    """Altitudes (m MSL) on which stochastic winds are tabulated: the forecast's and the model's."""
+    grids = [np.array([site_altitude])]
+    if forecast is not None:
+        grids.append(forecast.altitude)
+    if wind_model is not None:
+        grids.append(wind_model.heights + site_altitude)
+    return np.unique(np.concatenate(grids))
+
+
+def forecast_wind(forecast, grid):
+    """(G, 3) forecast wind on ``grid`` (still air without a forecast)."""
+    if forecast is None:
+        return np.zeros((grid.size, 3))
+    return np.stack([np.interp(grid, forecast.altitude, c)
+                     for c in (forecast.wind_east, forecast.wind_north, forecast.wind_up)], axis=1)
+
+
+def difference_on_grid(draw, wind_model, grid, site_altitude):
+    """(G, 3) sampled difference profile on ``grid``, held at its end values beyond the model."""
+    out = np.zeros((grid.size, 3))
+    if draw.wind is None:
+        return out
+    heights = wind_model.heights + site_altitude
+    for k, name in enumerate(("east", "north", "up")):
+        if name in draw.wind:
+            out[:, k] = np.interp(grid, heights, draw.wind[name])
+    return out
+
+
+def flight_atmosphere(forecast, site_altitude, wind_model, draw):
+    """The Atmosphere of one stochastic flight: forecast plus its sampled difference profile."""
+    if forecast is None and draw.wind is None:
+        return Atmosphere(site_altitude)
+    grid = wind_grid(forecast, site_altitude, wind_model)
+    wind = forecast_wind(forecast, grid) + difference_on_grid(draw, wind_model, grid, site_altitude)
+    thermo = {}
+    if forecast is not None and any(getattr(forecast, n) is not None for n in ("temperature", "pressure", "density")):
+        # The forecast's own atmosphere on the grid, so that beyond the forecast's range the flight
+        # keeps the deviation from the standard that the forecast atmosphere keeps.
+        values = Atmosphere(site_altitude, forecast).table.many(grid)[0]
+        thermo = {name: values[:, Atmosphere.COLUMNS.index(name)] for name in ("temperature", "pressure", "density")}
+    return Atmosphere(site_altitude, Profile(grid, wind[:, 0], wind[:, 1], wind[:, 2], source="stochastic", **thermo))
