@@ -96,8 +96,6 @@ class BatchRocketModel:
         n = aero.n_fin_points
         theta = 2 * np.pi * np.arange(n) / n
         self._fin_cos, self._fin_sin = np.cos(theta), np.sin(theta)
-        geo = config.geometry
-        self._eta_total = geo.eta + params.eta  # (N,)
 
     def mass_properties(self, t, rows):
         tm = t - self.config.ignition_time
@@ -168,7 +166,7 @@ class BatchRocketModel:
 
         zf = -(geo.x_f - x_cm)
         fx, fy = geo.r_f * self._fin_cos[None, :], geo.r_f * self._fin_sin[None, :]
-        eta = self._eta_total[rows][:, None]
+        eta = (geo.eta + p.eta[rows])[:, None]
         ce, se = np.cos(eta), np.sin(eta)
         nx, ny, nz = -self._fin_sin[None, :] * ce, self._fin_cos[None, :] * ce, -se
         ux = ax[:, None] + (wy * zf)[:, None] - wz[:, None] * fy

@@ -4,7 +4,8 @@ system integrated in a batch follows the steps it would take alone.
 
 The derivative takes the rows it is asked about: f(t (k,), y (k, m), rows (k,)) -> (k, m), so a model
 can hold per-row parameters. Events are vectorised the same way: g(t, y, rows) -> (k,). Crossings are
-located by the Illinois variant of regula falsi on the step size, each candidate a real Fehlberg step.
+located on the step's cubic Hermite interpolant (Illinois regula falsi), then reached by a real
+Fehlberg step of the located size.
 """
 from dataclasses import dataclass
 
@@ -41,6 +42,7 @@ class BatchSolution:
     records: list
     nsteps: np.ndarray
     nfev: int
+    rows: np.ndarray = None
 
 
 class BatchRKF45:
@@ -76,44 +78,48 @@ class BatchRKF45:
         h1 = np.where(dm <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(dm, 1e-300)) ** 0.2)
         return np.minimum(100 * h0, h1)
 
-    def locate(self, event, t0, y0, f0, h, g0, g1, rows, tol, iterations=60):
-        """Step sizes in (0, h] at which ``event`` crosses zero, for each row (Illinois method)."""
+    @staticmethod
+    def locate(event, t0, y0, f0, y1, f1, h, g0, g1, rows, tol, iterations=50):
+        """Step sizes in (0, h] at which ``event`` crosses zero, per row: the Illinois variant of regula
+        falsi on the cubic Hermite interpolant of the step (y0, f0, y1, f1), so locating costs event
+        evaluations only; the caller then takes a real step of the located size."""
         lo, hi = np.zeros_like(h), h.copy()
         glo, ghi = g0.copy(), g1.copy()
         side = np.zeros(h.shape, dtype=int)
+        x = hi.copy()
         for _ in range(iterations):
-            open_ = (hi - lo) > tol
-            if not open_.any():
-                break
             denom = ghi - glo
-            x = np.where(denom != 0, hi - ghi * (hi - lo) / np.where(denom != 0, denom, 1.0), 0.5 * (lo + hi))
-            x = np.clip(x, lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
-            sel = np.flatnonzero(open_)
-            y_mid = self.trial(t0[sel], y0[sel], f0[sel], x[sel], rows[sel])[0]
-            if self.project:
-                y_mid = self.project(y_mid)
-            gx = np.full(h.shape, np.nan)
-            gx[sel] = event.fun(t0[sel] + x[sel], y_mid, rows[sel])
-            same_lo = np.sign(gx) == np.sign(glo)
-            upd = open_ & same_lo
-            lo[upd], glo[upd] = x[upd], gx[upd]
-            ghi[upd & (side == 1)] *= 0.5
-            upd2 = open_ & ~same_lo
-            hi[upd2], ghi[upd2] = x[upd2], gx[upd2]
-            glo[upd2 & (side == -1)] *= 0.5
-            side = np.where(upd, 1, np.where(upd2, -1, side))
-        return hi
+            x_new = np.where(denom != 0, hi - ghi * (hi - lo) / np.where(denom != 0, denom, 1.0), 0.5 * (lo + hi))
+            done = np.abs(x_new - x) < tol
+            x = x_new
+            if done.all():
+                break
+            th = (x / h)[:, None]
+            h00, h10, h01, h11 = 2 * th**3 - 3 * th**2 + 1, th**3 - 2 * th**2 + th, -2 * th**3 + 3 * th**2, th**3 - th**2
+            y_mid = h00 * y0 + h10 * h[:, None] * f0 + h01 * y1 + h11 * h[:, None] * f1
+            gx = event.fun(t0 + x, y_mid, rows)
+            low_side = np.sign(gx) == np.sign(glo)
+            lo, glo = np.where(low_side, x, lo), np.where(low_side, gx, glo)
+            ghi = np.where(low_side & (side == 1), 0.5 * ghi, ghi)
+            hi, ghi = np.where(low_side, hi, x), np.where(low_side, ghi, gx)
+            glo = np.where(~low_side & (side == -1), 0.5 * glo, glo)
+            side = np.where(low_side, 1, -1)
+        return np.clip(x, 1e-15, h)
 
 
 def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_step=np.inf, project=None,
-                    event_tol=1e-9, rows=None):
+                    event_tol=1e-9, rows=None, on_event=None):
     """Integrate every row of y0 (n, m) from t0 (n,) until its first terminal event or t_end (n,).
 
-    ``rows`` (n,) are the indices passed to ``fun`` and the events (default 0..n-1).
+    ``rows`` (n,) are the indices passed to ``fun`` and the events (default 0..n-1). An event function
+    may return NaN for rows it does not apply to. ``on_event(k, ids, t, y) -> (ids, t, y, keep)``, if
+    given, is called when terminal event k stops the rows with indices ``ids`` at (t, y): rows with
+    ``keep`` continue from the returned time and state, under the returned indices, with a fresh step
+    size (a hybrid system's reset, or a slot handed to a new system); the others stop.
     """
     solver = BatchRKF45(fun, rtol, atol, max_step, project)
     n = y0.shape[0]
-    rows = np.arange(n) if rows is None else np.asarray(rows)
+    rows = np.arange(n) if rows is None else np.array(rows)
     t = np.array(t0, dtype=float).copy()
     t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (n,)).copy()
     y = np.array(y0, dtype=float).copy()
@@ -122,7 +128,7 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
     records = []
     active = t < t_end
     if not active.any():
-        return BatchSolution(t, y, status, records, nsteps, 0)
+        return BatchSolution(t, y, status, records, nsteps, 0, rows)
     f = np.empty_like(y)
     f[active] = solver._eval(t[active], y[active], rows[active])
     h = np.zeros(n)
@@ -151,6 +157,7 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
             ya = project(ya)
         ta = np.where(ha < t_end[acc] - t[acc], t[acc] + ha, t_end[acc])
         nsteps[acc] += 1
+        fa = solver._eval(ta, ya, rows[acc])
         first_time = np.full(acc.size, np.inf)
         first_event = np.full(acc.size, -1)
         g_new = []
@@ -161,15 +168,16 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
             if not hit.any():
                 continue
             sel = np.flatnonzero(hit)
-            h_star = solver.locate(ev, t[acc][sel], y[acc][sel], f[acc][sel], ha[sel], g_prev[k][acc][sel], gk[sel],
-                                   rows[acc][sel], event_tol)
+            src = acc[sel]
+            h_star = solver.locate(ev, t[src], y[src], f[src], ya[sel], fa[sel], ha[sel], g_prev[k][src], gk[sel],
+                                   rows[src], event_tol)
             if ev.terminal:
                 earlier = h_star < first_time[sel]
                 first_time[sel[earlier]] = h_star[earlier]
                 first_event[sel[earlier]] = k
             else:
-                y_star = solver.trial(t[acc][sel], y[acc][sel], f[acc][sel], h_star, rows[acc][sel])[0]
-                records.append((k, acc[sel], t[acc][sel] + h_star, project(y_star) if project else y_star))
+                y_star = solver.trial(t[src], y[src], f[src], h_star, rows[src])[0]
+                records.append((k, rows[src].copy(), t[src] + h_star, project(y_star) if project else y_star))
         stopped = first_event >= 0
         if stopped.any():
             sel = np.flatnonzero(stopped)
@@ -179,11 +187,21 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
             t[rows_s] = t[rows_s] + first_time[sel]
             status[rows_s] = first_event[sel]
             active[rows_s] = False
+            if on_event is not None:
+                for k in np.unique(first_event[sel]):
+                    hit = rows_s[first_event[sel] == k]
+                    rows[hit], t[hit], y[hit], keep = on_event(int(k), rows[hit], t[hit], y[hit])
+                    again = hit[keep & (t[hit] < t_end[hit])]
+                    if again.size:
+                        status[again], active[again] = -1, True
+                        f[again] = solver._eval(t[again], y[again], rows[again])
+                        h[again] = np.minimum(solver.initial_step(t[again], y[again], f[again], rows[again]), max_step)
+                        for j, ev in enumerate(events):
+                            g_prev[j][again] = ev.fun(t[again], y[again], rows[again])
         go = acc[~stopped]
         if go.size:
-            t[go], y[go] = ta[~stopped], ya[~stopped]
-            f[go] = solver._eval(t[go], y[go], rows[go])
+            t[go], y[go], f[go] = ta[~stopped], ya[~stopped], fa[~stopped]
             for k in range(len(events)):
                 g_prev[k][go] = g_new[k][~stopped]
             active[go] = t[go] < t_end[go]
-    return BatchSolution(t, y, status, records, nsteps, solver.nfev)
+    return BatchSolution(t, y, status, records, nsteps, solver.nfev, rows)

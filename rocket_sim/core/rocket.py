@@ -139,7 +139,7 @@ class Stages:
 class Integration:
     rtol: float = 1e-6
     atol: float = 1e-6
-    max_step: float = 1.0
+    max_step: float = 10.0
     max_time: float = 1200.0
 
 

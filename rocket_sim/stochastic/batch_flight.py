@@ -1,10 +1,16 @@
-"""Many single-stage flights at once: the scenario of rocket_sim.flight.scenarios (tower, climb split at
-burnout, apogee, the descent plan or a ballistic fall) run as phases over a batch, each flight with its
-own adaptive steps and events (rocket_sim.core.batch_rkf45)."""
+"""Many single-stage flights at once.
+
+The scenario of rocket_sim.flight.scenarios (tower, climb split at burnout, apogee, then the descent
+plan or a ballistic fall) becomes a small program of phases; every flight runs through it at its own
+pace inside one batched integration (rocket_sim.core.batch_rkf45 with resets), so the batch stays full
+until the last flights land instead of waiting, phase after phase, for the slowest flight.
+"""
+from dataclasses import dataclass
+
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.batch_models import BatchAtmosphere, BatchParachuteModel, BatchRocketModel, RowParameters, _rotation
+from rocket_sim.core.batch_models import BatchAtmosphere, BatchParachuteModel, BatchRocketModel, RowParameters
 from rocket_sim.core.batch_rkf45 import BatchEvent, integrate_batch
 from rocket_sim.flight.blocks import descent_plan
 from rocket_sim.stochastic.sampling import difference_on_grid, forecast_wind, wind_grid
@@ -13,6 +19,9 @@ BATCH_SCENARIOS = ("simple", "dual_deploy", "parachute_failure")
 OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
                   "apogee_east_m", "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps")
 """One row per flight. status: 0 landed, 1 integration failure or time limit."""
+
+TOWER_CLEAR, BURNOUT, APOGEE, GROUND, ALTITUDE, DELAY = range(6)
+RAIL, FREE, CHUTE = 0, 1, 2
 
 
 def row_parameters(draws, config, grid, base_wind, wind_model):
@@ -26,123 +35,186 @@ def row_parameters(draws, config, grid, base_wind, wind_model):
     return RowParameters(wind=wind, rail=rail, **arrays)
 
 
-class _Fleet:
-    """Kinematic state of every flight between phases (world frame), and its outcome."""
+@dataclass
+class Phase:
+    """A stretch of flight under one model: ``mode`` is RAIL, FREE or CHUTE; ``events`` maps the
+    terminal events armed here to the phase that follows (None: landed). ``deploy`` is the parachute
+    opened on entering; ``altitude`` and ``wait`` parametrise the ALTITUDE and DELAY events."""
+    name: str
+    mode: object
+    events: dict
+    altitude: float = np.nan
+    wait: float = 0.0
+    deploy: object = None
 
-    def __init__(self, n):
-        self.t = np.zeros(n)
-        self.position = np.zeros((n, 3))
-        self.velocity = np.zeros((n, 3))
-        self.quaternion = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
-        self.omega = np.zeros((n, 3))
+
+def build_program(rocket, tower_length):
+    """Phases of a single-stage flight: (phases, first, first of the descent, ballistic descent)."""
+    segments, mode, pending = [], FREE, None
+    for kind, value, name in descent_plan(rocket.recovery):
+        if kind == "deploy":
+            mode, pending = CHUTE, value
+            continue
+        event = ALTITUDE if kind == "fall_to" else DELAY
+        segments.append(Phase(name, mode, {event: None}, altitude=value if event == ALTITUDE else np.nan,
+                              wait=value if event == DELAY else 0.0, deploy=pending))
+        pending = None
+    segments.append(Phase("landing", mode, {}, deploy=pending))
+    phases = [Phase("ballistic", FREE, {GROUND: None})]
+    descent = len(phases)
+    for k, seg in enumerate(segments):
+        for event in seg.events:
+            seg.events[event] = descent + k + 1
+        seg.events[GROUND] = None
+        phases.append(seg)
+    coast = len(phases)
+    phases.append(Phase("coast", FREE, {APOGEE: descent}))
+    phases.append(Phase("powered", FREE, {BURNOUT: coast, APOGEE: descent}))
+    first = coast + 1
+    if tower_length > 0:
+        phases.append(Phase("tower", RAIL, {TOWER_CLEAR: coast + 1}))
+        first = coast + 2
+    return phases, first, descent, 0
+
+
+class FlightProgram:
+    """Runs the phases of every flight: the composite model, the armed events and the resets."""
+
+    def __init__(self, config, atmosphere, params, failed, draws):
+        self.rocket, self.tower = config.rocket, config.tower
+        self.params, self.failed = params, failed
+        n = failed.size
+        self.phases, first, self.descent, self.ballistic = build_program(self.rocket, config.tower.length)
+        self.first = first
+        self.phase = np.full(n, first)
+        self.rail_model = BatchRocketModel(self.rocket, atmosphere, params, on_rail=True)
+        self.free_model = BatchRocketModel(self.rocket, atmosphere, params)
+        self.c_d_scale = np.array([d.values["c_d"] for d in draws])
+        self.chute_model = BatchParachuteModel(np.zeros(n), np.zeros(n), atmosphere)
+        self.deadline = np.zeros(n)
+        self.burnout = self.rocket.burnout_time
         self.out = {name: np.full(n, np.nan) for name in OUTCOME_FIELDS}
-        self.running = np.ones(n, dtype=bool)
+        self.out["index"][:] = [d.index for d in draws]
+        self.out["status"][:] = 0
+        self.out["failed"][:] = failed
+        self.events = [
+            BatchEvent("tower_clear", self._armed(TOWER_CLEAR, lambda t, y, r: np.einsum(
+                "ni,ni->n", y[:, 0:3], params.rail[r]) - self.tower.length), True, 1),
+            BatchEvent("burnout", self._armed(BURNOUT, lambda t, y, r: t - self.burnout), True, 1),
+            BatchEvent("apogee", self._armed(APOGEE, lambda t, y, r: y[:, 9]), True, -1),
+            BatchEvent("landed", self._armed(GROUND, lambda t, y, r: y[:, 2]), True, -1),
+            BatchEvent("altitude", self._armed(ALTITUDE, lambda t, y, r: y[:, 2] - self._altitude[self.phase[r]]),
+                       True, -1),
+            BatchEvent("delay", self._armed(DELAY, lambda t, y, r: t - self.deadline[r]), True, 1),
+        ]
+        self._altitude = np.array([p.altitude for p in self.phases])
+        self._armed_table = np.array([[k in p.events for k in range(6)] for p in self.phases])
+        self._modes = np.array([p.mode for p in self.phases])
+
+    def _armed(self, k, fun):
+        def g(t, y, rows):
+            value = fun(t, y, rows)
+            return np.where(self._armed_table[self.phase[rows], k], value, np.nan)
+        return g
+
+    def __call__(self, t, y, rows):
+        mode = self._modes[self.phase[rows]]
+        out = np.empty_like(y)
+        for m in np.unique(mode):
+            sel = np.flatnonzero(mode == m)
+            if sel.size == mode.size:
+                sel = slice(None)
+            if m == RAIL:
+                out[sel] = self.rail_model(t[sel], y[sel], rows[sel])
+            elif m == FREE:
+                out[sel] = self.free_model(t[sel], y[sel], rows[sel])
+            else:
+                # Three degrees of freedom on the X and P slots of the 13-element state.
+                ys = y[sel]
+                d = self.chute_model(t[sel], np.concatenate([ys[:, 0:3], ys[:, 7:10]], axis=1), rows[sel])
+                block = np.zeros_like(ys)
+                block[:, 0:3], block[:, 7:10] = d[:, 0:3], d[:, 3:6]
+                out[sel] = block
+        return out
+
+    def start(self, rows, t):
+        """Enter the phase each of ``rows`` is now in: open its parachute, set its deadline."""
+        for p in np.unique(self.phase[rows]):
+            sel = self.phase[rows] == p
+            phase = self.phases[p]
+            if phase.deploy is not None:
+                self._deploy(phase.deploy, rows[sel], t[sel])
+            self.deadline[rows[sel]] = t[sel] + phase.wait
+
+    def _deploy(self, chute, rows, t):
+        self.chute_model.mass[rows] = self.free_model.mass_properties(t, rows)[0]
+        self.chute_model.c_d_area[rows] = self.c_d_scale[rows] * chute.c_d * chute.area
+
+    def on_event(self, k, rows, t, y):
+        phases = self.phase[rows]
+        keep = np.ones(rows.size, dtype=bool)
+        if k == TOWER_CLEAR:
+            self.out["tower_clear_speed_mps"][rows] = np.linalg.norm(self.free_model.velocity(t, y, rows), axis=1)
+        if k == APOGEE:
+            self.out["apogee_m"][rows], self.out["time_to_apogee_s"][rows] = y[:, 2], t
+            self.out["apogee_east_m"][rows], self.out["apogee_north_m"][rows] = y[:, 0], y[:, 1]
+        if k == GROUND:
+            self.out["landing_east_m"][rows], self.out["landing_north_m"][rows] = y[:, 0], y[:, 1]
+            self.out["flight_time_s"][rows] = t
+            return self.refill(rows, t, y)
+        nxt = np.array([self.phases[p].events[k] for p in phases])
+        if k == APOGEE:
+            nxt = np.where(self.failed[rows], self.ballistic, nxt)
+        self.phase[rows] = nxt
+        # A deployment altitude already below the rocket (a low apogee) is passed at once.
+        while True:
+            skip = np.array([ALTITUDE in self.phases[p].events and y[i, 2] <= self.phases[p].altitude
+                             for i, p in enumerate(self.phase[rows])], dtype=bool)
+            if not skip.any():
+                break
+            self.start(rows[skip], t[skip])
+            self.phase[rows[skip]] = [self.phases[p].events[ALTITUDE] for p in self.phase[rows[skip]]]
+        self.start(rows, t)
+        return rows, t, y, keep
+
+    def pad_state(self, ids):
+        """Initial states of flights ``ids``: at rest on the pad, aligned with their towers."""
+        rail = self.params.rail[ids]
+        q0 = np.array([quat.from_two_vectors((0.0, 0.0, 1.0), e) for e in rail])
+        zero = np.zeros((ids.size, 3))
+        return self.free_model.state(zero, q0, zero, zero, np.zeros(ids.size), ids)
+
+    def refill(self, rows, t, y):
+        """Hand the slots of landed flights to flights still waiting to be flown."""
+        keep = np.zeros(rows.size, dtype=bool)
+        count = min(rows.size, self.waiting.size)
+        if count:
+            new, self.waiting = self.waiting[:count], self.waiting[count:]
+            rows, t, y = rows.copy(), t.copy(), y.copy()
+            rows[:count], t[:count], y[:count] = new, 0.0, self.pad_state(new)
+            keep[:count] = True
+        return rows, t, y, keep
 
 
-def _update_from_rocket(fleet, model, rows, t, y):
-    mass, _, _, inertia, _ = model.mass_properties(t, rows)
-    r = _rotation(y[:, 3:7])
-    fleet.t[rows] = t
-    fleet.position[rows] = y[:, 0:3]
-    fleet.velocity[rows] = y[:, 7:10] / mass[:, None]
-    fleet.quaternion[rows] = y[:, 3:7]
-    body_w = np.einsum("nji,nj->ni", r, y[:, 10:13]) / inertia
-    fleet.omega[rows] = np.einsum("nij,nj->ni", r, body_w)
-
-
-def _run(fleet, model, rows, events, integ, rocket):
-    """Integrate ``rows`` of the fleet with ``model`` until their terminal events; returns the status
-    per row (event index; -1 time limit; -2 failure), marking failures in the outcome."""
-    if rows.size == 0:
-        return np.zeros(0, dtype=int)
-    if rocket:
-        y0 = model.state(fleet.position[rows], fleet.quaternion[rows], fleet.velocity[rows], fleet.omega[rows],
-                         fleet.t[rows], rows)
-        project = model.normalise
-    else:
-        y0 = model.state(fleet.position[rows], fleet.velocity[rows], rows)
-        project = None
-    sol = integrate_batch(model, fleet.t[rows], y0, integ.max_time, events, integ.rtol, integ.atol, integ.max_step,
-                          project, rows=rows)
-    if rocket:
-        _update_from_rocket(fleet, model, rows, sol.t, sol.y)
-    else:
-        fleet.t[rows], fleet.position[rows] = sol.t, sol.y[:, 0:3]
-        fleet.velocity[rows] = sol.y[:, 3:6] / model.mass[rows][:, None]
-    bad = rows[sol.status < 0]
-    fleet.out["status"][bad] = 1
-    fleet.running[bad] = False
-    return sol.status
-
-
-def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple"):
-    """Fly the flights of ``draws`` together; returns a dict of OUTCOME_FIELDS arrays."""
+def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple", slots=512):
+    """Fly the flights of ``draws``, at most ``slots`` at a time (a landed flight's slot goes to the
+    next one); returns a dict of OUTCOME_FIELDS arrays in the order of ``draws``."""
     if scenario not in BATCH_SCENARIOS:
         raise ValueError(f"the batch engine flies {', '.join(BATCH_SCENARIOS)}, not '{scenario}'")
-    rocket, integ, tower = config.rocket, config.integration, config.tower
+    rocket, integ = config.rocket, config.integration
     n = len(draws)
-    site = config.site.altitude
-    grid = wind_grid(forecast, site, wind_model)
+    grid = wind_grid(forecast, config.site.altitude, wind_model)
     params = row_parameters(draws, config, grid, forecast_wind(forecast, grid), wind_model)
     atm = BatchAtmosphere(forecast_atmosphere, grid, params.wind)
-    fleet = _Fleet(n)
-    fleet.out["index"][:] = [d.index for d in draws]
-    fleet.out["status"][:] = 0
     failed = np.array([d.failed for d in draws]) | (scenario == "parachute_failure")
-    fleet.out["failed"][:] = failed & bool(rocket.recovery.parachutes or scenario == "parachute_failure")
-    all_rows = np.arange(n)
-    for i in all_rows:
-        fleet.quaternion[i] = quat.from_two_vectors((0.0, 0.0, 1.0), params.rail[i])
-
-    # Tower: travel along the rail.
-    if tower.length > 0:
-        model = BatchRocketModel(rocket, atm, params, on_rail=True)
-        clear = BatchEvent("tower_clear", lambda t, y, rows: np.einsum("ni,ni->n", y[:, 0:3], params.rail[rows])
-                           - tower.length, True, 1)
-        _run(fleet, model, all_rows, [clear], integ, True)
-        fleet.out["tower_clear_speed_mps"][:] = np.linalg.norm(fleet.velocity, axis=1)
-
-    free = BatchRocketModel(rocket, atm, params)
-    apogee = BatchEvent("apogee", lambda t, y, rows: y[:, 9], True, -1)
-    burnout = rocket.burnout_time
-    rows = all_rows[fleet.running & (fleet.t < burnout)]
-    status = _run(fleet, free, rows, [BatchEvent("burnout", lambda t, y, r: t - burnout, True, 1), apogee], integ, True)
-    at_apogee = np.zeros(n, dtype=bool)
-    at_apogee[rows[status == 1]] = True
-    rows = all_rows[fleet.running & ~at_apogee]
-    _run(fleet, free, rows, [apogee], integ, True)
-    fleet.out["apogee_m"][:] = fleet.position[:, 2]
-    fleet.out["apogee_east_m"][:] = fleet.position[:, 0]
-    fleet.out["apogee_north_m"][:] = fleet.position[:, 1]
-    fleet.out["time_to_apogee_s"][:] = fleet.t
-
-    ground = BatchEvent("landed", lambda t, y, rows: y[:, 2], True, -1)
-    # Ballistic descents (failed deployments) in six degrees of freedom.
-    _run(fleet, free, all_rows[fleet.running & failed], [ground], integ, True)
-    # The descent plan for the others: the same steps as the single-flight engine.
-    rows = all_rows[fleet.running & ~failed]
-    model, is_rocket = free, True
-    for kind, value, _name in descent_plan(rocket.recovery):
-        if kind == "deploy":
-            mass = np.zeros(n)
-            mass[rows] = free.mass_properties(fleet.t[rows], rows)[0]
-            c_d_area = np.array([d.values["c_d"] for d in draws]) * value.c_d * value.area
-            model, is_rocket = BatchParachuteModel(mass, c_d_area, atm), False
-            continue
-        if kind == "fall_to":
-            above = rows[fleet.position[rows, 2] > value]
-            stop = BatchEvent("trigger", lambda t, y, r, h=value: y[:, 2] - h, True, -1)
-        else:
-            above = rows
-            starts = fleet.t.copy()
-            stop = BatchEvent("delay", lambda t, y, r, s=starts, d=value: t - (s[r] + d), True, 1)
-        status = _run(fleet, model, above, [ground, stop], integ, is_rocket)
-        landed = above[status == 0]
-        rows = np.setdiff1d(rows, landed)
-        rows = rows[fleet.running[rows]]
-    _run(fleet, model, rows, [ground], integ, is_rocket)
-    ok = fleet.out["status"] == 0
-    fleet.out["landing_east_m"][ok] = fleet.position[ok, 0]
-    fleet.out["landing_north_m"][ok] = fleet.position[ok, 1]
-    fleet.out["flight_time_s"][ok] = fleet.t[ok]
-    return fleet.out
+    failed &= bool(rocket.recovery.parachutes) or scenario == "parachute_failure"
+    program = FlightProgram(config, atm, params, failed, draws)
+    first = np.arange(min(n, slots))
+    program.waiting = np.arange(first.size, n)
+    sol = integrate_batch(program, np.zeros(first.size), program.pad_state(first), integ.max_time, program.events,
+                          integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, rows=first,
+                          on_event=program.on_event)
+    # Flights whose integration failed, and any their slots never reached, did not land.
+    landed = np.isfinite(program.out["flight_time_s"])
+    program.out["status"][~landed] = 1
+    return program.out

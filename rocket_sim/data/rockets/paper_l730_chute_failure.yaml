@@ -33,4 +33,4 @@ recovery:
 launch:
   tower: {length: 5.0, elevation_deg: 90.0, azimuth_deg: 0.0}
   site: {latitude: 52.4, longitude: -4.05, altitude: 0.0}
-integration: {rtol: 1.0e-6, atol: 1.0e-6, max_step: 1.0, max_time: 1200.0}
+integration: {rtol: 1.0e-6, atol: 1.0e-6, max_step: 10.0, max_time: 1200.0}
