@@ -10,6 +10,8 @@ from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
+from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
+from rocket_sim.stochastic.sampling import SigmaError
 
 SUMMARY_ROWS = (
     ("tower_clear_speed_mps", "Launch tower clearance velocity", "m/s", "{:.1f}"),
@@ -122,6 +124,7 @@ def build_parser():
     p.add_argument("--out", metavar="DIR", help="write the figures (JSON) and the overlay plot here")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_validate)
+    add_stochastic_parsers(sub)
     p = sub.add_parser("bench", help="print single-flight performance figures")
     p.add_argument("--repeats", type=int, default=20)
     p.set_defaults(func=_bench)
@@ -132,7 +135,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (InputError, ScenarioError, FlightError) as exc:
+    except (InputError, ScenarioError, FlightError, SigmaError) as exc:
         print(f"rocket-sim: error: {exc}", file=sys.stderr)
         return 2
 

@@ -132,3 +132,106 @@ def plot_log_overlay(result, log, launch_time, path, title=""):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+def _ellipses(ax, mean, cov, label="", color="C1"):
+    from rocket_sim.stochastic.statistics import ellipse_outline
+    for k, style in ((1.0, "-"), (2.0, "--")):
+        outline = ellipse_outline(mean, cov, k)
+        ax.plot(outline[:, 0], outline[:, 1], style, color=color, label=f"{label}{k:.0f}σ ellipse")
+
+
+def plot_landing(points, mean, cov, path, title="", max_points=5000):
+    """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16)."""
+    fig, ax = plt.subplots(figsize=(7, 7))
+    shown = points[:: max(1, len(points) // max_points)]
+    ax.scatter(shown[:, 0], shown[:, 1], s=4, alpha=0.5, label=f"landing points ({len(points)})")
+    _ellipses(ax, mean, cov)
+    ax.plot([0], [0], "kx", ms=10, label="launch pad")
+    ax.plot([mean[0]], [mean[1]], "r+", ms=12, label="mean landing point")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_mean_path(result, mean, cov, path):
+    """The nominal flight path in 3-D with the landing ellipses on the ground (Figure 11, right)."""
+    from rocket_sim.stochastic.statistics import ellipse_outline
+    fig = plt.figure(figsize=(7, 7))
+    ax = fig.add_subplot(projection="3d")
+    h, _ = result.bodies[result.main].history()
+    ax.plot(h[:, _C("x")], h[:, _C("y")], h[:, _C("z")], label="nominal flight path")
+    for k, style in ((1.0, "-"), (2.0, "--")):
+        outline = ellipse_outline(mean, cov, k)
+        ax.plot(outline[:, 0], outline[:, 1], np.zeros(len(outline)), style, color="C1", label=f"{k:.0f}σ landing ellipse")
+    ax.scatter([0], [0], [0], marker="x", color="k", label="launch pad")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_zlabel("altitude (m)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_apogees(runs, path, max_points=100):
+    """Apogee scatter, one colour per run (Figures 20 and 22); runs: [(label, (k, 3) east/north/altitude)]."""
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    for label, pts in runs:
+        pts = pts[:max_points]
+        ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=8, label=label)
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_zlabel("apogee (m)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_sweep(runs, path, parameter):
+    """2σ landing ellipses for each value of a swept sigma (Figures 19, 21 and 23); runs: [(value, mean, cov)]."""
+    from rocket_sim.stochastic.statistics import ellipse_outline
+    fig, ax = plt.subplots(figsize=(7, 7))
+    for k, (value, mean, cov) in enumerate(runs):
+        outline = ellipse_outline(mean, cov, 2.0)
+        ax.plot(outline[:, 0], outline[:, 1], color=f"C{k}", label=f"σ({parameter}) = {value:g}")
+        ax.plot([mean[0]], [mean[1]], "+", color=f"C{k}")
+    ax.plot([0], [0], "kx", ms=10, label="launch pad")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_title(f"2σ landing ellipses against σ of {parameter}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_wind_samples(model, samples, path):
+    """Sampled wind difference profiles against height (the paper's Figure 13)."""
+    fig, axes = plt.subplots(1, len(samples), figsize=(4 * len(samples), 6), sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, (name, d) in zip(axes, samples.items()):
+        for row in d:
+            ax.plot(row, model.heights, lw=0.8)
+        ax.set_xlabel(f"{name} difference (m/s)")
+        ax.grid(alpha=0.3)
+        ax.set_title(f"{len(d)} samples, lead time {model.lead_time_h:g} h")
+    axes[0].set_ylabel("height above the site (m)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,73 @@
+"""Forecast-vs-measured profile pairs for fitting the wind model, and the model file.
+
+A pair is two profile files (any format rocket_sim.io.profile reads: CSV, YAML, SHARPpy, Wyoming),
+given as ``FORECAST,MEASURED``; or a CSV list with columns ``forecast, measured`` and optionally
+``lead_time_h`` (paths relative to the list). Differences measured - forecast are resampled on heights
+above the site, which both profiles must cover.
+"""
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.profile import load_profile
+from rocket_sim.stochastic.wind_model import WindModel
+
+
+def parse_pair(text):
+    if text.count(",") != 1:
+        raise InputError(text, "", "a pair is FORECAST,MEASURED (two profile files separated by one comma)")
+    forecast, measured = text.split(",")
+    return Path(forecast), Path(measured), None
+
+
+def read_pair_list(path):
+    path = Path(path)
+    try:
+        rows = list(csv.DictReader(path.read_text().splitlines()))
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read pair list ({exc.strerror})") from None
+    pairs = []
+    for number, row in enumerate(rows, start=2):
+        if not row.get("forecast") or not row.get("measured"):
+            raise InputError(path, f"row {number}", "needs 'forecast' and 'measured' columns")
+        lead = row.get("lead_time_h")
+        pairs.append((path.parent / row["forecast"], path.parent / row["measured"], float(lead) if lead else None))
+    return pairs
+
+
+def differences(pairs, heights, site_altitude, lead_time=None, components=("east", "north")):
+    """name -> (N, M) measured - forecast on ``heights`` (m above the site) for pairs of that lead time."""
+    out = {name: [] for name in components}
+    for forecast_path, measured_path, lead in pairs:
+        if lead_time is not None and lead is not None and abs(lead - lead_time) > 1e-9:
+            continue
+        profiles = [load_profile(p, site_altitude) for p in (forecast_path, measured_path)]
+        z = heights + site_altitude
+        for path, prof in zip((forecast_path, measured_path), profiles):
+            if prof.altitude[0] > z[0] + 1.0 or prof.altitude[-1] < z[-1] - 1.0:
+                raise InputError(path, "altitude", f"covers {prof.altitude[0]:.0f}-{prof.altitude[-1]:.0f} m MSL, "
+                                 f"the grid needs {z[0]:.0f}-{z[-1]:.0f} m")
+        f, m = profiles
+        for name in components:
+            key = f"wind_{name}"
+            out[name].append(np.interp(z, m.altitude, getattr(m, key)) - np.interp(z, f.altitude, getattr(f, key)))
+    return {name: np.array(rows) for name, rows in out.items()}
+
+
+def load_wind_model(path):
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read wind model ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"line {exc.lineno}", f"malformed JSON ({exc.msg})") from None
+    if not isinstance(data, dict) or data.get("format") != "rocket_sim wind model 1":
+        raise InputError(path, "format", "not a rocket_sim wind model file")
+    try:
+        return WindModel.from_dict(data)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(path, "", f"incomplete wind model ({exc})") from None

@@ -1,0 +1,219 @@
+"""``rocket-sim montecarlo`` and ``rocket-sim wind``: the stochastic layer from the command line."""
+import json
+import math
+from dataclasses import replace
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from rocket_sim.flight.scenarios import fly
+from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.profile import load_forecast
+from rocket_sim.io.wind_pairs import differences, load_wind_model, parse_pair, read_pair_list
+from rocket_sim.stochastic import montecarlo as mc
+from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
+from rocket_sim.stochastic.wind_model import fit
+
+
+def default_wind_model_path():
+    return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
+
+
+def _points(text, width, what):
+    try:
+        values = [[float(v) for v in item.split(",")] for item in text.split(";") if item.strip()]
+    except ValueError:
+        raise SigmaError(f"{what}: expected numbers, got '{text}'") from None
+    if any(len(v) != width for v in values):
+        raise SigmaError(f"{what}: expected groups of {width} comma-separated numbers, got '{text}'")
+    return values
+
+
+def build_spec(args):
+    config = mc.with_tolerance(load_rocket(args.config or default_rocket_path()), args.rtol)
+    if args.n < 1:
+        raise SigmaError(f"-n must be at least 1, got {args.n}")
+    forecast = load_forecast(args.forecast or config.weather, config.site)
+    wind_model = None if args.no_wind_model else load_wind_model(args.wind_model or default_wind_model_path())
+    return mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or []), forecast, wind_model,
+                             args.scenario, args.wind_noise)
+
+
+def _outputs(spec, result, out, polygon_text):
+    from rocket_sim.io.geo import write_geojson, write_kml
+    from rocket_sim.io.plots import plot_apogees, plot_landing, plot_mean_path
+    summary = result.summary
+    paths = []
+    if "landing_cov" not in summary:
+        return paths
+    mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
+    cov = np.array(summary["landing_cov"])
+    points = np.vstack(list(mc.iter_landings(result.flights_csv)))
+    title = f"{spec.config.rocket.name}: {summary['n_landed']} flights, seed {spec.seed}"
+    paths.append(plot_landing(points, mean, cov, out / "landing.png", title))
+    apogees = np.vstack(list(mc.iter_landings(result.flights_csv, columns=("apogee_east_m", "apogee_north_m",
+                                                                              "apogee_m"))))
+    paths.append(plot_apogees([(title, apogees)], out / "apogee.png", max_points=1000))
+    try:
+        nominal = fly(spec.config, mc._forecast_atmosphere(spec), scenario=spec.scenario)
+        paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))
+    except Exception as exc:  # a nominal flight that fails must not lose the run's outputs
+        print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})")
+    paths.append(write_geojson(out / "landing.geojson", points, mean, cov, spec.config.site))
+    paths.append(write_kml(out / "landing.kml", points, mean, cov, spec.config.site))
+    return paths
+
+
+def montecarlo(args):
+    spec = build_spec(args)
+    polygon = _points(args.polygon, 2, "--polygon") if args.polygon else None
+    keep_out = _points(args.keep_out, 3, "--keep-out")[0] if args.keep_out else None
+    out = Path(args.out)
+    if args.rerun is not None:
+        return _rerun(spec, args.rerun, out)
+    runs = [(None, spec)]
+    if args.sweep:
+        name, _, values = args.sweep.partition("=")
+        try:
+            levels = [float(v) for v in values.split(",") if v.strip()]
+        except ValueError:
+            raise SigmaError(f"--sweep: expected name=v1,v2,..., got '{args.sweep}'") from None
+        runs = [(v, replace(spec, sigmas=parse_sigmas({name: v}, spec.sigmas))) for v in levels]
+    reports = []
+    for value, s in runs:
+        where = out if value is None else out / f"sweep_{name}_{value:g}"
+        result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
+                        polygon=polygon, keep_out=keep_out, progress=not args.json)
+        written = _outputs(s, result, where, args.polygon)
+        (where / "summary.json").write_text(json.dumps(result.summary, indent=2))
+        reports.append((value, result, written))
+    if args.sweep:
+        from rocket_sim.io.plots import plot_apogees, plot_sweep
+        done = [(v, r) for v, r, _ in reports if "landing_cov" in r.summary]
+        plot_sweep([(v, [r.summary["landing_mean_east_m"], r.summary["landing_mean_north_m"]],
+                     np.array(r.summary["landing_cov"])) for v, r in done], out / f"sweep_{name}.png", name)
+        plot_apogees([(f"σ({name}) = {v:g}", np.vstack(list(mc.iter_landings(
+            r.flights_csv, columns=("apogee_east_m", "apogee_north_m", "apogee_m"))))) for v, r in done],
+            out / f"sweep_{name}_apogee.png")
+        document = {"sweep": {"parameter": name, "runs": [dict(value=v, **r.summary) for v, r, _ in reports]}}
+    else:
+        document = reports[0][1].summary
+    if args.json:
+        print(json.dumps(document))
+    else:
+        for value, result, written in reports:
+            print(format_mc_summary(result.summary, value, name if args.sweep else None))
+            print(f"wrote {result.flights_csv}")
+            for path in written:
+                print(f"wrote {path}")
+    return 0
+
+
+def format_mc_summary(s, value=None, name=None):
+    head = f"Monte Carlo, {s['scenario']}, seed {s['seed']}" + (f", σ({name}) = {value:g}" if name else "")
+    lines = [head, f"  flights {s['n']}, landed {s['n_landed']}, failed {s['n_failed']}, "
+                   f"parachute failures {s['n_parachute_failures']}"]
+    if "landing_cov" in s:
+        e1, e2 = s["ellipse_1sigma"], s["ellipse_2sigma"]
+        emp = s.get("ellipse_content_empirical", {})
+        lines += [
+            f"  mean landing point [E, N]      [{s['landing_mean_east_m']:.1f}, {s['landing_mean_north_m']:.1f}] m",
+            f"  1σ ellipse (39.3 % if Gaussian) {e1[0]:.1f} x {e1[1]:.1f} m, major axis {e1[2]:.0f}° from north; "
+            f"holds {100 * emp.get('1sigma', math.nan):.1f} %",
+            f"  2σ ellipse (86.5 % if Gaussian) {e2[0]:.1f} x {e2[1]:.1f} m; holds {100 * emp.get('2sigma', math.nan):.1f} %",
+            f"  apogee                          {s['apogee_mean_m']:.1f} ± {s['apogee_std_m']:.1f} m",
+        ]
+        for key, label in (("p_inside_polygon", "P(inside polygon)"), ("p_outside_keep_out", "P(outside keep-out)")):
+            if key in s:
+                p = s[key]
+                lines.append(f"  {label:<31} {p['p']:.4f} (95 % CI {p['ci95'][0]:.4f}-{p['ci95'][1]:.4f})")
+    return "\n".join(lines)
+
+
+def _rerun(spec, index, out):
+    if not 0 <= index < spec.n:
+        raise SigmaError(f"--rerun: flight {index} is not in a run of {spec.n}")
+    s = mc.rerun(spec, index).summary()
+    print(f"flight {index} alone: landing [{s['landing_east_m']:.3f}, {s['landing_north_m']:.3f}] m, "
+          f"apogee {s['apogee_m']:.2f} m")
+    recorded = out / "flights.csv"
+    if recorded.exists():
+        for row in mc.iter_landings(recorded, columns=("index", "landing_east_m", "landing_north_m"), landed_only=False):
+            hit = row[row[:, 0] == index]
+            if hit.size:
+                print(f"flight {index} in {recorded}: landing [{hit[0, 1]:.3f}, {hit[0, 2]:.3f}] m")
+    return 0
+
+
+def wind_fit(args):
+    pairs = [parse_pair(p) for p in args.pairs] + (read_pair_list(args.pair_list) if args.pair_list else [])
+    if len(pairs) < 2:
+        raise InputError("wind fit", "", f"at least two forecast/measured pairs are needed, got {len(pairs)}")
+    start, stop, step = (float(v) for v in args.grid.split(":"))
+    heights = np.arange(start, stop + step / 2, step)
+    d = differences(pairs, heights, args.site_altitude, args.lead_time)
+    if len(next(iter(d.values()))) < 2:
+        raise InputError("wind fit", "", f"fewer than two pairs have lead time {args.lead_time} h")
+    model = fit(d, heights, n_basis=args.basis, lead_time_h=args.lead_time or 0.0,
+                description=f"fitted by rocket-sim wind fit from {len(pairs)} pairs")
+    model.save(args.output)
+    for name, c in model.components.items():
+        print(f"{name}: {c.iterations} EM iterations ({'converged' if c.converged else 'not converged'}), "
+              f"noise sd {c.beta ** -0.5:.3f} m/s, log-likelihood {c.log_likelihood[-1]:.2f}")
+    print(f"wrote {args.output}")
+    return 0
+
+
+def wind_sample(args):
+    model = load_wind_model(args.model or default_wind_model_path())
+    samples = model.sample(np.random.default_rng(args.seed), n=args.n, noise=args.noise)
+    if args.plot:
+        from rocket_sim.io.plots import plot_wind_samples
+        print(f"wrote {plot_wind_samples(model, samples, args.plot)}")
+    else:
+        print(json.dumps({"heights_m": model.heights.tolist(), **{k: v.tolist() for k, v in samples.items()}}))
+    return 0
+
+
+def add_parsers(sub):
+    p = sub.add_parser("montecarlo", help="landing dispersion: stochastic parameters and wind, many flights")
+    p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
+    p.add_argument("-n", type=int, default=500, help="number of flights (default 500)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--forecast", metavar="PROFILE", help="forecast profile (default: the description's weather)")
+    p.add_argument("--wind-model", metavar="MODEL", help="wind uncertainty model JSON (default: the placeholder)")
+    p.add_argument("--no-wind-model", action="store_true", help="no wind uncertainty: the forecast as it is")
+    p.add_argument("--wind-noise", action="store_true", help="add the model's white noise to sampled profiles")
+    p.add_argument("--sigma", action="append", metavar="NAME=VALUE", help="override a sigma (Table 7 defaults)")
+    p.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per sigma value (Section 5.4)")
+    p.add_argument("--scenario", help="simple, dual_deploy, parachute_failure or two_stage")
+    p.add_argument("--polygon", metavar="E,N;E,N;...", help="area (m from the pad): P(landing inside)")
+    p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")
+    p.add_argument("--rtol", type=float, default=mc.MC_TOLERANCE, help="integration tolerance (rtol = atol)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--batch-size", type=int, default=500, help="flights per batch (default 500)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler to run the batches on")
+    p.add_argument("--rerun", type=int, metavar="INDEX", help="fly one flight of the run alone and compare")
+    p.add_argument("--out", metavar="DIR", default="out/montecarlo")
+    p.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
+    p.set_defaults(func=montecarlo)
+    wind = sub.add_parser("wind", help="wind uncertainty model: fit from profile pairs, sample").add_subparsers(
+        dest="wind_command", required=True)
+    p = wind.add_parser("fit", help="fit mu, Sigma and beta from forecast/measured pairs (EM)")
+    p.add_argument("pairs", nargs="*", metavar="FORECAST,MEASURED")
+    p.add_argument("--pair-list", metavar="CSV", help="CSV with forecast, measured[, lead_time_h] columns")
+    p.add_argument("-o", "--output", required=True, metavar="MODEL")
+    p.add_argument("--grid", default="0:5000:100", metavar="START:STOP:STEP", help="heights above the site, m")
+    p.add_argument("--basis", type=int, default=12, help="number of Gaussian basis functions")
+    p.add_argument("--lead-time", type=float, help="forecast lead time (h) to fit; pairs of other lead times are skipped")
+    p.add_argument("--site-altitude", type=float, default=0.0, help="m above mean sea level")
+    p.set_defaults(func=wind_fit)
+    p = wind.add_parser("sample", help="draw difference profiles (Figure 13)")
+    p.add_argument("model", nargs="?")
+    p.add_argument("-n", type=int, default=20)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--noise", action="store_true")
+    p.add_argument("--plot", metavar="PNG")
+    p.set_defaults(func=wind_sample)

@@ -1,0 +1,184 @@
+"""The Monte Carlo wrapper (the paper's Figure 10): stochastic inputs, many flights, landing statistics.
+
+Flights are flown in chunks, by the batch engine for single-stage scenarios and one by one otherwise,
+in this process, in a pool of worker processes, or on a Dask cluster. Every flight's inputs come from
+(seed, index) alone (rocket_sim.stochastic.sampling), so the results do not depend on how the work
+is split. Chunks are written to disk as they arrive; statistics come from streaming sums and one more
+pass over the written file, so memory does not grow with the number of flights.
+"""
+import csv
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.flight.blocks import FlightError
+from rocket_sim.flight.scenarios import fly
+from rocket_sim.stochastic.batch_flight import BATCH_SCENARIOS, OUTCOME_FIELDS, fly_batch
+from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, flight_atmosphere, perturbed_config
+from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
+
+INPUT_FIELDS = tuple(f"xi_{name}" for name in PARAMETERS)
+FIELDS = OUTCOME_FIELDS + INPUT_FIELDS
+MC_TOLERANCE = 1e-4
+"""Default rtol = atol of Monte Carlo flights: landing points within about 0.1 m of rtol 1e-9 for the
+demo rocket (README), far below the dispersion, at a third of the cost of the deterministic default."""
+
+
+@dataclass
+class MonteCarloSpec:
+    """Everything that defines a run; flights are reproducible from (spec, index)."""
+    config: object
+    n: int
+    seed: int
+    sigmas: dict
+    forecast: object = None
+    wind_model: object = None
+    scenario: str = None
+    wind_noise: bool = False
+
+    @property
+    def scenario_name(self):
+        return self.scenario or self.config.scenario or ("two_stage" if self.config.stages else "simple")
+
+    def draw(self, index):
+        return draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
+                           self.wind_model, self.wind_noise)
+
+
+def _forecast_atmosphere(spec):
+    site = spec.config.site.altitude
+    return Atmosphere(site, spec.forecast) if spec.forecast is not None else Atmosphere(site)
+
+
+def rerun(spec, index):
+    """Fly flight ``index`` of a run alone with the single-flight engine: a FlightResult."""
+    draw = spec.draw(index)
+    scenario = spec.scenario_name
+    if draw.failed and scenario in BATCH_SCENARIOS:
+        scenario = "parachute_failure"
+    atmosphere = flight_atmosphere(spec.forecast, spec.config.site.altitude, spec.wind_model, draw)
+    rng = np.random.default_rng([spec.seed, index, 1])
+    return fly(perturbed_config(spec.config, draw), atmosphere, scenario=scenario, rng=rng)
+
+
+def _single(spec, index):
+    draw = spec.draw(index)
+    row = {name: math.nan for name in OUTCOME_FIELDS}
+    row.update(index=index, status=1, failed=float(draw.failed))
+    try:
+        result = rerun(spec, index)
+    except FlightError:
+        return row, draw
+    s = result.summary()
+    apogee = result.bodies[result.main].event("apogee")
+    row.update(status=0, failed=float(s["parachute_failed"]), landing_east_m=s["landing_east_m"],
+               landing_north_m=s["landing_north_m"], flight_time_s=s["flight_time_s"], apogee_m=s["apogee_m"],
+               apogee_east_m=float(apogee.position[0]), apogee_north_m=float(apogee.position[1]),
+               time_to_apogee_s=s["time_to_apogee_s"], tower_clear_speed_mps=s["tower_clear_speed_mps"])
+    return row, draw
+
+
+def run_chunk(spec, indices):
+    """Outcomes and sampled inputs of the flights ``indices``: dict of FIELDS -> (k,) arrays."""
+    indices = list(indices)
+    if spec.scenario_name in BATCH_SCENARIOS:
+        draws = [spec.draw(i) for i in indices]
+        out = fly_batch(spec.config, _forecast_atmosphere(spec), spec.forecast, spec.wind_model, draws,
+                        spec.scenario_name)
+    else:
+        rows, draws = zip(*(_single(spec, i) for i in indices))
+        out = {name: np.array([r[name] for r in rows], dtype=float) for name in OUTCOME_FIELDS}
+    for name in PARAMETERS:
+        out[f"xi_{name}"] = np.array([d.values[name] for d in draws])
+    return out
+
+
+def _chunks(n, size):
+    return [range(start, min(start + size, n)) for start in range(0, n, size)]
+
+
+def _results(spec, chunks, workers, scheduler):
+    """Chunk outcomes in chunk order, from wherever they were computed."""
+    if scheduler is not None:
+        from dask.distributed import Client
+        with Client(scheduler) as client:
+            futures = client.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
+            for future in futures:
+                yield future.result()
+        return
+    if workers <= 1 or len(chunks) == 1:
+        for chunk in chunks:
+            yield run_chunk(spec, chunk)
+        return
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        yield from pool.map(run_chunk, [spec] * len(chunks), chunks)
+
+
+@dataclass
+class MonteCarloResult:
+    summary: dict
+    flights_csv: Path
+
+
+def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False):
+    """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "flights.csv"
+    tmp = path.with_name(path.name + ".part")
+    acc = LandingAccumulator(polygon, keep_out)
+    chunks = _chunks(spec.n, max(1, min(chunk_size, math.ceil(spec.n / max(workers, 1)))))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=False)
+    with open(tmp, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(FIELDS)
+        for out in _results(spec, chunks, workers, scheduler):
+            acc.add(out)
+            columns = [out[name] for name in FIELDS]
+            writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
+            if bar:
+                bar.update(len(out["index"]))
+    if bar:
+        bar.close()
+    tmp.replace(path)
+    fraction = None
+    if acc.n_landed >= 3:
+        mean, cov = acc.mean_cov()
+        inside = np.zeros(2)
+        for points in iter_landings(path):
+            d2 = mahalanobis_squared(points, mean, cov)
+            inside += [(d2 <= 1.0).sum(), (d2 <= 4.0).sum()]
+        fraction = {"1sigma": inside[0] / acc.n_landed, "2sigma": inside[1] / acc.n_landed}
+    summary = acc.summary(fraction)
+    summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas))
+    return MonteCarloResult(summary, path)
+
+
+def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True):
+    """(k, len(columns)) arrays of the landed flights of a flights.csv, ``chunk`` rows at a time."""
+    with open(path, newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        cols = [header.index(c) for c in columns]
+        status = header.index("status")
+        block = []
+        for row in reader:
+            if landed_only and float(row[status]) != 0:
+                continue
+            block.append([float(row[c]) for c in cols])
+            if len(block) >= chunk:
+                yield np.array(block)
+                block = []
+        if block:
+            yield np.array(block)
+
+
+def with_tolerance(config, tolerance):
+    return replace(config, integration=replace(config.integration, rtol=tolerance, atol=tolerance))

@@ -1,0 +1,124 @@
+"""Landing statistics: mean, covariance, Gaussian ellipses and area probabilities.
+
+A 2-D Gaussian holds 1 - exp(-k^2 / 2) of its probability within its k-sigma ellipse: 39.3 % for
+k = 1 and 86.5 % for k = 2 (not the 68 % and 95 % of one dimension).
+"""
+import math
+
+import numpy as np
+from matplotlib.path import Path as PolygonPath
+
+Z95 = 1.959963984540054
+
+
+def ellipse_content(k):
+    """Probability inside the k-sigma ellipse of a 2-D Gaussian."""
+    return 1.0 - math.exp(-k * k / 2.0)
+
+
+def ellipse(cov, k):
+    """(semi-major m, semi-minor m, azimuth of the major axis in degrees clockwise from north)."""
+    values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
+    major = vectors[:, 1]
+    azimuth = math.degrees(math.atan2(major[0], major[1])) % 180.0
+    return k * math.sqrt(max(values[1], 0.0)), k * math.sqrt(max(values[0], 0.0)), azimuth
+
+
+def ellipse_outline(mean, cov, k, points=73):
+    """(points, 2) east/north outline of the k-sigma ellipse."""
+    values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
+    theta = np.linspace(0, 2 * np.pi, points)
+    circle = np.stack([np.cos(theta), np.sin(theta)], axis=1) * k * np.sqrt(np.maximum(values, 0.0))
+    return np.asarray(mean) + circle @ vectors.T
+
+
+def mahalanobis_squared(points, mean, cov):
+    diff = np.asarray(points) - np.asarray(mean)
+    return np.einsum("ni,ij,nj->n", diff, np.linalg.inv(cov), diff)
+
+
+def wilson_interval(hits, n, z=Z95):
+    """Proportion and its Wilson score interval (95 % by default)."""
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    p = hits / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return p, max(0.0, centre - half), min(1.0, centre + half)
+
+
+def inside_polygon(points, polygon):
+    return PolygonPath(np.asarray(polygon, dtype=float)).contains_points(np.asarray(points, dtype=float))
+
+
+class LandingAccumulator:
+    """Streaming sums over chunks of flights, so that statistics need no list of all flights."""
+
+    def __init__(self, polygon=None, keep_out=None):
+        self.polygon, self.keep_out = polygon, keep_out
+        self.n = self.n_failed = self.n_parachute_failed = 0
+        self.sum = np.zeros(2)
+        self.outer = np.zeros((2, 2))
+        self.apogee = np.zeros(2)  # sum, sum of squares
+        self.apogee_minmax = [math.inf, -math.inf]
+        self.in_polygon = self.outside_keep_out = 0
+        self._shift = None
+
+    def add(self, outcome):
+        ok = outcome["status"] == 0
+        self.n += ok.size
+        self.n_failed += int((~ok).sum())
+        self.n_parachute_failed += int(np.nansum(outcome["failed"][ok]))
+        points = np.stack([outcome["landing_east_m"][ok], outcome["landing_north_m"][ok]], axis=1)
+        if points.size == 0:
+            return
+        if self._shift is None:
+            self._shift = points.mean(axis=0)  # centring keeps the sums well conditioned
+        centred = points - self._shift
+        self.sum += centred.sum(axis=0)
+        self.outer += centred.T @ centred
+        apogee = outcome["apogee_m"][ok]
+        self.apogee += [apogee.sum(), (apogee**2).sum()]
+        self.apogee_minmax = [min(self.apogee_minmax[0], apogee.min()), max(self.apogee_minmax[1], apogee.max())]
+        if self.polygon is not None:
+            self.in_polygon += int(inside_polygon(points, self.polygon).sum())
+        if self.keep_out is not None:
+            east, north, radius = self.keep_out
+            self.outside_keep_out += int((np.hypot(points[:, 0] - east, points[:, 1] - north) > radius).sum())
+
+    @property
+    def n_landed(self):
+        return self.n - self.n_failed
+
+    def mean_cov(self):
+        m = self.n_landed
+        mean_c = self.sum / m
+        cov = (self.outer - m * np.outer(mean_c, mean_c)) / max(m - 1, 1)
+        return mean_c + self._shift, cov
+
+    def summary(self, inside_fraction=None):
+        m = self.n_landed
+        result = {"n": self.n, "n_failed": self.n_failed, "n_landed": m,
+                  "n_parachute_failures": self.n_parachute_failed}
+        if m < 2:
+            return result
+        mean, cov = self.mean_cov()
+        a_mean = self.apogee[0] / m
+        a_std = math.sqrt(max(self.apogee[1] / m - a_mean**2, 0.0) * m / (m - 1))
+        result.update({
+            "landing_mean_east_m": float(mean[0]), "landing_mean_north_m": float(mean[1]),
+            "landing_cov": cov.tolist(),
+            "ellipse_1sigma": list(ellipse(cov, 1.0)), "ellipse_2sigma": list(ellipse(cov, 2.0)),
+            "ellipse_content_gaussian": {"1sigma": ellipse_content(1.0), "2sigma": ellipse_content(2.0)},
+            "apogee_mean_m": a_mean, "apogee_std_m": a_std,
+            "apogee_min_m": float(self.apogee_minmax[0]), "apogee_max_m": float(self.apogee_minmax[1]),
+        })
+        if inside_fraction is not None:
+            result["ellipse_content_empirical"] = inside_fraction
+        if self.polygon is not None:
+            p, lo, hi = wilson_interval(self.in_polygon, m)
+            result["p_inside_polygon"] = {"p": p, "ci95": [lo, hi]}
+        if self.keep_out is not None:
+            p, lo, hi = wilson_interval(self.outside_keep_out, m)
+            result["p_outside_keep_out"] = {"p": p, "ci95": [lo, hi]}
+        return result
