@@ -53,3 +53,44 @@ def run(repeats=20):
           f"{nfev / statistics.median(times):,.0f} evaluations/s inside the integrator")
     print(f"6-DOF rocket derivative alone: {per_eval * 1e6:.1f} us, {1 / per_eval:,.0f} evaluations/s")
     return 0
+
+
+def run_montecarlo(n=1000, workers=2, tolerance=None):
+    """Flights per second of full stochastic flights (default wind model, Table 7 sigmas)."""
+    import resource
+    import tempfile
+
+    from rocket_sim.io.wind_pairs import load_wind_model
+    from rocket_sim.mc_command import default_wind_model_path
+    from rocket_sim.stochastic import montecarlo as mc
+    from rocket_sim.stochastic.sampling import parse_sigmas
+
+    tolerance = tolerance or mc.MC_TOLERANCE
+    config = mc.with_tolerance(load_rocket(default_rocket_path()), tolerance)
+    spec = mc.MonteCarloSpec(config, n, 1, parse_sigmas([]), None, load_wind_model(default_wind_model_path()))
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
+    print(f"rocket: {config.rocket.name}, full flights (ascent and descent), default wind model, Table 7 sigmas, "
+          f"rtol = atol = {tolerance:g}")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        result = mc.run(spec, tmp, workers=workers)
+        wall = time.perf_counter() - t0
+        print(f"Monte Carlo, {n} flights, {workers} worker processes: {wall:.2f} s, {n / wall:.1f} flights/s "
+              f"({result.summary['n_failed']} failed)")
+        if n <= 5000:
+            one = mc.MonteCarloSpec(config, min(n, 1000), 1, spec.sigmas, None, spec.wind_model)
+            t0 = time.perf_counter()
+            mc.run(one, tmp, workers=1, chunk_size=one.n)
+            single = time.perf_counter() - t0
+            print(f"  one process, one batch of {one.n}: {single:.2f} s, {one.n / single:.1f} flights/s")
+    k = 20
+    t0 = time.perf_counter()
+    for i in range(k):
+        mc.rerun(spec, i)
+    scalar = (time.perf_counter() - t0) / k
+    print(f"  the same stochastic flights one at a time (single-flight engine): {scalar * 1e3:.0f} ms each, "
+          f"{1 / scalar:.1f} flights/s")
+    rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+    print(f"  peak resident memory of one process: {rss / 1024:.0f} MiB")
+    return 0

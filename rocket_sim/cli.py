@@ -97,8 +97,10 @@ def _validate(args):
 
 
 def _bench(args):
-    from rocket_sim.benchmark import run
-    return run(repeats=args.repeats)
+    from rocket_sim import benchmark
+    if args.montecarlo:
+        return benchmark.run_montecarlo(args.montecarlo, args.workers, args.rtol)
+    return benchmark.run(repeats=args.repeats)
 
 
 def build_parser():
@@ -125,8 +127,11 @@ def build_parser():
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_validate)
     add_stochastic_parsers(sub)
-    p = sub.add_parser("bench", help="print single-flight performance figures")
+    p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
     p.add_argument("--repeats", type=int, default=20)
+    p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)
     return parser
 

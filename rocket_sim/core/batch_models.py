@@ -98,12 +98,19 @@ class BatchRocketModel:
         self._fin_cos, self._fin_sin = np.cos(theta), np.sin(theta)
 
     def mass_properties(self, t, rows):
+        """(mass, mass rate, x_cm, (n, 3) inertia, c_da) of ``rows`` at flight times t."""
         tm = t - self.config.ignition_time
-        values, slopes = self.config.mass_properties.many(tm)
+        table = self.config.mass_properties
+        grid, data = table.axis, table.data
         ms, isc = self.p.mass[rows], self.p.inertia[rows]
-        mass, x_cm = values[:, 0] * ms, values[:, 1]
-        inertia = values[:, 2:5] * (isc * ms)[:, None]
-        return mass, slopes[:, 0] * ms, x_cm, inertia, values[:, 5] * ms
+        i, _ = bracket_many(grid, tm)
+        inside = (tm >= grid[0]) & (tm <= grid[-1])
+        mdot = np.where(inside, table._np_slopes[i, 0], 0.0) * ms
+        mass = np.interp(tm, grid, data[:, 0]) * ms
+        x_cm = np.interp(tm, grid, data[:, 1])
+        scale = isc * ms
+        inertia = np.stack([np.interp(tm, grid, data[:, k]) * scale for k in (2, 3, 4)], axis=1)
+        return mass, mdot, x_cm, inertia, np.interp(tm, grid, data[:, 5]) * ms
 
     def state(self, position, quaternion, velocity, omega, t, rows):
         mass, _, _, inertia, _ = self.mass_properties(t, rows)
@@ -123,7 +130,7 @@ class BatchRocketModel:
         aero, geo = cfg.aero, cfg.geometry
         tm = t - cfg.ignition_time
         mass, mdot, x_cm, inertia, c_da = self.mass_properties(t, rows)
-        thrust = np.where(tm >= 0, cfg.thrust.many(tm)[0][:, 0], 0.0) * p.thrust[rows]
+        thrust = np.where(tm >= 0, np.interp(tm, cfg.thrust.axis, cfg.thrust.data[:, 0]), 0.0) * p.thrust[rows]
         rho, temp, wind, h = self.atm(y[:, 2], rows)
         q = y[:, 3:7]
         r = _rotation(q)
@@ -174,7 +181,8 @@ class BatchRocketModel:
         uz = az[:, None] + wx[:, None] * fy - wy[:, None] * fx
         u = np.sqrt(ux * ux + uy * uy + uz * uz)
         us = np.where(u > 0, u, 1.0)
-        alpha_f = np.mean(np.where(u > 0, -np.arcsin(np.minimum(np.maximum((ux * nx + uy * ny + uz * nz) / us, -1.0), 1.0)), 0.0), axis=1)
+        # Where u = 0 the numerator is 0 too: the point sees no flow and contributes no angle.
+        alpha_f = -np.mean(np.arcsin(np.minimum(np.maximum((ux * nx + uy * ny + uz * nz) / us, -1.0), 1.0)), axis=1)
         v_f = np.mean(u, axis=1)
         point["alpha_f"] = alpha_f
 

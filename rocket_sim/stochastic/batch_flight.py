@@ -196,8 +196,8 @@ class FlightProgram:
         return rows, t, y, keep
 
 
-def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple", slots=512):
-    """Fly the flights of ``draws``, at most ``slots`` at a time (a landed flight's slot goes to the
+def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple", slots=None):
+    """Fly the flights of ``draws``, at most ``slots`` at a time (default all; a landed flight's slot goes to the
     next one); returns a dict of OUTCOME_FIELDS arrays in the order of ``draws``."""
     if scenario not in BATCH_SCENARIOS:
         raise ValueError(f"the batch engine flies {', '.join(BATCH_SCENARIOS)}, not '{scenario}'")
@@ -209,7 +209,7 @@ def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario
     failed = np.array([d.failed for d in draws]) | (scenario == "parachute_failure")
     failed &= bool(rocket.recovery.parachutes) or scenario == "parachute_failure"
     program = FlightProgram(config, atm, params, failed, draws)
-    first = np.arange(min(n, slots))
+    first = np.arange(n if slots is None else min(n, slots))
     program.waiting = np.arange(first.size, n)
     sol = integrate_batch(program, np.zeros(first.size), program.pad_state(first), integ.max_time, program.events,
                           integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, rows=first,

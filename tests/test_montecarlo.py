@@ -1,0 +1,178 @@
+"""The Monte Carlo runner: reproducibility, batch against single flights, statistics, outputs."""
+import json
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+import pytest
+
+from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.wind_pairs import load_wind_model
+from rocket_sim.mc_command import default_wind_model_path
+from rocket_sim.stochastic import montecarlo as mc
+from rocket_sim.stochastic.sampling import DEFAULT_SIGMAS, SigmaError, draw_flight, parse_sigmas
+from rocket_sim.stochastic.statistics import ellipse, ellipse_content, wilson_interval
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def spec():
+    config = mc.with_tolerance(load_rocket(default_rocket_path()), 1e-4)
+    return mc.MonteCarloSpec(config, 24, 11, parse_sigmas([]), None, load_wind_model(default_wind_model_path()))
+
+
+def read(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def test_sigmas_default_to_table_7_and_bad_ones_are_refused():
+    assert (DEFAULT_SIGMAS["c_a"], DEFAULT_SIGMAS["c_n"], DEFAULT_SIGMAS["x_cp"], DEFAULT_SIGMAS["c_d"],
+            DEFAULT_SIGMAS["eta"]) == (0.2, 0.1, 0.05, 0.1, 0.0087)
+    assert parse_sigmas(["c_a=0.4"])["c_a"] == 0.4
+    for bad, message in (("c_q=1", "unknown stochastic parameter 'c_q'"), ("c_a=-1", "must be finite and not negative"),
+                         ("c_a=nan", "must be finite"), ("c_a", "expected name=value")):
+        with pytest.raises(SigmaError, match=message):
+            parse_sigmas([bad])
+
+
+def test_noise_coefficients_have_the_stated_distribution():
+    sigmas = parse_sigmas([])
+    draws = [draw_flight(5, i, sigmas) for i in range(4000)]
+    c_a = np.array([d.values["c_a"] for d in draws])
+    eta = np.array([d.values["eta"] for d in draws])
+    assert c_a.mean() == pytest.approx(1.0, abs=0.02) and c_a.std() == pytest.approx(0.2, rel=0.05)
+    assert eta.mean() == pytest.approx(0.0, abs=0.001) and eta.std() == pytest.approx(0.0087, rel=0.05)
+    assert draw_flight(5, 17, sigmas).values == draws[17].values  # a flight's inputs depend on (seed, index) only
+
+
+def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path):
+    result = mc.run(spec, tmp_path, chunk_size=24, workers=1)
+    rows = read(result.flights_csv)
+    for index in (0, 5, 17):
+        alone = mc.rerun(spec, index).summary()
+        row = rows[rows["index"] == index][0]
+        assert row["landing_east_m"] == pytest.approx(alone["landing_east_m"], abs=0.05)
+        assert row["landing_north_m"] == pytest.approx(alone["landing_north_m"], abs=0.05)
+        assert row["apogee_m"] == pytest.approx(alone["apogee_m"], abs=0.01)
+        assert row["flight_time_s"] == pytest.approx(alone["flight_time_s"], abs=0.01)
+
+
+def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
+    a = read(mc.run(spec, tmp_path / "a", chunk_size=24, workers=1).flights_csv)
+    b = read(mc.run(spec, tmp_path / "b", chunk_size=5, workers=2).flights_csv)
+    for name in ("landing_east_m", "landing_north_m", "apogee_m", "xi_c_a", "xi_eta"):
+        np.testing.assert_allclose(a[name], b[name], atol=1e-6)
+    other = read(mc.run(replace(spec, seed=12), tmp_path / "c", chunk_size=24, workers=1).flights_csv)
+    assert not np.allclose(a["landing_east_m"], other["landing_east_m"])
+
+
+def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    small = replace(spec, n=8)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        on_dask = read(mc.run(small, tmp_path / "d", chunk_size=4, scheduler=cluster.scheduler_address).flights_csv)
+    local = read(mc.run(small, tmp_path / "l", chunk_size=8, workers=1).flights_csv)
+    np.testing.assert_allclose(on_dask["landing_east_m"], local["landing_east_m"], atol=1e-6)
+
+
+def test_two_stage_runs_flight_by_flight(tmp_path):
+    config = mc.with_tolerance(load_rocket(ROOT / "launch_configs" / "rockets" / "two_stage_example.yaml"), 1e-4)
+    spec = mc.MonteCarloSpec(config, 3, 2, parse_sigmas([]), None, None)
+    summary = mc.run(spec, tmp_path, workers=1).summary
+    assert summary["n"] == 3 and summary["n_failed"] == 0 and summary["scenario"] == "two_stage"
+
+
+def test_failed_flights_are_counted_not_dropped(spec, tmp_path):
+    short = replace(spec.config, integration=replace(spec.config.integration, max_time=5.0))
+    result = mc.run(replace(spec, config=short, n=6), tmp_path, workers=1)
+    assert result.summary["n"] == 6 and result.summary["n_failed"] == 6
+    assert np.all(read(result.flights_csv)["status"] == 1)
+
+
+def test_ellipses_and_probabilities_against_gaussian_truth():
+    cov = np.array([[900.0, 300.0], [300.0, 400.0]])
+    major, minor, azimuth = ellipse(cov, 1.0)
+    values = np.linalg.eigvalsh(cov)
+    assert (major, minor) == pytest.approx((math.sqrt(values[1]), math.sqrt(values[0])))
+    assert ellipse(np.diag([1.0, 4.0]), 2.0) == pytest.approx((4.0, 2.0, 0.0))  # major axis north
+    assert (ellipse_content(1), ellipse_content(2)) == pytest.approx((0.3935, 0.8647), abs=1e-4)
+    p, lo, hi = wilson_interval(50, 100)
+    assert (p, lo, hi) == pytest.approx((0.5, 0.4038, 0.5962), abs=1e-4)
+
+
+def test_statistics_of_a_run_hold_their_gaussian_content(spec, tmp_path):
+    from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
+    rng = np.random.default_rng(0)
+    cov = np.array([[900.0, 300.0], [300.0, 400.0]])
+    pts = rng.multivariate_normal([50.0, -20.0], cov, 20000)
+    acc = LandingAccumulator(polygon=[(0, -100), (200, -100), (200, 100), (0, 100)], keep_out=(50.0, -20.0, 30.0))
+    for chunk in np.array_split(pts, 7):
+        acc.add({"status": np.zeros(len(chunk)), "failed": np.zeros(len(chunk)), "landing_east_m": chunk[:, 0],
+                 "landing_north_m": chunk[:, 1], "apogee_m": np.ones(len(chunk))})
+    mean, est = acc.mean_cov()
+    np.testing.assert_allclose(mean, [50, -20], atol=0.5)
+    np.testing.assert_allclose(est, cov, rtol=0.03)
+    d2 = mahalanobis_squared(pts, mean, est)
+    assert np.mean(d2 <= 1) == pytest.approx(0.3935, abs=0.01) and np.mean(d2 <= 4) == pytest.approx(0.8647, abs=0.01)
+    s = acc.summary()
+    inside = np.mean((pts[:, 0] > 0) & (pts[:, 0] < 200) & (np.abs(pts[:, 1]) < 100))
+    assert s["p_inside_polygon"]["p"] == pytest.approx(inside)
+    assert s["p_inside_polygon"]["ci95"][0] < inside < s["p_inside_polygon"]["ci95"][1]
+    assert s["p_outside_keep_out"]["p"] == pytest.approx(np.mean(np.hypot(pts[:, 0] - 50, pts[:, 1] + 20) > 30))
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "rocket_sim.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def test_montecarlo_command_outputs_and_rerun(tmp_path):
+    out = run_cli("montecarlo", "-n", "16", "--seed", "4", "--out", str(tmp_path / "o"), "--json",
+                  "--polygon=-500,-500;500,-500;500,500;-500,500", "--keep-out", "0,0,50", cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)
+    for key in ("n", "n_failed", "landing_mean_east_m", "landing_mean_north_m", "landing_cov", "ellipse_1sigma",
+                "ellipse_2sigma", "apogee_mean_m", "apogee_std_m", "p_inside_polygon", "p_outside_keep_out"):
+        assert key in s, key
+    assert s["n"] == 16 and len(s["landing_cov"]) == 2 and len(s["ellipse_2sigma"]) == 3
+    o = tmp_path / "o"
+    for name in ("landing.png", "apogee.png", "mean_path.png", "summary.json"):
+        assert (o / name).exists(), name
+    # GeoJSON read back with json, its 2-sigma ellipse turned back into ENU with pymap3d.
+    geo = json.loads((o / "landing.geojson").read_text())
+    ring = np.array(geo["features"][1]["geometry"]["coordinates"][0])
+    config = load_rocket(default_rocket_path())
+    e, n, _ = pymap3d.geodetic2enu(ring[:, 1], ring[:, 0], 0.0, config.site.latitude, config.site.longitude,
+                                   config.site.altitude)
+    radii = np.hypot(e - s["landing_mean_east_m"], n - s["landing_mean_north_m"])
+    assert radii.max() == pytest.approx(s["ellipse_2sigma"][0], rel=0.01)
+    assert radii.min() == pytest.approx(s["ellipse_2sigma"][1], rel=0.01)
+    kml = ET.parse(o / "landing.kml").getroot()
+    assert len(kml.findall(".//{http://www.opengis.net/kml/2.2}Placemark")) == 4
+    rows = read(o / "flights.csv")
+    again = run_cli("montecarlo", "-n", "16", "--seed", "4", "--out", str(o), "--rerun", "9", cwd=ROOT)
+    assert again.returncode == 0, again.stderr
+    row = rows[rows["index"] == 9][0]
+    alone = [float(v) for v in again.stdout.split("landing [")[1].split("]")[0].split(",")]
+    assert alone == pytest.approx([row["landing_east_m"], row["landing_north_m"]], abs=0.05)
+
+
+def test_sweep_gives_one_run_per_value(tmp_path):
+    out = run_cli("montecarlo", "-n", "8", "--sweep", "c_a=0.2,0.8", "--out", str(tmp_path), "--json", cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    runs = json.loads(out.stdout)["sweep"]["runs"]
+    assert [r["value"] for r in runs] == [0.2, 0.8]
+    assert runs[1]["apogee_std_m"] > runs[0]["apogee_std_m"]  # same normals, scaled: more spread
+    assert (tmp_path / "sweep_c_a.png").exists()
+
+
+def test_montecarlo_bad_sigma_is_a_one_line_error(tmp_path):
+    out = run_cli("montecarlo", "-n", "4", "--sigma", "c_x=0.1", "--out", str(tmp_path), cwd=ROOT)
+    assert out.returncode == 2 and "unknown stochastic parameter 'c_x'" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1

@@ -1,0 +1,112 @@
+"""The wind uncertainty model against synthetic truth, and the sounding parsers on real soundings."""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rocket_sim.io.profile import load_profile
+from rocket_sim.io.wind_pairs import load_wind_model
+from rocket_sim.stochastic.default_wind import make_default_model
+from rocket_sim.stochastic.wind_model import WindModel, basis_matrix, fit, fit_component, log_likelihood
+
+DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data"
+HEIGHTS = np.linspace(0.0, 5000.0, 41)
+CENTRES = np.linspace(0.0, 5000.0, 8)
+
+
+def truth():
+    sd = np.linspace(1.0, 3.0, 8)
+    sigma = np.outer(sd, sd) * np.exp(-((CENTRES[:, None] - CENTRES[None, :]) ** 2) / (2 * 1500.0**2)) + 0.05 * np.eye(8)
+    return np.linspace(0.3, -0.2, 8), sigma, 1 / 0.4**2
+
+
+def synthetic(n, seed):
+    mu, sigma, beta = truth()
+    rng = np.random.default_rng(seed)
+    phi = basis_matrix(HEIGHTS, CENTRES, CENTRES[1] - CENTRES[0])
+    w = rng.multivariate_normal(mu, sigma, n)
+    return w @ phi.T + rng.normal(0, beta**-0.5, (n, HEIGHTS.size)), phi
+
+
+def test_em_recovers_sigma_and_beta_from_2000_profiles():
+    d, phi = synthetic(2000, seed=7)
+    mu, sigma, beta = truth()
+    result = fit_component(d, phi)
+    assert np.linalg.norm(result.sigma - sigma) / np.linalg.norm(sigma) < 0.10
+    assert (1 / result.beta) == pytest.approx(1 / beta, rel=0.05)
+    assert np.linalg.norm(result.mu - mu) < 0.1 * np.linalg.norm(mu) + 0.1
+    # EM never decreases the likelihood (to rounding).
+    history = np.array(result.log_likelihood)
+    assert np.all(np.diff(history) >= -1e-7 * np.abs(history[1:]))
+    assert result.log_likelihood[-1] == pytest.approx(log_likelihood(d, phi, result.mu, result.sigma, result.beta))
+
+
+def test_generated_profiles_have_the_model_covariance():
+    mu, sigma, beta = truth()
+    from rocket_sim.stochastic.wind_model import ComponentFit
+    model = WindModel(HEIGHTS, CENTRES, CENTRES[1] - CENTRES[0], {"east": ComponentFit(mu, sigma, beta)})
+    samples = model.sample(np.random.default_rng(3), n=20000, noise=True)["east"]
+    cov = np.cov(samples, rowvar=False)
+    expected = model.covariance("east", noise=True)
+    assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.05
+    np.testing.assert_allclose(samples.mean(axis=0), model.phi @ mu, atol=0.08)
+    # Seeded: the same draws again.
+    again = model.sample(np.random.default_rng(3), n=20000, noise=True)["east"]
+    assert np.array_equal(samples, again)
+
+
+def test_fit_records_grid_basis_lead_time_and_count(tmp_path):
+    d, _ = synthetic(50, seed=1)
+    model = fit({"east": d, "north": -d}, HEIGHTS, n_basis=8, lead_time_h=4.0)
+    data = json.loads(model.save(tmp_path / "m.json").read_text())
+    assert data["lead_time_h"] == 4.0 and data["n_profiles"] == 50
+    assert data["heights_m"] == HEIGHTS.tolist() and len(data["basis"]["centres_m"]) == 8
+    loaded = load_wind_model(tmp_path / "m.json")
+    np.testing.assert_allclose(loaded.components["north"].sigma, model.components["north"].sigma)
+
+
+def test_shipped_default_model_is_what_its_recipe_makes():
+    shipped = json.loads((DATA / "wind" / "default_model.json").read_text())
+    remade = make_default_model().to_dict()
+    assert shipped["heights_m"] == remade["heights_m"]
+    for name in ("east", "north"):
+        np.testing.assert_allclose(shipped["components"][name]["sigma"], remade["components"][name]["sigma"], rtol=1e-9)
+        assert shipped["components"][name]["beta"] == pytest.approx(remade["components"][name]["beta"], rel=1e-9)
+
+
+def test_real_sharppy_soundings_parse_against_their_raw_rows():
+    for name in ("00021400.LZK", "00021800.JAN", "00022400.LZK"):
+        path = DATA / "soundings" / name
+        raw = path.read_text().split("%RAW%")[1].split("%END%")[0].strip().splitlines()
+        rows = [[float(v) for v in line.split(",")] for line in raw]
+        valid = [r for r in rows if r[1] > -9999 and r[4] > -9999 and r[5] > -9999]
+        profile = load_profile(path)
+        first = valid[0]
+        speed, direction = first[5] * 0.514444, math.radians(first[4])
+        assert profile.altitude[0] == first[1]
+        assert profile.wind_east[0] == pytest.approx(-speed * math.sin(direction))
+        assert profile.wind_north[0] == pytest.approx(-speed * math.cos(direction))
+        assert profile.pressure[0] == pytest.approx(first[0] * 100)
+        assert profile.altitude[-1] > 25000 and np.all(np.diff(profile.altitude) > 0)
+
+
+def test_wyoming_text_list_parses(tmp_path):
+    text = """<PRE>
+-----------------------------------------------------------------------------
+   PRES   HGHT   TEMP   DWPT   RELH   MIXR   DRCT   SKNT   THTA   THTE   THTV
+    hPa     m      C      C      %    g/kg    deg   knot     K      K      K
+-----------------------------------------------------------------------------
+ 1000.0    111
+  993.0    171   14.8    8.8     67   7.22    230      8  288.5  309.2  289.8
+  925.0    781   11.0    3.0     58   5.10    250     20  290.8  305.8  291.7
+  850.0   1500    5.6   -2.4     56   3.78    270     30  292.5  303.9  293.2
+</PRE><H3>Station information and sounding indices</H3>
+"""
+    path = tmp_path / "uwyo.txt"
+    path.write_text(text)
+    profile = load_profile(path)
+    assert profile.altitude.tolist() == [171.0, 781.0, 1500.0]
+    assert profile.wind_east[2] == pytest.approx(30 * 0.514444)  # from the west: blows east
+    assert profile.temperature[0] == pytest.approx(14.8 + 273.15)
