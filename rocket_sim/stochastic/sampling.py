@@ -1,10 +1,11 @@
 """Stochastic rocket parameters (the paper's Section 4.2.1) and the per-flight random inputs.
 
-Every flight i of a run with seed S draws all of its random inputs from its own generator
-``numpy.random.default_rng([S, i])``, in a fixed order: one standard normal per parameter of
-PARAMETERS, one uniform for the parachute decision, then the wind difference profiles. A flight's
-inputs therefore depend only on (S, i): not on batch size, worker count or executor, and any flight can
-be re-run alone. Changing a sigma rescales the same normals (common random numbers), which keeps
+Every flight i of a run with seed S draws its random inputs from its own generators: one standard
+normal per parameter of PARAMETERS and then one uniform for the parachute decision from
+``numpy.random.default_rng([S, i])``, and its wind difference profiles from
+``numpy.random.default_rng([S, i, 1])`` (wind_rng), so that a weather service can hand out flight i's
+wind without knowing the rocket. A flight's inputs therefore depend only on (S, i): not on batch size,
+worker count or executor, and any flight can be re-run alone. Changing a sigma rescales the same normals (common random numbers), which keeps
 sensitivity sweeps (Section 5.4) free of sampling noise between their runs.
 """
 import math
@@ -81,8 +82,17 @@ def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, w
         values[name] = (1.0 if kind == "scale" else 0.0) + sigmas[name] * z
     u = rng.random()
     failed = failure_probability >= 1.0 or (failure_probability > 0 and u < failure_probability)
-    wind = wind_model.sample(rng, noise=wind_noise) if wind_model is not None else None
+    wind = sample_wind(seed, index, wind_model, wind_noise) if wind_model is not None else None
     return FlightDraw(index, values, bool(failed), wind)
+
+
+def wind_rng(seed, index):
+    return np.random.default_rng([seed, index, 1])
+
+
+def sample_wind(seed, index, wind_model, noise=False):
+    """Flight ``index``'s wind difference profiles: component -> (M,) on the model's heights."""
+    return wind_model.sample(wind_rng(seed, index), noise=noise)
 
 
 def perturbed_config(config, draw):
