@@ -41,5 +41,11 @@ setup(
     maintainer_email="rocket-sim@example.org",
     description="Stochastic 6-DOF flight simulator for passively controlled high-power rockets",
     license="MIT",
-    entry_points={"console_scripts": [f"rocket-sim = {PACKAGE}.cli:main"]},
+    entry_points={"console_scripts": [
+        f"rocket-sim = {PACKAGE}.cli:main",
+        f"flight_sim = {PACKAGE}.ros.flight_sim:main",
+        f"weather = {PACKAGE}.ros.weather:main",
+        f"montecarlo = {PACKAGE}.ros.montecarlo:main",
+        f"recorder = {PACKAGE}.ros.recorder:main",
+    ]},
 )

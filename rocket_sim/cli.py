@@ -48,6 +48,9 @@ def _fly(args):
         if args.plot:
             from rocket_sim.io.plots import plot_flight
             written += plot_flight(result, args.out)
+    if args.bag:
+        from rocket_sim.ros.export import export_bag
+        written.append(export_bag(result, config.site, args.bag, args.rate))
     if args.json:
         print(json.dumps(summary_json(result)))
     else:
@@ -58,7 +61,7 @@ def _fly(args):
 
 
 def _demo(args):
-    args.config, args.wind, args.scenario, args.json, args.plot = None, None, None, False, True
+    args.config, args.wind, args.scenario, args.json, args.plot, args.bag = None, None, None, False, True, None
     args.out = args.out or "out/demo"
     print(f"Flying the embedded demonstration rocket {default_rocket_path().name} (still air)")
     return _fly(args)
@@ -113,6 +116,8 @@ def build_parser():
     p.add_argument("--out", metavar="DIR", help="write CSV time histories, events and summary.json here")
     p.add_argument("--plot", action="store_true", help="with --out, also write PNG plots")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--bag", metavar="DIR", help="also write the flight_sim topics to a rosbag2 MCAP bag (needs rclpy)")
+    p.add_argument("--rate", type=float, default=100.0, help="telemetry rate of --bag, Hz")
     p.set_defaults(func=_fly)
     p = sub.add_parser("demo", help="fly the embedded demo rocket, write CSV and plots to out/demo")
     p.add_argument("--out", metavar="DIR")

@@ -13,7 +13,7 @@ from rocket_sim.core import quaternion as quat
 from rocket_sim.core.batch_models import BatchAtmosphere, BatchParachuteModel, BatchRocketModel, RowParameters
 from rocket_sim.core.batch_rkf45 import BatchEvent, integrate_batch
 from rocket_sim.flight.blocks import descent_plan
-from rocket_sim.stochastic.sampling import difference_on_grid, forecast_wind, wind_grid
+from rocket_sim.stochastic.sampling import stochastic_wind
 
 BATCH_SCENARIOS = ("simple", "dual_deploy", "parachute_failure")
 OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
@@ -24,15 +24,20 @@ TOWER_CLEAR, BURNOUT, APOGEE, GROUND, ALTITUDE, DELAY = range(6)
 RAIL, FREE, CHUTE = 0, 1, 2
 
 
-def row_parameters(draws, config, grid, base_wind, wind_model):
+def row_parameters(draws, config, forecast, wind_model):
+    """(RowParameters, wind grid) of the flights of ``draws``, all winds on one grid."""
     names = ("c_a", "c_n", "x_cp", "c_r", "eta", "mass", "inertia", "thrust")
     arrays = {name: np.array([d.values[name] for d in draws]) for name in names}
     site = config.site.altitude
-    wind = np.stack([base_wind + difference_on_grid(d, wind_model, grid, site) for d in draws])
+    winds = [stochastic_wind(forecast, site, wind_model, d) for d in draws]
+    grid = winds[0][0]
+    if any(g.shape != grid.shape or np.any(g != grid) for g, _ in winds):
+        raise ValueError("the flights of a batch must share one wind grid")
+    wind = np.stack([w for _, w in winds])
     elevation = config.tower.elevation + np.array([d.values["tower_elevation"] for d in draws])
     azimuth = config.tower.azimuth + np.array([d.values["tower_azimuth"] for d in draws])
     rail = np.stack([np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation)], 1)
-    return RowParameters(wind=wind, rail=rail, **arrays)
+    return RowParameters(wind=wind, rail=rail, **arrays), grid
 
 
 @dataclass
@@ -203,8 +208,7 @@ def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario
         raise ValueError(f"the batch engine flies {', '.join(BATCH_SCENARIOS)}, not '{scenario}'")
     rocket, integ = config.rocket, config.integration
     n = len(draws)
-    grid = wind_grid(forecast, config.site.altitude, wind_model)
-    params = row_parameters(draws, config, grid, forecast_wind(forecast, grid), wind_model)
+    params, grid = row_parameters(draws, config, forecast, wind_model)
     atm = BatchAtmosphere(forecast_atmosphere, grid, params.wind)
     failed = np.array([d.failed for d in draws]) | (scenario == "parachute_failure")
     failed &= bool(rocket.recovery.parachutes) or scenario == "parachute_failure"

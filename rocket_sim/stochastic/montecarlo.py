@@ -39,14 +39,20 @@ class MonteCarloSpec:
     wind_model: object = None
     scenario: str = None
     wind_noise: bool = False
+    winds: tuple = None
+    """(grid m MSL, {index: (G, 3) wind}): flights' winds supplied from outside (the weather node)."""
 
     @property
     def scenario_name(self):
         return self.scenario or self.config.scenario or ("two_stage" if self.config.stages else "simple")
 
     def draw(self, index):
-        return draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
-                           self.wind_model, self.wind_noise)
+        draw = draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
+                           None if self.winds else self.wind_model, self.wind_noise)
+        if self.winds:
+            grid, winds = self.winds
+            draw.profile_wind = (grid, winds[index])
+        return draw
 
 
 def _forecast_atmosphere(spec):
@@ -124,7 +130,8 @@ class MonteCarloResult:
     flights_csv: Path
 
 
-def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False):
+def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
+        on_chunk=None):
     """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -145,6 +152,8 @@ def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, 
             writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
             if bar:
                 bar.update(len(out["index"]))
+            if on_chunk:
+                on_chunk(acc.n, spec.n)
     if bar:
         bar.close()
     tmp.replace(path)

@@ -67,11 +67,14 @@ def _split(item):
 @dataclass
 class FlightDraw:
     """One flight's random inputs: values of PARAMETERS (scales or offsets), the deployment failure,
-    and wind difference profiles on the wind model's heights (component -> (M,) array) or None."""
+    and wind difference profiles on the wind model's heights (component -> (M,) array) or None.
+    ``profile_wind`` = (grid m MSL, (G, 3) wind) replaces forecast plus difference when the flight's
+    wind was supplied from outside (a weather service)."""
     index: int
     values: dict
     failed: bool
     wind: dict = None
+    profile_wind: tuple = None
 
 
 def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, wind_noise=False):
@@ -152,12 +155,19 @@ def difference_on_grid(draw, wind_model, grid, site_altitude):
     return out
 
 
+def stochastic_wind(forecast, site_altitude, wind_model, draw):
+    """(grid m MSL, (G, 3) wind) of one flight: the forecast plus its difference profile."""
+    if draw.profile_wind is not None:
+        return draw.profile_wind
+    grid = wind_grid(forecast, site_altitude, wind_model)
+    return grid, forecast_wind(forecast, grid) + difference_on_grid(draw, wind_model, grid, site_altitude)
+
+
 def flight_atmosphere(forecast, site_altitude, wind_model, draw):
     """The Atmosphere of one stochastic flight: forecast plus its sampled difference profile."""
-    if forecast is None and draw.wind is None:
+    if forecast is None and draw.wind is None and draw.profile_wind is None:
         return Atmosphere(site_altitude)
-    grid = wind_grid(forecast, site_altitude, wind_model)
-    wind = forecast_wind(forecast, grid) + difference_on_grid(draw, wind_model, grid, site_altitude)
+    grid, wind = stochastic_wind(forecast, site_altitude, wind_model, draw)
     thermo = {}
     if forecast is not None and any(getattr(forecast, n) is not None for n in ("temperature", "pressure", "density")):
         # The forecast's own atmosphere on the grid, so that beyond the forecast's range the flight

@@ -1,0 +1,82 @@
+"""Telemetry of a flown flight at a fixed rate: what an avionics bay would report.
+
+Between accepted steps the state is the cubic Hermite interpolant of the step (its states and their
+derivatives), and every output is recomputed from the model at that state, so a 100 Hz stream is as
+accurate as the integration rather than a polyline through its steps. Under a parachute the rocket's
+attitude is not modelled: the body is taken to hang vertically (identity orientation, no rotation).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocket_sim.core.rocket_model import RocketModel
+
+UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+@dataclass
+class Sample:
+    """One telemetry sample (SI, world ENU unless said otherwise)."""
+    t: float
+    body: str
+    phase: str
+    position: np.ndarray
+    velocity: np.ndarray
+    quaternion: np.ndarray
+    """[s, x, y, z], body to world."""
+    omega_body: np.ndarray
+    specific_force_body: np.ndarray
+    """Accelerometer reading at its body position, m/s^2, body axes."""
+    pressure: float
+    """Static pressure, Pa."""
+
+
+def _hermite(t0, y0, f0, t1, y1, f1, t):
+    h = t1 - t0
+    if h <= 0:
+        return y0
+    s = (t - t0) / h
+    return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
+            + (-2 * s**3 + 3 * s**2) * y1 + (s**3 - s**2) * h * f1)
+
+
+def _segment_samples(segment, times, body):
+    model, sol = segment.model, segment.solution
+    rocket = isinstance(model, RocketModel)
+    derivatives = [np.asarray(model(t, y), dtype=float) for t, y in zip(sol.t, sol.y)]
+    for t in times:
+        k = int(np.clip(np.searchsorted(sol.t, t, side="right") - 1, 0, sol.t.size - 2)) if sol.t.size > 1 else 0
+        if sol.t.size > 1:
+            y = _hermite(sol.t[k], sol.y[k], derivatives[k], sol.t[k + 1], sol.y[k + 1], derivatives[k + 1], t)
+        else:
+            y = sol.y[0]
+        z = float(y[2])
+        pressure = float(model.atmosphere(z)[2])
+        if rocket:
+            y = model.normalise(y)
+            f = model.forces(t, y)
+            accel = np.array(model.accelerometer(t, y, f))
+            yield Sample(t, body, segment.phase, y[0:3].copy(), np.array(f.velocity), y[3:7].copy(),
+                         np.array(f.omega_body), accel, pressure)
+        else:
+            d = np.asarray(model(t, y))
+            g = model.gravity(z + model.atmosphere.site_altitude)
+            specific = d[3:6] / model.mass + np.array([0.0, 0.0, g])
+            yield Sample(t, body, segment.phase, y[0:3].copy(), y[3:6] / model.mass, UPRIGHT.copy(), np.zeros(3),
+                         specific, pressure)
+
+
+def sample(result, rate_hz, body=None):
+    """Samples of one body of a FlightResult every 1/rate_hz seconds from its first to its last time."""
+    if not rate_hz > 0:
+        raise ValueError(f"telemetry rate must be positive, got {rate_hz}")
+    name = body or result.main
+    segments = result.bodies[name].segments
+    t_start, t_end = segments[0].solution.t[0], segments[-1].solution.t[-1]
+    times = np.arange(t_start, t_end, 1.0 / rate_hz)
+    times = np.append(times, t_end) if times.size == 0 or times[-1] < t_end else times
+    for i, seg in enumerate(segments):
+        lo, hi = seg.solution.t[0], seg.solution.t[-1]
+        last = i == len(segments) - 1
+        mine = times[(times >= lo) & ((times <= hi) if last else (times < hi))]
+        yield from _segment_samples(seg, mine, name)

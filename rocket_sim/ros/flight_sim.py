@@ -1,0 +1,160 @@
+"""``flight_sim``: flies a rocket with the library and publishes its telemetry in simulation time.
+
+Topics (relative, remappable): /clock, pose, twist, odom, imu/data, pressure, navsat/fix, flight_events.
+Service ~/fly (std_srvs/Trigger) flies again. The forecast comes from the weather node's ``forecast``
+topic when one is published within ``weather_timeout``; otherwise the ``wind`` file, or still air.
+"""
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.flight.scenarios import SCENARIOS, fly
+from rocket_sim.flight.telemetry import sample
+from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.profile import load_atmosphere
+from rocket_sim.ros.messages import TOPICS, event_message, geodetic, telemetry_messages
+from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim_msgs.msg import FlightEvent, WindProfile
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+TYPES = {"clock": Clock, "pose": PoseStamped, "twist": TwistStamped, "odom": Odometry, "imu": Imu,
+         "pressure": FluidPressure, "navsat": NavSatFix}
+
+
+class FlightSim(Node):
+    def __init__(self):
+        super().__init__("flight_sim")
+        p = declare(self, {
+            "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
+            "scenario": ("", "simple, dual_deploy, parachute_failure or two_stage; empty: the description's"),
+            "wind": ("", "profile file used when no weather node answers; empty: still air"),
+            "publish_rate": (100.0, "telemetry rate, Hz (simulation time)"),
+            "real_time_factor": (1.0, "simulation seconds per wall second; 0: as fast as possible"),
+            "frame_id": ("map", "ENU world frame at the launch pad (REP 105)"),
+            "child_frame_id": ("base_link", "rocket body frame"),
+            "imu_frame_id": ("base_link", "frame of the accelerometer and gyro"),
+            "accel_noise": (0.0, "accelerometer white noise standard deviation, m/s^2"),
+            "accel_bias": ([0.0, 0.0, 0.0], "accelerometer bias, m/s^2, body axes"),
+            "gyro_noise": (0.0, "gyro white noise standard deviation, rad/s"),
+            "noise_seed": (0, "seed of the sensor noise"),
+            "weather_timeout": (2.0, "seconds to wait for the weather node's forecast; 0: do not wait"),
+            "autostart": (True, "fly once at start"),
+            "exit_when_done": (True, "shut the node down when the autostarted flight has landed"),
+            "wait_for_subscribers": (0, "before flying, wait (up to weather_timeout + 10 s) for this many pose subscribers"),
+        })
+        if p["publish_rate"] <= 0 or p["real_time_factor"] < 0:
+            raise NodeParameterError("publish_rate must be positive and real_time_factor not negative "
+                                     f"(got {p['publish_rate']}, {p['real_time_factor']})")
+        if p["scenario"] and p["scenario"] not in SCENARIOS:
+            raise NodeParameterError(f"scenario '{p['scenario']}' is not one of {', '.join(SCENARIOS)}")
+        self.p = p
+        self.config = load_rocket(p["rocket"] or default_rocket_path())
+        self.publishers = {key: self.create_publisher(kind, TOPICS[key], 50) for key, kind in TYPES.items()}
+        self.events = self.create_publisher(FlightEvent, TOPICS["events"], QoSProfile(depth=50))
+        self.forecast = None
+        self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
+        self.create_service(Trigger, "~/fly", self._on_fly)
+        self._busy = threading.Lock()
+        self.jitter = []
+
+    def _on_forecast(self, msg):
+        self.forecast = msg
+
+    def atmosphere(self):
+        timeout = self.p["weather_timeout"]
+        deadline = time.monotonic() + timeout
+        while self.forecast is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        site = self.config.site
+        if self.forecast is not None:
+            f = self.forecast
+            profile = Profile(np.array(f.altitude), np.array(f.east), np.array(f.north), np.array(f.up),
+                              temperature=np.array(f.temperature) if len(f.temperature) else None,
+                              pressure=np.array(f.pressure) if len(f.pressure) else None, source=f.source)
+            self.get_logger().info(f"forecast from the weather node ({f.source})")
+            return Atmosphere(site.altitude, profile)
+        source = self.p["wind"] or self.config.weather
+        self.get_logger().info(f"no weather node within {timeout:g} s: using "
+                               f"{source or 'still air (standard atmosphere)'}")
+        return load_atmosphere(source, site)
+
+    def fly_and_publish(self):
+        with self._busy:
+            if self.p["wait_for_subscribers"]:
+                deadline = time.monotonic() + self.p["weather_timeout"] + 10.0
+                while (self.publishers["pose"].get_subscription_count() < self.p["wait_for_subscribers"]
+                       and time.monotonic() < deadline):
+                    time.sleep(0.02)
+            result = fly(self.config, self.atmosphere(), scenario=self.p["scenario"] or None)
+            s = result.summary()
+            self.get_logger().info(f"flown: apogee {s['apogee_m']:.1f} m at {s['time_to_apogee_s']:.2f} s, "
+                                   f"landing [{s['landing_east_m']:.1f}, {s['landing_north_m']:.1f}] m; publishing")
+            self._publish(result)
+            return result
+
+    def _publish(self, result):
+        p = self.p
+        frames = (p["frame_id"], p["child_frame_id"], p["imu_frame_id"])
+        noise = None
+        if p["accel_noise"] > 0 or p["gyro_noise"] > 0 or any(p["accel_bias"]):
+            noise = (np.random.default_rng(p["noise_seed"]), p["accel_noise"], np.asarray(p["accel_bias"], float),
+                     p["gyro_noise"])
+        samples = list(sample(result, p["publish_rate"]))
+        fixes = list(zip(*geodetic([s.position for s in samples], self.config.site)))
+        events = sorted(result.bodies[result.main].events, key=lambda e: e.t)
+        rtf, k = p["real_time_factor"], 0
+        start_wall, t0 = time.monotonic(), samples[0].t
+        last = None
+        for s, fix in zip(samples, fixes):
+            if rtf > 0:
+                due = start_wall + (s.t - t0) / rtf
+                delay = due - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                now = time.monotonic()
+                if last is not None:
+                    self.jitter.append(now - last - 1.0 / (p["publish_rate"] * rtf))
+                last = now
+            while k < len(events) and events[k].t <= s.t:
+                self.events.publish(event_message(events[k], frames[0]))
+                k += 1
+            for key, msg in telemetry_messages(s, fix, frames, noise).items():
+                self.publishers[key].publish(msg)
+        for event in events[k:]:
+            self.events.publish(event_message(event, frames[0]))
+
+    def _on_fly(self, request, response):
+        if self._busy.locked():
+            response.success, response.message = False, "a flight is being published"
+            return response
+        threading.Thread(target=self.fly_and_publish, daemon=True).start()
+        response.success, response.message = True, "flying"
+        return response
+
+
+def main(args=None):
+    def work(node):
+        if node.p["autostart"]:
+            node.fly_and_publish()
+            if node.jitter:
+                j = np.abs(np.array(node.jitter)) * 1e3
+                node.get_logger().info(f"publish period jitter: p50 {np.percentile(j, 50):.3f} ms, "
+                                       f"p99 {np.percentile(j, 99):.3f} ms over {j.size} periods")
+            return node.p["exit_when_done"]
+        return False
+    return run_node(FlightSim, work, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
