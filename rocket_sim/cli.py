@@ -2,6 +2,7 @@
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from rocket_sim.flight.blocks import FlightError
@@ -64,7 +65,19 @@ def _demo(args):
     args.config, args.wind, args.scenario, args.json, args.plot, args.bag = None, None, None, False, True, None
     args.out = args.out or "out/demo"
     print(f"Flying the embedded demonstration rocket {default_rocket_path().name} (still air)")
-    return _fly(args)
+    status = _fly(args)
+    if status or args.no_ros:
+        return status
+    from rocket_sim.ros.launch import main as launch, package_share
+    bag = Path("bags") / time.strftime("demo_%Y%m%dT%H%M%S")
+    print(f"\nROS 2 graph (weather, recorder, flight_sim) at {args.real_time_factor:g}x real time, recording {bag}")
+    return launch([str(package_share("rocket_sim") / "launch_configs" / "sim.launch.yaml"), f"bag:={bag}",
+                   f"real_time_factor:={args.real_time_factor}"])
+
+
+def _launch(args):
+    from rocket_sim.ros.launch import main as launch
+    return launch([args.file, *args.arguments])
 
 
 def _describe(args):
@@ -119,9 +132,16 @@ def build_parser():
     p.add_argument("--bag", metavar="DIR", help="also write the flight_sim topics to a rosbag2 MCAP bag (needs rclpy)")
     p.add_argument("--rate", type=float, default=100.0, help="telemetry rate of --bag, Hz")
     p.set_defaults(func=_fly)
-    p = sub.add_parser("demo", help="fly the embedded demo rocket, write CSV and plots to out/demo")
+    p = sub.add_parser("demo", help="fly the embedded demo rocket (CSV and plots in out/demo), then run the "
+                                    "ROS 2 graph and record a bag")
     p.add_argument("--out", metavar="DIR")
+    p.add_argument("--real-time-factor", type=float, default=5.0)
+    p.add_argument("--no-ros", action="store_true", help="only the library part")
     p.set_defaults(func=_demo)
+    p = sub.add_parser("launch", help="start the nodes of a ROS 2 YAML launch file (where ros2 launch is absent)")
+    p.add_argument("file")
+    p.add_argument("arguments", nargs="*", metavar="NAME:=VALUE")
+    p.set_defaults(func=_launch)
     p = sub.add_parser("describe", help="centre of pressure, centre of mass, static margin and coefficients")
     p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
     p.add_argument("--plot", action="store_true", help="draw the rocket's profile with CP and CM")

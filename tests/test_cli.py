@@ -58,7 +58,7 @@ def test_bad_input_exits_non_zero_with_one_line(tmp_path):
 
 
 def test_demo_runs_on_embedded_defaults(tmp_path):
-    out = run("demo", "--out", str(tmp_path / "demo"), cwd=tmp_path)
+    out = run("demo", "--out", str(tmp_path / "demo"), "--no-ros", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert "Apogee altitude" in out.stdout
     assert (tmp_path / "demo" / "flight_path.png").exists()

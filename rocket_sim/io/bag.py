@@ -118,7 +118,10 @@ class BagWriter:
         self._write_metadata()
 
     def write(self, topic, msg, stamp_ns):
-        full_type = type_name(msg)
+        self.write_serialized(topic, type_name(msg), self._serialize(msg), stamp_ns)
+
+    def write_serialized(self, topic, full_type, data, stamp_ns):
+        """Write CDR bytes of type ``full_type`` ('pkg/msg/Type'), as a recorder receives them."""
         if topic not in self._channels:
             if full_type not in self._schemas:
                 self._schemas[full_type] = self._writer.register_schema(
@@ -128,8 +131,8 @@ class BagWriter:
                 metadata={"offered_qos_profiles": self._qos.get(topic, "")})
             self._counts[topic], self._types[topic] = 0, full_type
         stamp_ns = int(stamp_ns)
-        self._writer.add_message(self._channels[topic], log_time=stamp_ns, data=self._serialize(msg),
-                                 publish_time=stamp_ns, sequence=self._counts[topic])
+        self._writer.add_message(self._channels[topic], log_time=stamp_ns, data=data, publish_time=stamp_ns,
+                                 sequence=self._counts[topic])
         self._counts[topic] += 1
         self._first = stamp_ns if self._first is None else min(self._first, stamp_ns)
         self._last = stamp_ns if self._last is None else max(self._last, stamp_ns)

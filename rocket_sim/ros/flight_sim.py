@@ -51,7 +51,8 @@ class FlightSim(Node):
             "weather_timeout": (2.0, "seconds to wait for the weather node's forecast; 0: do not wait"),
             "autostart": (True, "fly once at start"),
             "exit_when_done": (True, "shut the node down when the autostarted flight has landed"),
-            "wait_for_subscribers": (0, "before flying, wait (up to weather_timeout + 10 s) for this many pose subscribers"),
+            "wait_for_subscribers": (0, "before publishing, wait (up to 10 s) until every topic has this many "
+                                        "subscribers (a recorder that must miss nothing)"),
         })
         if p["publish_rate"] <= 0 or p["real_time_factor"] < 0:
             raise NodeParameterError("publish_rate must be positive and real_time_factor not negative "
@@ -60,7 +61,7 @@ class FlightSim(Node):
             raise NodeParameterError(f"scenario '{p['scenario']}' is not one of {', '.join(SCENARIOS)}")
         self.p = p
         self.config = load_rocket(p["rocket"] or default_rocket_path())
-        self.publishers = {key: self.create_publisher(kind, TOPICS[key], 50) for key, kind in TYPES.items()}
+        self.streams = {key: self.create_publisher(kind, TOPICS[key], 50) for key, kind in TYPES.items()}
         self.events = self.create_publisher(FlightEvent, TOPICS["events"], QoSProfile(depth=50))
         self.forecast = None
         self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
@@ -91,12 +92,12 @@ class FlightSim(Node):
 
     def fly_and_publish(self):
         with self._busy:
-            if self.p["wait_for_subscribers"]:
-                deadline = time.monotonic() + self.p["weather_timeout"] + 10.0
-                while (self.publishers["pose"].get_subscription_count() < self.p["wait_for_subscribers"]
-                       and time.monotonic() < deadline):
-                    time.sleep(0.02)
             result = fly(self.config, self.atmosphere(), scenario=self.p["scenario"] or None)
+            wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
+            publishers = [*self.streams.values(), self.events]
+            while wanted and time.monotonic() < deadline and any(
+                    pub.get_subscription_count() < wanted for pub in publishers):
+                time.sleep(0.02)
             s = result.summary()
             self.get_logger().info(f"flown: apogee {s['apogee_m']:.1f} m at {s['time_to_apogee_s']:.2f} s, "
                                    f"landing [{s['landing_east_m']:.1f}, {s['landing_north_m']:.1f}] m; publishing")
@@ -130,7 +131,7 @@ class FlightSim(Node):
                 self.events.publish(event_message(events[k], frames[0]))
                 k += 1
             for key, msg in telemetry_messages(s, fix, frames, noise).items():
-                self.publishers[key].publish(msg)
+                self.streams[key].publish(msg)
         for event in events[k:]:
             self.events.publish(event_message(event, frames[0]))
 

@@ -5,7 +5,8 @@ import threading
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import ScenarioError
@@ -23,14 +24,25 @@ def declare(node, spec):
     """Declare ``spec`` {name: (default, description)} on ``node``; returns {name: value}."""
     values = {}
     for name, (default, description) in spec.items():
-        node.declare_parameter(name, default, ParameterDescriptor(description=description))
-        values[name] = node.get_parameter(name).value
+        # A whole number given for a real-valued parameter (real_time_factor:=10) is accepted.
+        floating = isinstance(default, float)
+        try:
+            node.declare_parameter(name, default, ParameterDescriptor(description=description, dynamic_typing=floating))
+        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+            raise NodeParameterError(f"parameter '{name}': {exc}") from None
+        value = node.get_parameter(name).value
+        if floating:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise NodeParameterError(f"parameter '{name}' must be a number, got {value!r}")
+            value = float(value)
+        values[name] = value
     return values
 
 
-def run_node(node_class, work=None, args=None):
+def run_node(node_class, work=None, args=None, threads=4):
     """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
-    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input."""
+    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
+    ``threads`` = 1 spins single-threaded, which handles high message rates best."""
     rclpy.init(args=sys.argv if args is None else args)
     try:
         node = node_class()
@@ -38,7 +50,7 @@ def run_node(node_class, work=None, args=None):
         rclpy.logging.get_logger(node_class.__name__).error(f"cannot start: {exc}")
         rclpy.try_shutdown()
         return 2
-    executor = MultiThreadedExecutor(num_threads=4)
+    executor = SingleThreadedExecutor() if threads == 1 else MultiThreadedExecutor(num_threads=threads)
     executor.add_node(node)
     status = [0]
 

@@ -1,0 +1,154 @@
+"""``rocket-sim launch FILE [name:=value ...]``: start the nodes of a ROS 2 YAML launch file where
+``ros2 launch`` is not installed.
+
+The subset of the YAML launch format the project's files use: ``arg`` (name, default), ``node`` (pkg,
+exec, name, namespace, param as name/value or ``from`` a parameter file, remap from/to, on_exit:
+shutdown), and the substitutions ``$(var NAME)`` and ``$(find-pkg-share PKG)``. Anything else is
+refused with the file and the entry named. Ctrl-C, SIGTERM or the exit of an ``on_exit: shutdown`` node
+stops every node with SIGINT (then SIGTERM, then SIGKILL after a grace period each).
+"""
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from rocket_sim.io.errors import InputError
+
+NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "on_exit", "output"}
+GRACE_S = 10.0
+
+
+def package_share(package):
+    """The package's share directory: the ament index on a ROS install, else this source tree."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return Path(get_package_share_directory(package))
+    except (OSError, LookupError, ImportError):
+        if package == "rocket_sim":
+            return Path(__file__).resolve().parents[2]
+        raise
+
+
+def substitute(text, args, path):
+    def one(match):
+        kind, value = match.group(1), match.group(2).strip()
+        if kind == "var":
+            if value not in args:
+                raise InputError(path, f"$(var {value})", "no such launch argument")
+            return str(args[value])
+        try:
+            return str(package_share(value))
+        except (OSError, LookupError, ImportError):
+            raise InputError(path, f"$(find-pkg-share {value})", "package not found") from None
+    return re.sub(r"\$\((var|find-pkg-share)\s+([^)]+)\)", one, str(text))
+
+
+def parse(path, overrides):
+    """[(name, argv, shutdown_on_exit)] of the file's nodes, with launch arguments applied."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read launch file ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise InputError(path, "", f"malformed YAML ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("launch"), list):
+        raise InputError(path, "launch", "expected a top-level 'launch' list")
+    args, nodes = {}, []
+    for k, entry in enumerate(data["launch"]):
+        if not isinstance(entry, dict) or len(entry) != 1:
+            raise InputError(path, f"launch[{k}]", "expected one of 'arg' or 'node'")
+        (kind, body), = entry.items()
+        if kind == "arg":
+            name = body["name"]
+            args[name] = overrides.pop(name, body.get("default", ""))
+        elif kind == "node":
+            unknown = set(body) - NODE_KEYS
+            if unknown:
+                raise InputError(path, f"launch[{k}].node.{sorted(unknown)[0]}", "not supported by rocket-sim launch")
+            nodes.append(_node(body, args, path, k))
+        else:
+            raise InputError(path, f"launch[{k}].{kind}", "not supported by rocket-sim launch (arg and node are)")
+    if overrides:
+        raise InputError(path, sorted(overrides)[0], "no such launch argument")
+    return nodes
+
+
+def _executable(name):
+    beside = Path(sys.executable).parent / name
+    return str(beside) if beside.exists() else shutil.which(name) or name
+
+
+def _node(body, args, path, k):
+    name = substitute(body.get("name", body["exec"]), args, path)
+    argv = [_executable(body["exec"]), "--ros-args", "-r", f"__node:={name}"]
+    if body.get("namespace"):
+        argv += ["-r", f"__ns:={substitute(body['namespace'], args, path)}"]
+    for remap in body.get("remap", []) or []:
+        argv += ["-r", f"{substitute(remap['from'], args, path)}:={substitute(remap['to'], args, path)}"]
+    for param in body.get("param", []) or []:
+        if "from" in param:
+            argv += ["--params-file", substitute(param["from"], args, path)]
+        else:
+            value = param["value"]
+            value = substitute(value, args, path) if isinstance(value, str) else yaml.safe_dump(value).strip()
+            if isinstance(param["value"], bool):
+                value = "true" if param["value"] else "false"
+            argv += ["-p", f"{param['name']}:={value if value != '' else chr(39) * 2}"]
+    return name, argv, body.get("on_exit") == "shutdown"
+
+
+def run(path, overrides):
+    nodes = parse(path, dict(overrides))
+    processes = []
+    for name, argv, _ in nodes:
+        processes.append(subprocess.Popen(argv))
+        print(f"[launch] started {name} (pid {processes[-1].pid})", flush=True)
+    stopping = False
+
+    def stop(*_):
+        nonlocal stopping
+        stopping = True
+
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+    status = 0
+    while not stopping:
+        for (name, _, shutdown), proc in zip(nodes, processes):
+            code = proc.poll()
+            if code is not None and shutdown:
+                print(f"[launch] {name} exited ({code}): shutting down", flush=True)
+                status, stopping = code, True
+        if all(p.poll() is not None for p in processes):
+            break
+        time.sleep(0.1)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [p for p in processes if p.poll() is None]
+        for p in alive:
+            p.send_signal(sig)
+        deadline = time.monotonic() + GRACE_S
+        while any(p.poll() is None for p in alive) and time.monotonic() < deadline:
+            time.sleep(0.05)
+    for (name, argv, _), proc in zip(nodes, processes):
+        if "recorder" in Path(argv[0]).name:
+            bag = next((a.split(":=", 1)[1] for a in argv if a.startswith("bag:=")), None)
+            if bag:
+                print(f"[launch] bag: {Path(bag).resolve()}", flush=True)
+    return status
+
+
+def main(argv):
+    path, overrides = argv[0], {}
+    for item in argv[1:]:
+        if ":=" not in item:
+            raise InputError(path, item, "launch arguments are name:=value")
+        key, value = item.split(":=", 1)
+        overrides[key] = value
+    os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    return run(path, overrides)
