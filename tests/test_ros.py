@@ -1,0 +1,264 @@
+"""ROS 2 nodes over real DDS between processes (shared-memory transport, a domain of its own), and
+bags read back with independent readers (rosbags, mcap_ros2)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+pytest.importorskip("rocket_sim_msgs")
+
+os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "SHM"
+os.environ["ROS_DOMAIN_ID"] = str(10 + os.getpid() % 80)
+os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
+
+from geometry_msgs.msg import PoseStamped  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from rocket_sim import default_rocket_path, fly, load_rocket  # noqa: E402
+from rocket_sim.io.profile import load_atmosphere  # noqa: E402
+from rocket_sim.ros.weather import default_forecast_path  # noqa: E402
+from rocket_sim_msgs.action import RunMonteCarlo  # noqa: E402
+from rocket_sim_msgs.msg import FlightEvent  # noqa: E402
+from rocket_sim_msgs.srv import SampleWindProfiles  # noqa: E402
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+
+
+def start(name, *params):
+    argv = [str(BIN / name), "--ros-args"]
+    for p in params:
+        argv += ["-p", p]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def stop(*procs):
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+@pytest.fixture(scope="module")
+def ros():
+    rclpy.init()
+    node = rclpy.create_node("rocket_sim_test")
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    yield node, executor
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def spin_until(executor, done, timeout):
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return done()
+
+
+def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
+    node, executor = ros
+    received = {"pose": [], "imu": [], "pressure": [], "navsat": [], "events": []}
+    subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), 100),
+            node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), 100),
+            node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), 100),
+            node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), 100),
+            node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 100)]
+    weather = start("weather")
+    sim = start("flight_sim", "real_time_factor:=20.0", "publish_rate:=50.0", "weather_timeout:=5.0",
+                "wait_for_subscribers:=1")
+    try:
+        assert spin_until(executor, lambda: sim.poll() is not None, 90), "flight_sim did not finish"
+        spin_until(executor, lambda: False, 1.0)
+        log = sim.stdout.read()
+        assert sim.returncode == 0, log
+        assert "forecast from the weather node" in log
+    finally:
+        stop(sim, weather)
+        for s in subs:
+            node.destroy_subscription(s)
+    config = load_rocket(default_rocket_path())
+    expected = fly(config, load_atmosphere(default_forecast_path(), config.site)).summary()
+    t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in received["pose"]])
+    z = np.array([m.pose.position.z for m in received["pose"]])
+    assert len(t) >= 0.95 * expected["flight_time_s"] * 50
+    assert np.median(np.diff(t)) == pytest.approx(0.02, rel=1e-6)
+    assert np.all(np.diff(t) > 0)
+    assert z.max() == pytest.approx(expected["apogee_m"], abs=1.0)
+    last = received["pose"][-1].pose.position
+    assert (last.x, last.y) == pytest.approx((expected["landing_east_m"], expected["landing_north_m"]), abs=1.0)
+    names = [e.name for e in received["events"]]
+    assert names[0] == "liftoff" and names[-1] == "landed"
+    assert names.index("tower_clear") < names.index("burnout") < names.index("apogee") < names.index("main")
+    assert received["events"][names.index("apogee")].position.z == pytest.approx(expected["apogee_m"], abs=0.5)
+    assert len(received["imu"]) == len(received["pose"]) == len(received["pressure"]) == len(received["navsat"])
+    assert received["pressure"][0].fluid_pressure == pytest.approx(101325.0, rel=1e-4)
+
+
+def test_weather_service_profiles_have_shape_and_reproduce(ros):
+    node, executor = ros
+    weather = start("weather", "max_profiles:=50")
+    client = node.create_client(SampleWindProfiles, "/sample_wind_profiles")
+    try:
+        assert client.wait_for_service(timeout_sec=15)
+
+        def call(**kw):
+            future = client.call_async(SampleWindProfiles.Request(lead_time_h=-1.0, **kw))
+            assert spin_until(executor, future.done, 15)
+            return future.result()
+
+        a, b = call(count=5, seed=3, first_index=0), call(count=5, seed=3, first_index=0)
+        assert a.success and len(a.profiles) == 5
+        for p, q in zip(a.profiles, b.profiles):
+            assert len(p.altitude) == len(p.east) == len(p.north) == len(p.up) > 10
+            assert list(p.east) == list(q.east)
+        other = call(count=1, seed=4, first_index=0)
+        assert list(other.profiles[0].east) != list(a.profiles[0].east)
+        too_many = call(count=51, seed=3, first_index=0)
+        assert not too_many.success and "max_profiles = 50" in too_many.message
+        assert weather.poll() is None  # still serving
+    finally:
+        node.destroy_client(client)
+        stop(weather)
+
+
+def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
+    node, executor = ros
+    weather = start("weather")
+    mc = start("montecarlo", "max_flights:=100", "workers:=1")
+    client = ActionClient(node, RunMonteCarlo, "/run_montecarlo")
+    try:
+        assert client.wait_for_server(timeout_sec=20)
+
+        def send(goal, feedback=None):
+            future = client.send_goal_async(goal, feedback_callback=feedback)
+            assert spin_until(executor, future.done, 20)
+            return future.result()
+
+        rejected = send(RunMonteCarlo.Goal(n=1000, seed=5))
+        assert not rejected.accepted
+        assert not send(RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"])).accepted
+        feedback = []
+        handle = send(RunMonteCarlo.Goal(n=12, seed=5), lambda f: feedback.append(f.feedback))
+        assert handle.accepted
+        result_future = handle.get_result_async()
+        assert spin_until(executor, result_future.done, 240)
+        result = result_future.result().result
+        assert result.success, result.message
+    finally:
+        client.destroy()
+        stop(mc, weather)
+    assert feedback and feedback[-1].completed == 12 and feedback[-1].total == 12
+    cli = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "montecarlo", "-n", "12", "--seed", "5",
+                          "--forecast", str(default_forecast_path()), "--workers", "1", "--out", str(tmp_path), "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert cli.returncode == 0, cli.stderr
+    expected = json.loads(cli.stdout)
+    stats = result.statistics
+    assert stats.n == expected["n"] == 12 and stats.n_failed == expected["n_failed"]
+    assert stats.mean_east == pytest.approx(expected["landing_mean_east_m"], abs=1e-3)
+    assert stats.mean_north == pytest.approx(expected["landing_mean_north_m"], abs=1e-3)
+    assert list(stats.covariance) == pytest.approx(np.ravel(expected["landing_cov"]), abs=1e-2)
+    assert stats.ellipse_2sigma.semi_major == pytest.approx(expected["ellipse_2sigma"][0], abs=1e-3)
+    assert stats.apogee_mean == pytest.approx(expected["apogee_mean_m"], abs=1e-3)
+    assert len(result.landings.poses) == 12
+
+
+def read_bag(path):
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out = {}
+    with Reader(path) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        for conn, stamp, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((stamp, raw, conn.msgtype))
+    return types, out, store
+
+
+def test_offline_bag_reads_back_with_independent_readers(tmp_path):
+    bag = tmp_path / "flight"
+    run = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "fly", "--bag", str(bag), "--rate", "20", "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads(run.stdout)
+    types, messages, store = read_bag(bag)
+    assert types == {"/clock": "rosgraph_msgs/msg/Clock", "/pose": "geometry_msgs/msg/PoseStamped",
+                     "/twist": "geometry_msgs/msg/TwistStamped", "/odom": "nav_msgs/msg/Odometry",
+                     "/imu/data": "sensor_msgs/msg/Imu", "/pressure": "sensor_msgs/msg/FluidPressure",
+                     "/navsat/fix": "sensor_msgs/msg/NavSatFix", "/flight_events": "rocket_sim_msgs/msg/FlightEvent"}
+    n = int(np.floor(summary["flight_time_s"] * 20)) + 1
+    for topic in ("/pose", "/imu/data", "/navsat/fix", "/odom"):
+        stamps = [s for s, _, _ in messages[topic]]
+        assert len(stamps) in (n, n + 1) and np.all(np.diff(stamps) > 0)
+    assert len(messages["/flight_events"]) == len(summary["events"])
+    z = [store.deserialize_cdr(raw, t).pose.position.z for _, raw, t in messages["/pose"]]
+    assert max(z) == pytest.approx(summary["apogee_m"], abs=0.5)
+    # mcap_ros2 decodes every message with the schemas in the file.
+    from mcap_ros2.reader import read_ros2_messages
+    decoded = sum(1 for _ in read_ros2_messages(str(next(bag.glob("*.mcap")))))
+    assert decoded == sum(len(v) for v in messages.values())
+
+
+def test_recorder_killed_mid_flight_leaves_a_readable_bag(tmp_path):
+    bag = tmp_path / "killed"
+    recorder = start("recorder", f"bag:={bag}")
+    sim = start("flight_sim", "real_time_factor:=2.0", "weather_timeout:=0.0", "wait_for_subscribers:=1")
+    try:
+        time.sleep(8.0)
+        recorder.send_signal(signal.SIGKILL)
+        recorder.wait(timeout=10)
+    finally:
+        stop(sim, recorder)
+    assert (bag / "metadata.yaml").exists()
+    from mcap.exceptions import EndOfFile
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+    count = 0
+    with open(next(bag.glob("*.mcap")), "rb") as fh:
+        try:
+            for record in StreamReader(fh).records:
+                count += isinstance(record, Message)
+        except EndOfFile:
+            pass  # the file ends inside the chunk being written when the process died
+    assert count > 100
+
+
+def test_bad_parameter_exits_non_zero_with_a_clear_message():
+    out = subprocess.run([str(BIN / "flight_sim"), "--ros-args", "-p", "publish_rate:=-1.0"], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 2
+    assert "publish_rate must be positive" in out.stdout + out.stderr
+    assert "Traceback" not in out.stdout + out.stderr
+
+
+def test_colcon_builds_both_packages(tmp_path):
+    colcon = BIN / "colcon"
+    if not colcon.exists():
+        pytest.skip("colcon is not installed")
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(Path(sys.executable).parent.parent))
+    out = subprocess.run([str(colcon), "--log-base", str(tmp_path / "log"), "build", "--base-paths", str(ROOT),
+                          str(ROOT / "msg_defs"), "--build-base", str(tmp_path / "build"), "--install-base",
+                          str(tmp_path / "install"), "--cmake-args", f"-DPython3_EXECUTABLE={sys.executable}",
+                          "-DBUILD_TESTING=OFF"], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    install = tmp_path / "install"
+    for name in ("flight_sim", "weather", "montecarlo", "recorder", "rocket-sim"):
+        assert (install / "rocket_sim" / "lib" / "rocket_sim" / name).exists(), name
+    assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "sim.launch.yaml").exists()
+    assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "rockets" / "paper_l730.yaml").exists()
+    assert list((install / "rocket_sim_msgs").rglob("_run_monte_carlo.py"))
