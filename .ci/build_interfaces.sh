@@ -16,7 +16,7 @@ NPINC=$("$PY" -c 'import numpy; print(numpy.get_include())')
 grep -rl '/opt/python/cp311-cp311' "$VENV/share" --include='*.cmake' 2>/dev/null | xargs -r sed -i \
   -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#${NPINC}#g" \
   -e "s#/opt/python/cp311-cp311/include/python3.11#${PYINC}#g"
-rm -rf build/msg_defs
+rm -rf build/msg_defs && mkdir -p build
 PATH="$VENV/bin:$PATH" cmake -S msg_defs -B build/msg_defs -DCMAKE_INSTALL_PREFIX="$VENV" -DCMAKE_PREFIX_PATH="$VENV" \
   -DPython3_EXECUTABLE="$PY" -DBUILD_TESTING=OFF > build/msg_defs.log 2>&1 || { cat build/msg_defs.log; exit 1; }
 PATH="$VENV/bin:$PATH" cmake --build build/msg_defs -j2 >> build/msg_defs.log 2>&1 || { tail -50 build/msg_defs.log; exit 1; }
