@@ -47,5 +47,6 @@ setup(
         f"weather = {PACKAGE}.ros.weather:main",
         f"montecarlo = {PACKAGE}.ros.montecarlo:main",
         f"recorder = {PACKAGE}.ros.recorder:main",
+        f"avionics_replay = {PACKAGE}.ros.avionics_replay:main",
     ]},
 )

@@ -11,6 +11,7 @@ from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
+from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
 from rocket_sim.stochastic.sampling import SigmaError
 
@@ -152,6 +153,7 @@ def build_parser():
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_validate)
     add_stochastic_parsers(sub)
+    add_compare_parsers(sub)
     p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
     p.add_argument("--repeats", type=int, default=20)
     p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")

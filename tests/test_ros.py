@@ -262,3 +262,31 @@ def test_colcon_builds_both_packages(tmp_path):
     assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "sim.launch.yaml").exists()
     assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "rockets" / "paper_l730.yaml").exists()
     assert list((install / "rocket_sim_msgs").rglob("_run_monte_carlo.py"))
+
+
+def test_avionics_replay_publishes_a_real_log(ros):
+    node, executor = ros
+    received = []
+    sub = node.create_subscription(Imu, "/imu/data", lambda m: received.append(m), 1000)
+    log_path = ROOT / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "raven_flight_data.csv"
+    replay = start("avionics_replay", f"log:={log_path}", "rate_factor:=5.0", "wait_for_subscribers:=1")
+    try:
+        assert spin_until(executor, lambda: replay.poll() is not None, 60), "avionics_replay did not finish"
+        spin_until(executor, lambda: False, 1.0)
+        assert replay.returncode == 0, replay.stdout.read()
+    finally:
+        stop(replay)
+        node.destroy_subscription(sub)
+    from rocket_sim.io.logs import load_log
+    log = load_log(log_path)
+    assert len(received) >= 0.98 * log.accel_time.size
+    peak = max(m.linear_acceleration.z for m in received)
+    assert peak == pytest.approx(np.max(log.specific_force[:, 2]))
+
+
+def test_shipped_bags_read_back():
+    from rocket_sim.ros.log_bag import bag_to_log
+    log = bag_to_log(ROOT / "bags" / "ndrt_2020_raven")
+    assert log.apogee()[1] == pytest.approx(1320.357, abs=0.01)
+    hedy = bag_to_log(ROOT / "bags" / "hedy_2025_cats")
+    assert hedy.specific_force.shape[1] == 3 and np.all(np.isfinite(hedy.specific_force))

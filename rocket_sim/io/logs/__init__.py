@@ -1,5 +1,38 @@
 """Flight-computer logs read into one FlightLog form."""
+from pathlib import Path
+
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.logs.columns import ALTOS, CATS, RDAS, load_column_map, load_mapped
 from rocket_sim.io.logs.flight_log import FlightLog, detect_launch
 from rocket_sim.io.logs.raven import load_raven
 
-__all__ = ["FlightLog", "detect_launch", "load_raven"]
+PRESETS = {"cats": CATS, "rdas": RDAS, "altos": ALTOS}
+
+
+def load_log(path, kind=None, columns=None):
+    """A FlightLog from ``path``: ``kind`` raven, cats, rdas or altos (recognised from the header when
+    omitted), or a YAML column map ``columns`` for any other CSV."""
+    path = Path(path)
+    if columns is not None:
+        return load_mapped(path, load_column_map(columns))
+    if kind is None:
+        try:
+            first = path.read_text(errors="replace").splitlines()[0]
+        except (OSError, IndexError):
+            raise InputError(path, "", "cannot read the log's header") from None
+        if "Axial Accel (Gs)" in first:
+            kind = "raven"
+        elif first.startswith("ts,id,Ax"):
+            kind = "cats"
+        elif "acceleration" in first and "height" in first:
+            kind = "altos"
+        else:
+            raise InputError(path, "", "unrecognised log format: give --kind or a --columns map")
+    if kind == "raven":
+        return load_raven(path)
+    if kind not in PRESETS:
+        raise InputError(path, "", f"unknown log kind '{kind}' (known: raven, {', '.join(PRESETS)})")
+    return load_mapped(path, PRESETS[kind])
+
+
+__all__ = ["FlightLog", "PRESETS", "detect_launch", "load_log", "load_raven"]

@@ -1,0 +1,147 @@
+"""``rocket-sim compare`` and ``rocket-sim log2bag``: real flight logs against the simulation."""
+import json
+from pathlib import Path
+
+import numpy as np
+
+from rocket_sim.io.errors import InputError
+
+
+def _load_side(path, kind=None, columns=None, wind=None):
+    """A FlightLog from a log file, a bag directory, or a rocket description (flown here)."""
+    path = Path(path)
+    if path.is_dir():
+        from rocket_sim.ros.log_bag import bag_to_log
+        return bag_to_log(path)
+    if path.suffix.lower() in (".yaml", ".yml") and columns is None:
+        from rocket_sim.compare import log_from_result
+        from rocket_sim.flight.scenarios import fly
+        from rocket_sim.io.config import load_rocket
+        from rocket_sim.io.profile import load_atmosphere
+        config = load_rocket(path)
+        return log_from_result(fly(config, load_atmosphere(wind or config.weather, config.site)))
+    from rocket_sim.io.logs import load_log
+    return load_log(path, kind, columns)
+
+
+def plot_comparison(measured, simulated, figures, out):
+    from rocket_sim.io.plots import plt
+    shift, launch = figures["time_shift_s"], measured.launch_time
+    paths = []
+    fig, axes = plt.subplots(2, 1, figsize=(8, 8))
+    axes[0].plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
+    axes[0].plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
+    axes[0].set_ylabel("altitude above the pad (m)")
+    boost = (measured.accel_time - launch > -0.5) & (measured.accel_time - launch < 8)
+    axes[1].plot(measured.accel_time[boost] - launch, measured.specific_force[boost, 2], lw=0.6, color="k", label="measured")
+    sboost = (simulated.accel_time + shift - launch > -0.5) & (simulated.accel_time + shift - launch < 8)
+    axes[1].plot(simulated.accel_time[sboost] + shift - launch, simulated.specific_force[sboost, 2], label="simulated")
+    axes[1].set_ylabel("axial specific force (m/s²)")
+    for ax in axes:
+        ax.set_xlabel("time since launch (s)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    paths.append(out / "altitude_and_axial.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+    start, length = figures["weathercock_window_s"]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for label, log, offset in (("measured", measured, 0.0), ("simulated", simulated, shift)):
+        sel = (log.accel_time + offset - launch >= start - 0.5) & (log.accel_time + offset - launch <= start + length + 0.5)
+        for k, axis in enumerate("xy"):
+            if np.all(np.isnan(log.specific_force[sel, k])):
+                continue
+            ax.plot(log.accel_time[sel] + offset - launch, log.specific_force[sel, k], lw=0.8,
+                    label=f"{label}, lateral {axis}")
+    ax.axvspan(start, start + length, color="0.9", label="weathercocking window")
+    ax.set_xlabel("time since launch (s)")
+    ax.set_ylabel("lateral specific force (m/s²)")
+    ax.set_title("Lateral acceleration during weathercocking (the paper's Figure 17)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    paths.append(out / "lateral_weathercocking.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+    return paths
+
+
+def markdown_report(figures, measured_name, simulated_name):
+    rows = [("apogee (m)", "apogee_measured_m", "apogee_simulated_m"),
+            ("time to apogee (s)", "time_to_apogee_measured_s", "time_to_apogee_simulated_s"),
+            ("maximum acceleration (m/s²)", "max_acceleration_measured_mps2", "max_acceleration_simulated_mps2"),
+            ("burnout after launch (s)", "burnout_measured_s", "burnout_simulated_s"),
+            ("lateral amplitude (m/s²)", "lateral_amplitude_measured_mps2", "lateral_amplitude_simulated_mps2"),
+            ("lateral frequency (Hz)", "lateral_frequency_measured_hz", "lateral_frequency_simulated_hz"),
+            ("lateral damping ratio", "lateral_damping_ratio_measured", "lateral_damping_ratio_simulated")]
+    lines = [f"# {measured_name} against {simulated_name}", "", "| | measured | simulated |", "|---|---|---|"]
+    for label, m, s in rows:
+        if m in figures:
+            lines.append(f"| {label} | {figures[m]:.3f} | {figures[s]:.3f} |")
+    lines += ["", f"- time shift applied to the simulation: {figures['time_shift_s']:.4f} s",
+              f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m",
+              f"- axial gain (measured / simulated): {figures['axial_gain']:.4f}"]
+    if "lateral_lag_s" in figures:
+        lines.append(f"- lateral lag of the measurement behind the simulation: {figures['lateral_lag_s']:.4f} s")
+    if "lateral_note" in figures:
+        lines.append(f"- {figures['lateral_note']}")
+    return "\n".join(lines) + "\n"
+
+
+def compare_cmd(args):
+    from rocket_sim.compare import compare
+    measured = _load_side(args.log, args.kind, args.columns)
+    simulated = _load_side(args.sim, wind=args.wind)
+    window = None
+    if args.window:
+        try:
+            window = tuple(float(v) for v in args.window.split(","))
+            assert len(window) == 2
+        except (ValueError, AssertionError):
+            raise InputError("--window", "", f"expected START,LENGTH in seconds, got '{args.window}'") from None
+    try:
+        figures = compare(measured, simulated, window, "xy".index(args.lateral_axis))
+    except ValueError as exc:
+        raise InputError(args.log, "", f"cannot compare: {exc}") from None
+    figures = {k: (v.item() if hasattr(v, "item") else v) for k, v in figures.items()}
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "comparison.json").write_text(json.dumps(figures, indent=2))
+        (out / "comparison.md").write_text(markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+        plot_comparison(measured, simulated, figures, out)
+    for warning in measured.warnings:
+        print(f"warning: {warning}")
+    print(json.dumps(figures) if args.json else markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+    return 0
+
+
+def log2bag_cmd(args):
+    from rocket_sim.io.logs import load_log
+    from rocket_sim.ros.log_bag import log_to_bag
+    log = load_log(args.log, args.kind, args.columns)
+    for warning in log.warnings:
+        print(f"warning: {warning}")
+    print(f"wrote {log_to_bag(log, args.output)}")
+    return 0
+
+
+def add_parsers(sub):
+    p = sub.add_parser("compare", help="a flight log (or bag) against a simulation: Table 8 and Figure 17 figures")
+    p.add_argument("log", help="log file (Raven, CATS, AltOS, R-DAS/other with --columns) or bag directory")
+    p.add_argument("--sim", required=True, help="rocket description YAML (flown here) or a bag")
+    p.add_argument("--kind", help="log format: raven, cats, altos, rdas")
+    p.add_argument("--columns", help="YAML column map for the log")
+    p.add_argument("--wind", help="wind profile for the simulation")
+    p.add_argument("--window", metavar="START,LENGTH", help="weathercocking window, s after launch")
+    p.add_argument("--lateral-axis", choices=("x", "y"), default="x")
+    p.add_argument("--out", metavar="DIR", help="write comparison.json, comparison.md and PNG overlays")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=compare_cmd)
+    p = sub.add_parser("log2bag", help="a flight log to a rosbag2 MCAP bag of avionics topics")
+    p.add_argument("log")
+    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.add_argument("--kind")
+    p.add_argument("--columns")
+    p.set_defaults(func=log2bag_cmd)

@@ -1,0 +1,178 @@
+"""Flight logs described by a column map: CATS, R-DAS and AltOS exports and any CSV with a YAML map.
+
+A map names, for each quantity of the FlightLog, the column holding it, its unit, and for
+accelerometer and gyro channels the body axis it measures ('+x', '-y', ...: board axes mapped to the
+rocket's x yaw, y pitch, z roll towards the nose). Channels may use separate time columns (``time``
+per channel) and separate files (``file`` per channel, relative to the map).
+
+    time: {column: ts, unit: s}
+    accel: {x: {column: Ax, axis: "+x"}, y: {column: Az, axis: "+y"}, z: {column: Ay, axis: "-z"}, unit: m/s^2}
+    gyro: {x: {column: Gx, axis: "+x"}, ..., unit: deg/s}
+    pressure: {column: P, unit: Pa, file: baro.csv}
+    altitude: {column: height, unit: ft}
+"""
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.logs.flight_log import G0, FlightLog
+
+UNITS = {
+    "s": 1.0, "ms": 1e-3, "us": 1e-6,
+    "m/s^2": 1.0, "g": G0, "ft/s^2": 0.3048,
+    "rad/s": 1.0, "deg/s": math.pi / 180,
+    "Pa": 1.0, "hPa": 100.0, "kPa": 1000.0, "mbar": 100.0,
+    "m": 1.0, "ft": 0.3048,
+}
+AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def _read_csv(path):
+    try:
+        text = Path(path).read_text(errors="replace")
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read log ({exc.strerror})") from None
+    rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#"))]
+    if len(rows) < 2:
+        raise InputError(path, "", "no data rows")
+    header = [h.strip() for h in rows[0]]
+    return header, rows[1:]
+
+
+class _Files:
+    def __init__(self, default, base):
+        self.default, self.base, self.cache = Path(default), Path(base), {}
+
+    def table(self, name):
+        path = self.default if name is None else self.base / name
+        if path not in self.cache:
+            self.cache[path] = _read_csv(path)
+        return path, self.cache[path]
+
+
+def _column(files, spec, where, unit_default=None):
+    path, (header, rows) = files.table(spec.get("file"))
+    name = spec.get("column")
+    if name not in header:
+        raise InputError(path, name, f"missing column for {where} (found: {', '.join(header)})")
+    unit = spec.get("unit", unit_default)
+    if unit not in UNITS:
+        raise InputError(path, name, f"unknown unit {unit!r} for {where} (known: {', '.join(UNITS)})")
+    k = header.index(name)
+    values, bad = [], 0
+    for row in rows:
+        try:
+            values.append(float(row[k]) * UNITS[unit] * float(spec.get("scale", 1.0)))
+        except (IndexError, ValueError):
+            values.append(math.nan)
+            bad += 1
+    return path, np.array(values), bad
+
+
+def load_mapped(path, column_map, base=None):
+    """FlightLog from the CSV ``path`` and a column map (dict)."""
+    files = _Files(path, base or Path(path).parent)
+    warnings = []
+
+    def times(spec, where):
+        tspec = spec.get("time", column_map.get("time"))
+        if tspec is None:
+            raise InputError(path, "time", "the column map names no time column")
+        tspec = dict(tspec, file=tspec.get("file", spec.get("file")))
+        p, t, bad = _column(files, tspec, f"{where} time", "s")
+        return p, t
+
+    def channel_group(name):
+        group = column_map.get(name)
+        if group is None:
+            return None, None
+        first = next(v for k, v in group.items() if k in AXES)
+        p, t = times(first, name)
+        data = np.full((t.size, 3), np.nan)
+        for axis_name in AXES:
+            spec = group.get(axis_name)
+            if spec is None:
+                warnings.append(f"{name} axis {axis_name} not recorded")
+                continue
+            _, values, bad = _column(files, dict(spec, unit=spec.get("unit", group.get("unit"))), f"{name}.{axis_name}")
+            sign, target = spec.get("axis", f"+{axis_name}")[0], AXES[spec.get("axis", f"+{axis_name}")[1]]
+            data[:, target] = values if sign == "+" else -values
+            if bad:
+                warnings.append(f"{name}.{axis_name}: {bad} rows without a number")
+        return _clean(p, t, data, name, warnings)
+
+    accel_t, accel = channel_group("accel")
+    gyro_t, gyro = channel_group("gyro")
+    baro_t = pressure = altitude = None
+    for name in ("pressure", "altitude"):
+        spec = column_map.get(name)
+        if spec is None:
+            continue
+        p, t = times(spec, name)
+        _, values, bad = _column(files, spec, name)
+        t, values = _clean(p, t, values, name, warnings)
+        if baro_t is None or t.size == baro_t.size:
+            baro_t = t
+        if name == "pressure":
+            pressure = values
+        else:
+            altitude = values
+    if accel is None and pressure is None and altitude is None:
+        raise InputError(path, "", "the column map names no accelerometer, pressure or altitude channel")
+    return FlightLog(str(path), accel_t, accel, gyro_t, gyro, baro_t, pressure, altitude, warnings=warnings)
+
+
+def _clean(path, t, values, name, warnings):
+    finite = np.any(np.isfinite(values), axis=1) if values.ndim == 2 else np.isfinite(values)
+    keep = np.isfinite(t) & finite
+    if (~keep).any():
+        warnings.append(f"{name}: {int((~keep).sum())} incomplete rows skipped")
+    t, values = t[keep], values[keep]
+    if t.size < 2:
+        raise InputError(path, name, "fewer than two complete samples")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise InputError(path, name, f"time does not increase after {t[k]:g} s (row {k + 2})")
+    return t, values
+
+
+def load_column_map(path):
+    try:
+        return yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise InputError(path, "", f"cannot read column map ({exc})") from None
+
+
+CATS = {
+    "time": {"column": "ts", "unit": "s"},
+    "accel": {"unit": "m/s^2", "x": {"column": "Ax", "axis": "+x"}, "y": {"column": "Az", "axis": "+y"},
+              "z": {"column": "Ay", "axis": "-z"}},
+    "gyro": {"unit": "deg/s", "x": {"column": "Gx", "axis": "+x"}, "y": {"column": "Gz", "axis": "+y"},
+             "z": {"column": "Gy", "axis": "-z"}},
+    "pressure": {"column": "P", "unit": "Pa", "file": "cats_baro.csv"},
+}
+"""The CATS export of the Hedy 2025 flight: the board's -y axis is the rocket's roll axis (at rest on
+the rail Ay reads about -9.8 m/s^2), so body (x, y, z) = board (x, z, -y), right-handed."""
+
+RDAS = {
+    "time": {"column": "time", "unit": "s"},
+    "accel": {"unit": "g", "z": {"column": "accel", "axis": "+z"}, "x": {"column": "lateral_x", "axis": "+x"},
+              "y": {"column": "lateral_y", "axis": "+y"}},
+    "altitude": {"column": "altitude", "unit": "ft"},
+}
+"""An AED R-DAS export with its 2-axis lateral accelerometer; units and columns vary by unit and
+export, so copy this map into a YAML file and edit it (rocket-sim compare --columns FILE)."""
+
+ALTOS = {
+    "time": {"column": "time", "unit": "s"},
+    "accel": {"unit": "m/s^2", "z": {"column": "acceleration", "axis": "+z"}},
+    "pressure": {"column": "pressure", "unit": "Pa"},
+    "altitude": {"column": "height", "unit": "m"},
+}
+"""Altus Metrum AltOS CSV export (AltosUI 'Export CSV'): time, acceleration along the axis, pressure
+and height above the pad. AltOS reports acceleration with gravity removed; the comparison works on
+it as given (edit a copy of the map for other exports)."""

@@ -1,0 +1,66 @@
+"""``avionics_replay``: publishes a recorded flight-computer log (or a bag) on the avionics topics,
+with /clock, at a chosen rate factor, so ground-station software can be run against a real flight."""
+import sys
+import time
+from pathlib import Path
+
+from rosgraph_msgs.msg import Clock
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import FluidPressure, Imu
+from std_msgs.msg import Float64
+
+from rocket_sim.io.logs import load_log
+from rocket_sim.ros.log_bag import bag_to_log, log_messages
+from rocket_sim.ros.messages import stamp
+from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim_msgs.msg import FlightEvent
+
+TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
+
+
+class AvionicsReplay(Node):
+    def __init__(self):
+        super().__init__("avionics_replay")
+        p = declare(self, {
+            "log": ("", "flight log file (Raven, CATS, AltOS, R-DAS with 'columns') or a bag directory"),
+            "kind": ("", "log format: raven, cats, altos, rdas; empty: recognised from the header"),
+            "columns": ("", "YAML column map for other CSV logs"),
+            "rate_factor": (1.0, "log seconds per wall second; 0: as fast as possible"),
+            "wait_for_subscribers": (0, "wait (up to 10 s) for this many /imu/data subscribers first"),
+        })
+        if not p["log"]:
+            raise NodeParameterError("parameter 'log' must name a flight log or a bag directory")
+        if p["rate_factor"] < 0:
+            raise NodeParameterError(f"rate_factor must not be negative, got {p['rate_factor']}")
+        path = Path(p["log"])
+        self.log = bag_to_log(path) if path.is_dir() else load_log(path, p["kind"] or None, p["columns"] or None)
+        for warning in self.log.warnings:
+            self.get_logger().warn(warning)
+        self.p = p
+        self.clock = self.create_publisher(Clock, "/clock", 50)
+        self.streams = {topic: self.create_publisher(kind, topic, QoSProfile(depth=200)) for topic, kind in TYPES.items()}
+
+    def replay(self):
+        wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
+        while wanted and self.streams["/imu/data"].get_subscription_count() < wanted and time.monotonic() < deadline:
+            time.sleep(0.02)
+        messages = log_messages(self.log)
+        rate, start, t0 = self.p["rate_factor"], time.monotonic(), messages[0][0]
+        for t, topic, msg in messages:
+            if rate > 0:
+                delay = start + (t - t0) / rate - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            self.clock.publish(Clock(clock=stamp(max(t, 0.0))))
+            self.streams[topic].publish(msg)
+        self.get_logger().info(f"replayed {len(messages)} messages of {self.log.source}")
+        return True
+
+
+def main(args=None):
+    return run_node(AvionicsReplay, lambda node: node.replay(), args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

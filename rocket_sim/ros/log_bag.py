@@ -1,0 +1,100 @@
+"""Flight logs as ROS 2 data: FlightLog <-> avionics topics.
+
+Topics: /imu/data (sensor_msgs/Imu: specific force on body axes, rates; NaN where an axis is not
+recorded), /pressure (sensor_msgs/FluidPressure), /altitude (std_msgs/Float64, m above the pad),
+/flight_events (the detected launch and apogee). Times are stamped from the detected launch
+(t = 0 at launch), so a log and a simulation line up in a bag viewer.
+"""
+import numpy as np
+from sensor_msgs.msg import FluidPressure, Imu
+from std_msgs.msg import Float64
+
+from rocket_sim.flight.result import FlightEvent as Event
+from rocket_sim.io.bag import BagWriter
+from rocket_sim.io.logs.flight_log import FlightLog
+from rocket_sim.ros.messages import event_message, header
+
+AVIONICS_TOPICS = ("/imu/data", "/pressure", "/altitude", "/flight_events")
+
+
+def log_messages(log, frame="base_link", world="map"):
+    """Time-ordered (t since launch, topic, message) of a FlightLog."""
+    launch = log.launch_time if log.specific_force is not None else 0.0
+    out = []
+    if log.specific_force is not None:
+        gyro = None
+        if log.angular_rate is not None:
+            gyro = np.stack([np.interp(log.accel_time, log.gyro_time, log.angular_rate[:, k]) for k in range(3)], 1)
+        for k, t in enumerate(log.accel_time):
+            imu = Imu(header=header(t - launch, frame))
+            f = log.specific_force[k]
+            imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = (float(v) for v in f)
+            imu.orientation_covariance[0] = -1.0  # orientation not measured (REP 145)
+            if gyro is not None:
+                imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = (float(v) for v in gyro[k])
+            else:
+                imu.angular_velocity_covariance[0] = -1.0
+            out.append((t - launch, "/imu/data", imu))
+    if log.baro_time is not None:
+        for k, t in enumerate(log.baro_time):
+            if log.pressure is not None:
+                out.append((t - launch, "/pressure", FluidPressure(header=header(t - launch, frame),
+                                                                    fluid_pressure=float(log.pressure[k]))))
+            if log.altitude is not None:
+                out.append((t - launch, "/altitude", Float64(data=float(log.altitude[k]))))
+    events = [Event("liftoff", 0.0, np.zeros(3), np.zeros(3), "rocket")]
+    if log.altitude is not None:
+        t_apogee, apogee = log.apogee()
+        events.append(Event("apogee", t_apogee - launch, np.array([0.0, 0.0, apogee]), np.zeros(3), "rocket"))
+    out += [(e.t, "/flight_events", event_message(e, world)) for e in events]
+    out.sort(key=lambda item: item[0])
+    return out
+
+
+def log_to_bag(log, directory):
+    with BagWriter(directory) as bag:
+        for t, topic, msg in log_messages(log):
+            # Bags hold unsigned nanoseconds: the recording starts at its first sample.
+            bag.write(topic, msg, max(0.0, t - _start(log)) * 1e9)
+    return directory
+
+
+def _start(log):
+    firsts = [a[0] for a in (log.accel_time, log.baro_time) if a is not None]
+    return min(firsts) - (log.launch_time if log.specific_force is not None else 0.0)
+
+
+def bag_to_log(directory):
+    """FlightLog of a bag's avionics topics (a log2bag bag, a recorded or exported simulation)."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    accel_t, accel, gyro, baro_t, pressure, alt_t, altitude = [], [], [], [], [], [], []
+    with Reader(directory) as reader:
+        for conn, stamp, raw in reader.messages():
+            if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose"):
+                continue
+            msg = store.deserialize_cdr(raw, conn.msgtype)
+            t = stamp * 1e-9
+            if conn.topic == "/imu/data":
+                accel_t.append(t)
+                a, w = msg.linear_acceleration, msg.angular_velocity
+                accel.append((a.x, a.y, a.z))
+                gyro.append((w.x, w.y, w.z))
+            elif conn.topic == "/pressure":
+                baro_t.append(t)
+                pressure.append(msg.fluid_pressure)
+            elif conn.topic == "/altitude":
+                alt_t.append(t)
+                altitude.append(msg.data)
+            else:
+                alt_t.append(t)
+                altitude.append(msg.pose.position.z)
+    if not accel_t and not alt_t:
+        raise ValueError(f"{directory}: no /imu/data, /altitude or /pose messages")
+    arr = np.array
+    times = arr(alt_t) if alt_t else arr(baro_t)
+    return FlightLog(str(directory), arr(accel_t) if accel_t else None, arr(accel) if accel else None,
+                     arr(accel_t) if accel_t else None, arr(gyro) if gyro else None, times,
+                     np.interp(times, arr(baro_t), arr(pressure)) if pressure else None,
+                     arr(altitude) if altitude else None)

@@ -1,0 +1,150 @@
+"""Flight logs: parsers on real logs (values checked independently), bags, and the comparison."""
+import copy
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rocket_sim import default_rocket_path, fly, load_rocket
+from rocket_sim.compare import compare, damped_sinusoid, fit_oscillation, log_from_result
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.logs import load_log
+
+DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data" / "flights"
+RAVEN = DATA / "ndrt_2020" / "raven_flight_data.csv"
+CATS = DATA / "hedy_2025" / "cats_imu.csv"
+
+
+def raven_columns():
+    with open(RAVEN) as fh:
+        rows = list(csv.DictReader(fh, skipinitialspace=True))
+    t_a = np.array([float(r["Time-Axial Accel (Gs)"]) for r in rows])
+    a = np.array([float(r["Axial Accel (Gs)"]) for r in rows])
+    t_h = np.array([float(r["Time (s)"]) for r in rows])
+    h = np.array([float(r["Altitude (Ft-AGL)"]) for r in rows])
+    return t_a, a, t_h, h
+
+
+def test_raven_log_units_launch_burnout_peak_and_apogee():
+    log = load_log(RAVEN)
+    t_a, a, t_h, h = raven_columns()
+    np.testing.assert_allclose(log.specific_force[:, 2], a * 9.80665)
+    np.testing.assert_allclose(log.altitude, h * 0.3048)
+    # The first rise: the first sample of a run of five above the pad reading + 0.3 g.
+    pad = np.median(a[t_a < 0.1])
+    rising = np.flatnonzero(np.convolve(a > pad + 0.3, np.ones(5), "valid") == 5)[0]
+    assert abs(log.launch_time - t_a[rising]) < 0.05
+    from rocket_sim.compare import burnout_time
+    assert burnout_time(log) == pytest.approx(3.433, abs=0.3)  # the L1395's published burn time
+    assert log.apogee()[1] == pytest.approx(h.max() * 0.3048)
+    assert np.max(log.specific_force[:, 2]) == pytest.approx(a.max() * 9.80665)
+
+
+def test_cats_log_axes_are_mapped_and_read_g_at_rest():
+    log = load_log(CATS)
+    with open(CATS) as fh:
+        first = next(csv.DictReader(fh))
+    ax, ay, az = (float(first[k]) for k in ("Ax", "Ay", "Az"))
+    assert tuple(log.specific_force[0]) == pytest.approx((ax, az, -ay))
+    rest = log.accel_time < log.launch_time - 0.2
+    mean = log.specific_force[rest].mean(axis=0)
+    assert np.linalg.norm(mean) == pytest.approx(9.81, abs=0.3)
+    assert mean[2] > 9.0  # along the roll axis, upwards, on the rail
+    assert log.pressure is not None and log.pressure[0] == pytest.approx(99619.0)
+    assert np.all(np.isfinite(log.angular_rate))
+
+
+def test_bad_logs_give_clear_errors(tmp_path):
+    bad = tmp_path / "raven.csv"
+    bad.write_text("Time-Axial Accel (Gs), Axial Accel (Gs), bILBA, Time (s)\n0,1,b0,0\n")
+    with pytest.raises(InputError, match=r"raven.csv: Altitude \(Ft-AGL\): missing column"):
+        load_log(bad)
+    back = tmp_path / "cats_imu.csv"
+    back.write_text("ts,id,Ax,Ay,Az,Gx,Gy,Gz\n0,I,0,-9.8,0,0,0,0\n0.01,I,0,-9.8,0,0,0,0\n0.005,I,0,-9.8,0,0,0,0\n")
+    (tmp_path / "cats_baro.csv").write_text("ts,id,T,P\n0,B,20,100000\n0.01,B,20,100000\n")
+    with pytest.raises(InputError, match="time does not increase after 0.01 s"):
+        load_log(back)
+    unknown = tmp_path / "x.csv"
+    unknown.write_text("a,b\n1,2\n")
+    with pytest.raises(InputError, match="unrecognised log format"):
+        load_log(unknown)
+    mapped = tmp_path / "map.yaml"
+    mapped.write_text("time: {column: a}\naccel: {unit: furlongs, z: {column: b}}\n")
+    with pytest.raises(InputError, match="unknown unit 'furlongs'"):
+        load_log(unknown, columns=mapped)
+
+
+def test_truncated_rows_import_with_a_warning(tmp_path):
+    path = tmp_path / "cats_imu.csv"
+    lines = CATS.read_text().splitlines()[:400]
+    lines[200] = lines[200].rsplit(",", 3)[0]  # a row cut short
+    path.write_text("\n".join(lines) + "\n")
+    (tmp_path / "cats_baro.csv").write_text((DATA / "hedy_2025" / "cats_baro.csv").read_text())
+    log = load_log(path)
+    assert any("incomplete rows" in w or "without a number" in w for w in log.warnings)
+
+
+def test_log_to_bag_round_trip_with_an_independent_reader(tmp_path):
+    pytest.importorskip("rclpy")
+    pytest.importorskip("rocket_sim_msgs")
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    from rocket_sim.ros.log_bag import log_to_bag
+    log = load_log(RAVEN)
+    log_to_bag(log, tmp_path / "raven")
+    store = get_typestore(Stores.ROS2_JAZZY)
+    imu, altitude = [], []
+    with Reader(tmp_path / "raven") as reader:
+        for conn, stamp, raw in reader.messages():
+            if conn.topic not in ("/imu/data", "/altitude"):
+                continue
+            msg = store.deserialize_cdr(raw, conn.msgtype)
+            if conn.topic == "/imu/data":
+                imu.append((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, msg.linear_acceleration.z))
+            elif conn.topic == "/altitude":
+                altitude.append(msg.data)
+    imu = np.array(imu)
+    np.testing.assert_allclose(imu[:, 1], log.specific_force[:, 2])
+    np.testing.assert_allclose(imu[:, 0], log.accel_time - log.launch_time, atol=1e-9)  # stamped from launch
+    np.testing.assert_allclose(altitude, log.altitude)
+
+
+@pytest.fixture(scope="module")
+def simulated():
+    config = load_rocket(default_rocket_path())
+    z = np.array([0.0, 500.0, 2000.0, 5000.0])
+    return log_from_result(fly(config, Atmosphere(0.0, Profile(z, [6.0, 7.0, 8.0, 10.0], [0.0] * 4))))
+
+
+def test_a_simulation_compared_with_itself_has_no_error_or_lag(simulated):
+    f = compare(simulated, simulated)
+    assert f["time_shift_s"] == 0.0 and f["altitude_rms_error_m"] == 0.0
+    assert f["axial_gain"] == pytest.approx(1.0) and f["lateral_lag_s"] == 0.0
+    assert f["apogee_measured_m"] == f["apogee_simulated_m"]
+    assert f["lateral_frequency_measured_hz"] > 0.5  # the crosswind makes it weathercock
+
+
+def test_known_shift_and_gain_are_recovered(simulated):
+    measured = copy.deepcopy(simulated)
+    for name in ("accel_time", "gyro_time", "baro_time"):
+        setattr(measured, name, getattr(measured, name) + 0.37)
+    measured.specific_force = measured.specific_force * 1.05
+    f = compare(measured, simulated)
+    assert f["time_shift_s"] == pytest.approx(0.37, abs=1e-3)
+    assert f["axial_gain"] == pytest.approx(1.05, rel=1e-3)
+    assert abs(f["lateral_lag_s"]) < 2e-3
+    assert f["altitude_rms_error_m"] < 0.5
+
+
+def test_damped_sinusoid_fit_recovers_its_parameters():
+    t = np.linspace(0.0, 2.0, 2001)
+    amplitude, zeta, f_natural = 2.5, 0.15, 3.0
+    y = damped_sinusoid(t, amplitude, zeta, 2 * math.pi * f_natural, 0.9, 0.3)
+    y = y + np.random.default_rng(0).normal(0.0, 0.02, t.size)
+    osc = fit_oscillation(t, y)
+    assert osc.amplitude == pytest.approx(amplitude, rel=0.02)
+    assert osc.damping_ratio == pytest.approx(zeta, rel=0.02)
+    assert osc.frequency_hz == pytest.approx(f_natural * math.sqrt(1 - zeta**2), rel=0.02)
