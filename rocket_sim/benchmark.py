@@ -94,3 +94,38 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
     print(f"  peak resident memory of one process: {rss / 1024:.0f} MiB")
     return 0
+
+
+def run_ros(real_time=True):
+    """Bag export speed, and flight_sim's publish-period jitter at real-time factor 1 and 100 Hz."""
+    import re
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    from rocket_sim.ros.export import export_bag
+
+    config = load_rocket(default_rocket_path())
+    result = fly(config)
+    flight_time = result.summary()["flight_time_s"]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        export_bag(result, config.site, Path(tmp) / "bag", 100.0)
+        wall = time.perf_counter() - t0
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
+    print(f"bag of a full flight ({flight_time:.1f} s, 100 Hz, 8 topics) written without DDS in {wall:.2f} s: "
+          f"{flight_time / wall:.1f}x real time")
+    if not real_time:
+        return 0
+    env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS="SHM", ROS_DOMAIN_ID=str(os.getpid() % 80 + 10))
+    exe = str(Path(sys.executable).parent / "flight_sim")
+    out = subprocess.run([exe, "--ros-args", "-p", "real_time_factor:=1.0", "-p", "publish_rate:=100.0",
+                          "-p", "weather_timeout:=0.0"], capture_output=True, text=True, env=env)
+    line = re.search(r"jitter: p50 ([\d.]+) ms, p99 ([\d.]+) ms over (\d+)", out.stdout + out.stderr)
+    if line:
+        print(f"flight_sim at real-time factor 1, 100 Hz: publish-period jitter p50 {line.group(1)} ms, "
+              f"p99 {line.group(2)} ms over {line.group(3)} periods")
+    else:
+        print("flight_sim did not report its jitter:\n" + out.stdout[-2000:] + out.stderr[-2000:])
+    return 0

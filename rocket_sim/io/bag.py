@@ -109,7 +109,8 @@ class BagWriter:
         self.directory.mkdir(parents=True, exist_ok=True)
         self.file_name = f"{self.directory.name}_0.mcap"
         self._fh = open(self.directory / self.file_name, "wb")
-        self._writer = Writer(_Flushing(self._fh), chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
+        # Uncompressed chunks, as rosbag2 writes by default: recording speed before file size.
+        self._writer = Writer(_Flushing(self._fh), chunk_size=CHUNK_SIZE, compression=CompressionType.NONE)
         self._writer.start(profile="ros2", library="rocket_sim")
         self._schemas, self._channels, self._counts, self._types = {}, {}, {}, {}
         self._qos = qos or {}

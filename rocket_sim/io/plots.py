@@ -10,6 +10,20 @@ import numpy as np  # noqa: E402
 from rocket_sim.flight.result import OUTPUT_COLUMNS  # noqa: E402
 
 _C = OUTPUT_COLUMNS.index
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def _enu_axes_3d(ax, vertical="altitude (m)"):
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_zlabel(vertical)
+    ax.legend(fontsize=8)
+
+
 _MARKED = ("tower_clear", "burnout", "apogee", "separation", "drogue", "main", "parachute_failure", "landed")
 
 
@@ -29,10 +43,7 @@ def plot_path(result, path):
     ax.set_zlabel("altitude (m)")
     ax.set_title(f"{result.config.rocket.name if result.config else ''}: {result.scenario} flight path")
     ax.legend(loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_histories(result, path):
@@ -56,10 +67,7 @@ def plot_histories(result, path):
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_flight(result, directory):
@@ -100,10 +108,7 @@ def plot_profile(rocket, path):
     ax.set_aspect("equal")
     ax.set_ylim(-4 * size, 4 * size)
     ax.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_log_overlay(result, log, launch_time, path, title=""):
@@ -128,10 +133,7 @@ def plot_log_overlay(result, log, launch_time, path, title=""):
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
         ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def _ellipses(ax, mean, cov, label="", color="C1"):
@@ -155,10 +157,7 @@ def plot_landing(points, mean, cov, path, title="", max_points=5000):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_mean_path(result, mean, cov, path):
@@ -172,14 +171,8 @@ def plot_mean_path(result, mean, cov, path):
         outline = ellipse_outline(mean, cov, k)
         ax.plot(outline[:, 0], outline[:, 1], np.zeros(len(outline)), style, color="C1", label=f"{k:.0f}σ landing ellipse")
     ax.scatter([0], [0], [0], marker="x", color="k", label="launch pad")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_zlabel("altitude (m)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    _enu_axes_3d(ax)
+    return _save(fig, path)
 
 
 def plot_apogees(runs, path, max_points=100):
@@ -189,14 +182,8 @@ def plot_apogees(runs, path, max_points=100):
     for label, pts in runs:
         pts = pts[:max_points]
         ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=8, label=label)
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_zlabel("apogee (m)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    _enu_axes_3d(ax, "apogee (m)")
+    return _save(fig, path)
 
 
 def plot_sweep(runs, path, parameter):
@@ -214,10 +201,7 @@ def plot_sweep(runs, path, parameter):
     ax.set_ylabel("north (m)")
     ax.set_title(f"2σ landing ellipses against σ of {parameter}")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_wind_samples(model, samples, path):
@@ -231,7 +215,4 @@ def plot_wind_samples(model, samples, path):
         ax.grid(alpha=0.3)
         ax.set_title(f"{len(d)} samples, lead time {model.lead_time_h:g} h")
     axes[0].set_ylabel("height above the site (m)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)

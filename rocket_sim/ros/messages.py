@@ -55,7 +55,9 @@ def telemetry_messages(sample, fix_position, frames, imu_noise=None):
     altitude); ``frames``: (map, base_link, imu frame); ``imu_noise``: (rng, accel sd, accel bias (3,),
     gyro sd) or None."""
     world, body, imu_frame = frames
-    h_world = header(sample.t, world)
+    # One header per frame, shared by this sample's messages (they are serialised, never mutated).
+    h_world, h_body = header(sample.t, world), header(sample.t, body)
+    h_imu = h_body if imu_frame == body else header(sample.t, imu_frame)
     r = np.array(quat.rotation_matrix(*sample.quaternion)).reshape(3, 3)
     pose = Pose(position=_point(sample.position), orientation=_quaternion(sample.quaternion))
     omega_world = r @ sample.omega_body
@@ -70,22 +72,22 @@ def telemetry_messages(sample, fix_position, frames, imu_noise=None):
         rng, accel_sd, bias, gyro_sd = imu_noise
         accel = accel + bias + rng.normal(0.0, accel_sd, 3)
         gyro = gyro + rng.normal(0.0, gyro_sd, 3)
-    imu = Imu(header=header(sample.t, imu_frame), orientation=_quaternion(sample.quaternion),
+    imu = Imu(header=h_imu, orientation=pose.orientation,
               angular_velocity=_vector(gyro), linear_acceleration=_vector(accel))
     if imu_noise is not None:
         imu.linear_acceleration_covariance = list(np.diag([imu_noise[1] ** 2] * 3).ravel())
         imu.angular_velocity_covariance = list(np.diag([imu_noise[3] ** 2] * 3).ravel())
     lat, lon, alt = fix_position
-    fix = NavSatFix(header=header(sample.t, body), latitude=float(lat), longitude=float(lon), altitude=float(alt))
+    fix = NavSatFix(header=h_body, latitude=float(lat), longitude=float(lon), altitude=float(alt))
     fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
     fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
     return {
-        "clock": Clock(clock=stamp(sample.t)),
+        "clock": Clock(clock=h_world.stamp),
         "pose": PoseStamped(header=h_world, pose=pose),
         "twist": twist,
         "odom": odom,
         "imu": imu,
-        "pressure": FluidPressure(header=header(sample.t, body), fluid_pressure=float(sample.pressure)),
+        "pressure": FluidPressure(header=h_body, fluid_pressure=float(sample.pressure)),
         "navsat": fix,
     }
 
