@@ -77,6 +77,16 @@ def test_bad_logs_give_clear_errors(tmp_path):
         load_log(unknown, columns=mapped)
 
 
+def test_rdas_style_export_through_its_column_map(tmp_path):
+    path = tmp_path / "rdas.csv"
+    path.write_text("time,accel,lateral_x,lateral_y,altitude\n0.0,1.0,0.0,0.0,0\n0.1,1.0,0.1,-0.1,0\n"
+                    "0.2,8.0,0.2,0.0,3\n0.3,8.5,-0.2,0.1,12\n0.4,8.2,0.0,0.0,30\n")
+    log = load_log(path, kind="rdas")
+    assert log.specific_force[2] == pytest.approx([0.2 * 9.80665, 0.0, 8.0 * 9.80665])
+    assert log.altitude[-1] == pytest.approx(30 * 0.3048)
+    assert log.launch_time == pytest.approx(0.1)
+
+
 def test_truncated_rows_import_with_a_warning(tmp_path):
     path = tmp_path / "cats_imu.csv"
     lines = CATS.read_text().splitlines()[:400]

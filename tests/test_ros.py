@@ -18,7 +18,8 @@ os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "SHM"
 os.environ["ROS_DOMAIN_ID"] = str(10 + os.getpid() % 80)
 os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
 
-from geometry_msgs.msg import PoseStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
@@ -72,8 +73,10 @@ def spin_until(executor, done, timeout):
 
 def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     node, executor = ros
-    received = {"pose": [], "imu": [], "pressure": [], "navsat": [], "events": []}
+    received = {"pose": [], "twist": [], "odom": [], "imu": [], "pressure": [], "navsat": [], "events": []}
     subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), 100),
+            node.create_subscription(TwistStamped, "/twist", lambda m: received["twist"].append(m), 100),
+            node.create_subscription(Odometry, "/odom", lambda m: received["odom"].append(m), 100),
             node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), 100),
             node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), 100),
             node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), 100),
@@ -105,7 +108,9 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     assert names[0] == "liftoff" and names[-1] == "landed"
     assert names.index("tower_clear") < names.index("burnout") < names.index("apogee") < names.index("main")
     assert received["events"][names.index("apogee")].position.z == pytest.approx(expected["apogee_m"], abs=0.5)
-    assert len(received["imu"]) == len(received["pose"]) == len(received["pressure"]) == len(received["navsat"])
+    assert (len(received["imu"]) == len(received["pose"]) == len(received["twist"]) == len(received["odom"])
+            == len(received["pressure"]) == len(received["navsat"]))
+    assert received["odom"][0].child_frame_id == "base_link" and received["twist"][0].header.frame_id == "map"
     assert received["pressure"][0].fluid_pressure == pytest.approx(101325.0, rel=1e-4)
 
 
