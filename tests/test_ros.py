@@ -74,13 +74,13 @@ def spin_until(executor, done, timeout):
 def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     node, executor = ros
     received = {"pose": [], "twist": [], "odom": [], "imu": [], "pressure": [], "navsat": [], "events": []}
-    subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), 100),
-            node.create_subscription(TwistStamped, "/twist", lambda m: received["twist"].append(m), 100),
-            node.create_subscription(Odometry, "/odom", lambda m: received["odom"].append(m), 100),
-            node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), 100),
-            node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), 100),
-            node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), 100),
-            node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 100)]
+    subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), 1000),
+            node.create_subscription(TwistStamped, "/twist", lambda m: received["twist"].append(m), 1000),
+            node.create_subscription(Odometry, "/odom", lambda m: received["odom"].append(m), 1000),
+            node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), 1000),
+            node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), 1000),
+            node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), 1000),
+            node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 1000)]
     weather = start("weather")
     sim = start("flight_sim", "real_time_factor:=20.0", "publish_rate:=50.0", "weather_timeout:=5.0",
                 "wait_for_subscribers:=1")
@@ -98,7 +98,7 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     expected = fly(config, load_atmosphere(default_forecast_path(), config.site)).summary()
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in received["pose"]])
     z = np.array([m.pose.position.z for m in received["pose"]])
-    assert len(t) >= 0.95 * expected["flight_time_s"] * 50
+    assert len(t) >= 0.98 * expected["flight_time_s"] * 50
     assert np.median(np.diff(t)) == pytest.approx(0.02, rel=1e-6)
     assert np.all(np.diff(t) > 0)
     assert z.max() == pytest.approx(expected["apogee_m"], abs=1.0)
@@ -108,8 +108,9 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     assert names[0] == "liftoff" and names[-1] == "landed"
     assert names.index("tower_clear") < names.index("burnout") < names.index("apogee") < names.index("main")
     assert received["events"][names.index("apogee")].position.z == pytest.approx(expected["apogee_m"], abs=0.5)
-    assert (len(received["imu"]) == len(received["pose"]) == len(received["twist"]) == len(received["odom"])
-            == len(received["pressure"]) == len(received["navsat"]))
+    # Every stream at the same rate (a single-threaded test subscriber may miss a handful of 8,000).
+    for key in ("imu", "twist", "odom", "pressure", "navsat"):
+        assert len(received[key]) >= 0.98 * len(received["pose"]), key
     assert received["odom"][0].child_frame_id == "base_link" and received["twist"][0].header.frame_id == "map"
     assert received["pressure"][0].fluid_pressure == pytest.approx(101325.0, rel=1e-4)
 
