@@ -110,3 +110,32 @@ def test_wyoming_text_list_parses(tmp_path):
     assert profile.altitude.tolist() == [171.0, 781.0, 1500.0]
     assert profile.wind_east[2] == pytest.approx(30 * 0.514444)  # from the west: blows east
     assert profile.temperature[0] == pytest.approx(14.8 + 273.15)
+
+
+def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
+    import subprocess
+    import sys
+    d, _ = synthetic(60, seed=2)
+    pairs = []
+    for i, diff in enumerate(d):
+        forecast = np.stack([HEIGHTS, 3 + HEIGHTS / 1000, np.full(HEIGHTS.size, 2.0)], axis=1)
+        measured = forecast.copy()
+        measured[:, 1] += diff
+        for name, table in (("f", forecast), ("m", measured)):
+            np.savetxt(tmp_path / f"{name}{i}.csv", table, delimiter=",", header="altitude,wind_east,wind_north",
+                       comments="")
+        pairs.append(f"{tmp_path / f'f{i}.csv'},{tmp_path / f'm{i}.csv'}")
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "fit", *pairs, "-o", str(tmp_path / "m.json"),
+                          "--grid", "0:5000:125", "--basis", "8", "--lead-time", "2"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    model = load_wind_model(tmp_path / "m.json")
+    assert model.lead_time_h == 2.0 and model.n_profiles == 60
+    # The east differences are the synthetic truth; north has none beyond interpolation.
+    _, sigma, beta = truth()
+    east = model.covariance("east")
+    expected = model.phi @ sigma @ model.phi.T
+    assert np.linalg.norm(east - expected) / np.linalg.norm(expected) < 0.5  # 60 profiles: a rough estimate
+    assert np.trace(model.covariance("north")) < 1e-3 * np.trace(east)
+    bad = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "fit", pairs[0], "-o", str(tmp_path / "x.json")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "at least two forecast/measured pairs" in bad.stderr

@@ -15,6 +15,9 @@ from pathlib import Path
 import numpy as np
 
 COMPONENTS = ("east", "north", "up")
+MIN_NOISE_VARIANCE = 1e-8
+"""(m/s)^2: floors of the noise variance and of Sigma's diagonal, so that a component without any
+forecast error (identical profiles) still gives a proper, near-zero model instead of NaN."""
 
 
 def basis_matrix(z, centres, width):
@@ -53,7 +56,7 @@ def fit_component(d, phi, tol=1e-8, max_iter=2000):
     w_ls = np.linalg.lstsq(phi, d.T, rcond=None)[0].T
     sigma = np.cov(w_ls, rowvar=False) + 1e-6 * np.eye(j)
     resid = d - w_ls @ phi.T
-    beta = 1.0 / max(np.mean(resid**2), 1e-12)
+    beta = 1.0 / max(np.mean(resid**2), MIN_NOISE_VARIANCE)
     ptp = phi.T @ phi
     history = [log_likelihood(d, phi, mu, sigma, beta)]
     converged = False
@@ -63,10 +66,11 @@ def fit_component(d, phi, tol=1e-8, max_iter=2000):
         means = (s @ (beta * phi.T @ d.T + (sigma_inv @ mu)[:, None])).T            # (54), (N, J)
         second = n * s + means.T @ means                                            # sum of (55)
         # (56): each profile has M points, so the noise is averaged over N M samples.
-        beta = n * m / (np.sum(d * d) - 2 * np.sum(d * (means @ phi.T)) + np.trace(ptp @ second))
+        noise = (np.sum(d * d) - 2 * np.sum(d * (means @ phi.T)) + np.trace(ptp @ second)) / (n * m)
+        beta = 1.0 / max(noise, MIN_NOISE_VARIANCE)
         mean_w = means.sum(axis=0)
         sigma = (second - np.outer(mu, mean_w) - np.outer(mean_w, mu)) / n + np.outer(mu, mu)   # (57)
-        sigma = 0.5 * (sigma + sigma.T)
+        sigma = 0.5 * (sigma + sigma.T) + MIN_NOISE_VARIANCE * np.eye(j)
         history.append(log_likelihood(d, phi, mu, sigma, beta))
         if abs(history[-1] - history[-2]) <= tol * abs(history[-1]):
             converged = True
