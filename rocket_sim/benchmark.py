@@ -60,8 +60,7 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     import resource
     import tempfile
 
-    from rocket_sim.io.wind_pairs import load_wind_model
-    from rocket_sim.mc_command import default_wind_model_path
+    from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
 

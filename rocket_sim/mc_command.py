@@ -2,7 +2,6 @@
 import json
 import math
 from dataclasses import replace
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -11,14 +10,10 @@ from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.profile import load_forecast
-from rocket_sim.io.wind_pairs import differences, load_wind_model, parse_pair, read_pair_list
+from rocket_sim.io.wind_pairs import default_wind_model_path, differences, load_wind_model, parse_pair, read_pair_list
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim.stochastic.wind_model import fit
-
-
-def default_wind_model_path():
-    return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
 
 
 def _points(text, width, what):

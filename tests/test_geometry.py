@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from rocket_sim.aero.barrowman import fin_set_normal_force, normal_force, shell_normal_force
-from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMass, Shell
+from rocket_sim.aero.components import Airframe, FinSet, PointMass, Shell
 from rocket_sim.aero.mass import dry_mass, fin_mass_properties, shell_mass_properties
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.errors import InputError

@@ -12,8 +12,7 @@ import pymap3d
 import pytest
 
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.io.wind_pairs import load_wind_model
-from rocket_sim.mc_command import default_wind_model_path
+from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import DEFAULT_SIGMAS, SigmaError, draw_flight, parse_sigmas
 from rocket_sim.stochastic.statistics import ellipse, ellipse_content, wilson_interval

@@ -7,6 +7,7 @@ above the site, which both profiles must cover.
 """
 import csv
 import json
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +56,11 @@ def differences(pairs, heights, site_altitude, lead_time=None, components=("east
             key = f"wind_{name}"
             out[name].append(np.interp(z, m.altitude, getattr(m, key)) - np.interp(z, f.altitude, getattr(f, key)))
     return {name: np.array(rows) for name, rows in out.items()}
+
+
+def default_wind_model_path():
+    """The shipped placeholder model (rocket_sim.stochastic.default_wind)."""
+    return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
 
 
 def load_wind_model(path):

@@ -13,7 +13,7 @@ from rclpy.node import Node
 
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.profile import load_forecast
-from rocket_sim.io.wind_pairs import load_wind_model
+from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.ros.flight_sim import LATCHED
 from rocket_sim.ros.messages import wind_profile_message
 from rocket_sim.ros.params import NodeParameterError, declare, run_node
@@ -29,7 +29,6 @@ def default_forecast_path():
 class Weather(Node):
     def __init__(self):
         super().__init__("weather")
-        from rocket_sim.mc_command import default_wind_model_path
         p = declare(self, {
             "forecast": ("", "forecast profile file (CSV, YAML, sounding); empty: the embedded default"),
             "wind_model": ("", "wind uncertainty model JSON; empty: the shipped placeholder"),

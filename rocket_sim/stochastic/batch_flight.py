@@ -215,9 +215,9 @@ def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario
     program = FlightProgram(config, atm, params, failed, draws)
     first = np.arange(n if slots is None else min(n, slots))
     program.waiting = np.arange(first.size, n)
-    sol = integrate_batch(program, np.zeros(first.size), program.pad_state(first), integ.max_time, program.events,
-                          integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, rows=first,
-                          on_event=program.on_event)
+    integrate_batch(program, np.zeros(first.size), program.pad_state(first), integ.max_time, program.events,
+                    integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, rows=first,
+                    on_event=program.on_event)
     # Flights whose integration failed, and any their slots never reached, did not land.
     landed = np.isfinite(program.out["flight_time_s"])
     program.out["status"][~landed] = 1
