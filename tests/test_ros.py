@@ -296,3 +296,24 @@ def test_shipped_bags_read_back():
     assert log.apogee()[1] == pytest.approx(1320.357, abs=0.01)
     hedy = bag_to_log(ROOT / "bags" / "hedy_2025_cats")
     assert hedy.specific_force.shape[1] == 3 and np.all(np.isfinite(hedy.specific_force))
+
+
+def test_flight_sim_flies_on_request(ros):
+    from std_srvs.srv import Trigger
+    node, executor = ros
+    events = []
+    sub = node.create_subscription(FlightEvent, "/flight_events", lambda m: events.append(m.name), 100)
+    sim = start("flight_sim", "autostart:=false", "real_time_factor:=0.0", "publish_rate:=10.0",
+                "weather_timeout:=0.0")
+    client = node.create_client(Trigger, "/flight_sim/fly")
+    try:
+        assert client.wait_for_service(timeout_sec=20)
+        future = client.call_async(Trigger.Request())
+        assert spin_until(executor, future.done, 20) and future.result().success
+        assert spin_until(executor, lambda: "landed" in events, 60)
+        assert sim.poll() is None  # without autostart it stays up for the next request
+    finally:
+        node.destroy_client(client)
+        node.destroy_subscription(sub)
+        stop(sim)
+    assert events[-1] == "landed" and "apogee" in events
