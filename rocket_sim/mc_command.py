@@ -36,7 +36,7 @@ def build_spec(args):
                              args.scenario, args.wind_noise)
 
 
-def _outputs(spec, result, out, polygon_text):
+def _outputs(spec, result, out):
     from rocket_sim.io.geo import write_geojson, write_kml
     from rocket_sim.io.plots import plot_apogees, plot_landing, plot_mean_path
     summary = result.summary
@@ -81,7 +81,7 @@ def montecarlo(args):
         where = out if value is None else out / f"sweep_{name}_{value:g}"
         result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
                         polygon=polygon, keep_out=keep_out, progress=not args.json)
-        written = _outputs(s, result, where, args.polygon)
+        written = _outputs(s, result, where)
         (where / "summary.json").write_text(json.dumps(result.summary, indent=2))
         reports.append((value, result, written))
     if args.sweep:

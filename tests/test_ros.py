@@ -317,3 +317,25 @@ def test_flight_sim_flies_on_request(ros):
         node.destroy_subscription(sub)
         stop(sim)
     assert events[-1] == "landed" and "apogee" in events
+
+
+def test_launch_file_runs_the_graph_and_leaves_a_complete_bag(tmp_path):
+    bag = tmp_path / "launched"
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" / "sim.launch.yaml"),
+                          f"bag:={bag}", "real_time_factor:=20.0", "publish_rate:=20.0"], capture_output=True, text=True,
+                         timeout=180)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    assert f"[launch] bag: {bag.resolve()}" in out.stdout
+    types, messages, store = read_bag(bag)
+    for topic in ("/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
+                  "/forecast"):
+        assert topic in types, topic
+    names = [store.deserialize_cdr(raw, t).pose.position.z for _, raw, t in messages["/pose"]]
+    assert max(names) > 3000
+    assert len(messages["/pose"]) >= 0.95 * len(messages["/clock"])
+
+
+def test_launch_refuses_an_unknown_argument(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" / "sim.launch.yaml"),
+                          "colour:=red"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "colour: no such launch argument" in out.stderr

@@ -72,7 +72,7 @@ def parse(path, overrides):
             unknown = set(body) - NODE_KEYS
             if unknown:
                 raise InputError(path, f"launch[{k}].node.{sorted(unknown)[0]}", "not supported by rocket-sim launch")
-            nodes.append(_node(body, args, path, k))
+            nodes.append(_node(body, args, path))
         else:
             raise InputError(path, f"launch[{k}].{kind}", "not supported by rocket-sim launch (arg and node are)")
     if overrides:
@@ -85,7 +85,7 @@ def _executable(name):
     return str(beside) if beside.exists() else shutil.which(name) or name
 
 
-def _node(body, args, path, k):
+def _node(body, args, path):
     name = substitute(body.get("name", body["exec"]), args, path)
     argv = [_executable(body["exec"]), "--ros-args", "-r", f"__node:={name}"]
     if body.get("namespace"):
@@ -135,7 +135,7 @@ def run(path, overrides):
         deadline = time.monotonic() + GRACE_S
         while any(p.poll() is None for p in alive) and time.monotonic() < deadline:
             time.sleep(0.05)
-    for (name, argv, _), proc in zip(nodes, processes):
+    for _, argv, _ in nodes:
         if "recorder" in Path(argv[0]).name:
             bag = next((a.split(":=", 1)[1] for a in argv if a.startswith("bag:=")), None)
             if bag:
