@@ -63,9 +63,12 @@ def _fly(args):
 
 
 def _demo(args):
-    args.config, args.wind, args.scenario, args.json, args.plot, args.bag = None, None, None, False, True, None
+    from rocket_sim.io.profile import default_forecast_path
+    args.config, args.scenario, args.json, args.plot, args.bag = None, None, False, True, None
+    args.wind = str(default_forecast_path())
     args.out = args.out or "out/demo"
-    print(f"Flying the embedded demonstration rocket {default_rocket_path().name} (still air)")
+    print(f"Flying the embedded demonstration rocket {default_rocket_path().name} in the embedded forecast "
+          f"({default_forecast_path().name})")
     status = _fly(args)
     if status or args.no_ros:
         return status

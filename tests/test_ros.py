@@ -24,8 +24,7 @@ from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from rocket_sim import default_rocket_path, fly, load_rocket  # noqa: E402
-from rocket_sim.io.profile import load_atmosphere  # noqa: E402
-from rocket_sim.ros.weather import default_forecast_path  # noqa: E402
+from rocket_sim.io.profile import default_forecast_path, load_atmosphere  # noqa: E402
 from rocket_sim_msgs.action import RunMonteCarlo  # noqa: E402
 from rocket_sim_msgs.msg import FlightEvent  # noqa: E402
 from rocket_sim_msgs.srv import SampleWindProfiles  # noqa: E402

@@ -7,6 +7,7 @@ Columns (CSV header or YAML keys, each a list): ``altitude`` (m above mean sea l
 optionally ``wind_up`` (m/s), ``temperature`` (K), ``pressure`` (Pa), ``density`` (kg/m^3).
 """
 import csv
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -86,6 +87,11 @@ def load_profile(path, site_altitude=0.0):
         raise InputError(path, "", str(exc)) from None
 
 
+def default_forecast_path():
+    """The embedded illustrative forecast (south-westerly, 3 m/s at the ground to 12 m/s at 5 km)."""
+    return Path(str(resources.files("rocket_sim") / "data" / "weather" / "default_forecast.csv"))
+
+
 def load_forecast(path, site):
     """The Profile of a forecast file (any format above; ERA5 at the site and launch time), or None."""
     if path is None:
@@ -110,4 +116,4 @@ def load_atmosphere(path, site):
         raise InputError(path, "altitude", str(exc)) from None
 
 
-__all__ = ["load_atmosphere", "load_forecast", "load_profile"]
+__all__ = ["default_forecast_path", "load_atmosphere", "load_forecast", "load_profile"]

@@ -6,13 +6,11 @@ flights first_index.. of a run with a seed, the forecast plus the same differenc
 Carlo runner draws for those flights.
 """
 import sys
-from importlib import resources
-from pathlib import Path
 
 from rclpy.node import Node
 
 from rocket_sim.core.rocket import LaunchSite
-from rocket_sim.io.profile import load_forecast
+from rocket_sim.io.profile import default_forecast_path, load_forecast
 from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.ros.flight_sim import LATCHED
 from rocket_sim.ros.messages import wind_profile_message
@@ -20,10 +18,6 @@ from rocket_sim.ros.params import NodeParameterError, declare, run_node
 from rocket_sim.stochastic.sampling import FlightDraw, forecast_wind, sample_wind, stochastic_wind, wind_grid
 from rocket_sim_msgs.msg import WindProfile
 from rocket_sim_msgs.srv import SampleWindProfiles
-
-
-def default_forecast_path():
-    return Path(str(resources.files("rocket_sim") / "data" / "weather" / "default_forecast.csv"))
 
 
 class Weather(Node):
