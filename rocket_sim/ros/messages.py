@@ -58,15 +58,16 @@ def telemetry_messages(sample, fix_position, frames, imu_noise=None):
     # One header per frame, shared by this sample's messages (they are serialised, never mutated).
     h_world, h_body = header(sample.t, world), header(sample.t, body)
     h_imu = h_body if imu_frame == body else header(sample.t, imu_frame)
-    r = np.array(quat.rotation_matrix(*sample.quaternion)).reshape(3, 3)
+    r = quat.rotation_matrix(*sample.quaternion.tolist())
     pose = Pose(position=_point(sample.position), orientation=_quaternion(sample.quaternion))
-    omega_world = r @ sample.omega_body
+    omega_world = quat.rotate(r, *sample.omega_body.tolist())
     twist = TwistStamped(header=h_world)
     twist.twist.linear, twist.twist.angular = _vector(sample.velocity), _vector(omega_world)
     odom = Odometry(header=h_world, child_frame_id=body)
     odom.pose.pose = pose
     # nav_msgs/Odometry: the twist is in the child frame.
-    odom.twist.twist.linear, odom.twist.twist.angular = _vector(r.T @ sample.velocity), _vector(sample.omega_body)
+    odom.twist.twist.linear = _vector(quat.rotate_inverse(r, *sample.velocity.tolist()))
+    odom.twist.twist.angular = _vector(sample.omega_body)
     accel, gyro = sample.specific_force_body, sample.omega_body
     if imu_noise is not None:
         rng, accel_sd, bias, gyro_sd = imu_noise
