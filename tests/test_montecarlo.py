@@ -180,3 +180,12 @@ def test_montecarlo_bad_sigma_is_a_one_line_error(tmp_path):
     out = run_cli("montecarlo", "-n", "4", "--sigma", "c_x=0.1", "--out", str(tmp_path), cwd=ROOT)
     assert out.returncode == 2 and "unknown stochastic parameter 'c_x'" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_a_flight_past_the_altitude_limit_fails_in_both_engines(spec, tmp_path):
+    from rocket_sim.flight.blocks import FlightError
+    low = replace(spec.config, integration=replace(spec.config.integration, max_altitude=1000.0))
+    with pytest.raises(FlightError, match="climbed past max_altitude = 1000 m"):
+        mc.rerun(replace(spec, config=low), 0)
+    summary = mc.run(replace(spec, config=low, n=5), tmp_path, workers=1).summary
+    assert summary["n"] == 5 and summary["n_failed"] == 5

@@ -90,6 +90,7 @@ def climb(body, config, atmosphere, start, integration, gravity, until=None):
     """
     model = RocketModel(config, atmosphere, gravity=gravity)
     apogee = Event("apogee", RocketModel.vertical_momentum, terminal=True, direction=-1)
+    ceiling = Event("altitude_limit", lambda t, y: y[2] - integration.max_altitude, terminal=True, direction=1)
     if until is None and start.velocity[2] <= 0.0:
         body.events.append(FlightEvent("apogee", start.t, start.position, start.velocity, body.name))
         return start
@@ -99,12 +100,20 @@ def climb(body, config, atmosphere, start, integration, gravity, until=None):
     state = start
     for name, t_stop in stops:
         _, state, status = run_block(body, _phase(config, state.t), model, state,
-                                     [time_event(name, t_stop), apogee], integration)
+                                     [time_event(name, t_stop), apogee, ceiling], integration)
+        _check_ceiling(body, status, integration)
         if status == "apogee":
             return state
     if until is None:
-        _, state, _ = run_block(body, _phase(config, state.t), model, state, [apogee], integration)
+        _, state, status = run_block(body, _phase(config, state.t), model, state, [apogee, ceiling], integration)
+        _check_ceiling(body, status, integration)
     return state
+
+
+def _check_ceiling(body, status, integration):
+    if status == "altitude_limit":
+        raise FlightError(f"{body.name}: climbed past max_altitude = {integration.max_altitude:g} m, where the "
+                          f"atmosphere model ends")
 
 
 def _phase(config, t):

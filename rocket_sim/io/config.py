@@ -454,7 +454,8 @@ def _integration(sec):
     d = Integration()
     integ = Integration(rtol=sec.number("rtol", d.rtol, positive=True), atol=sec.number("atol", d.atol, positive=True),
                         max_step=sec.number("max_step", d.max_step, positive=True),
-                        max_time=sec.number("max_time", d.max_time, positive=True))
+                        max_time=sec.number("max_time", d.max_time, positive=True),
+                        max_altitude=sec.number("max_altitude", d.max_altitude, positive=True))
     sec.finish()
     return integ
 

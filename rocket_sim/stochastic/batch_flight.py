@@ -20,7 +20,7 @@ OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_
                   "apogee_east_m", "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps")
 """One row per flight. status: 0 landed, 1 integration failure or time limit."""
 
-TOWER_CLEAR, BURNOUT, APOGEE, GROUND, ALTITUDE, DELAY = range(6)
+TOWER_CLEAR, BURNOUT, APOGEE, GROUND, ALTITUDE, DELAY, CEILING = range(7)
 RAIL, FREE, CHUTE = 0, 1, 2
 
 
@@ -73,8 +73,8 @@ def build_program(rocket, tower_length):
         seg.events[GROUND] = None
         phases.append(seg)
     coast = len(phases)
-    phases.append(Phase("coast", FREE, {APOGEE: descent}))
-    phases.append(Phase("powered", FREE, {BURNOUT: coast, APOGEE: descent}))
+    phases.append(Phase("coast", FREE, {APOGEE: descent, CEILING: None}))
+    phases.append(Phase("powered", FREE, {BURNOUT: coast, APOGEE: descent, CEILING: None}))
     first = coast + 1
     if tower_length > 0:
         phases.append(Phase("tower", RAIL, {TOWER_CLEAR: coast + 1}))
@@ -111,9 +111,11 @@ class FlightProgram:
             BatchEvent("altitude", self._armed(ALTITUDE, lambda t, y, r: y[:, 2] - self._altitude[self.phase[r]]),
                        True, -1),
             BatchEvent("delay", self._armed(DELAY, lambda t, y, r: t - self.deadline[r]), True, 1),
+            BatchEvent("altitude_limit", self._armed(CEILING, lambda t, y, r: y[:, 2] - config.integration.max_altitude),
+                       True, 1),
         ]
         self._altitude = np.array([p.altitude for p in self.phases])
-        self._armed_table = np.array([[k in p.events for k in range(6)] for p in self.phases])
+        self._armed_table = np.array([[k in p.events for k in range(len(self.events))] for p in self.phases])
         self._modes = np.array([p.mode for p in self.phases])
 
     def _armed(self, k, fun):
@@ -167,6 +169,8 @@ class FlightProgram:
             self.out["landing_east_m"][rows], self.out["landing_north_m"][rows] = y[:, 0], y[:, 1]
             self.out["flight_time_s"][rows] = t
             return self.refill(rows, t, y)
+        if k == CEILING:
+            return self.refill(rows, t, y)  # left the models: not landed, so counted as failed
         nxt = np.array([self.phases[p].events[k] for p in phases])
         if k == APOGEE:
             nxt = np.where(self.failed[rows], self.ballistic, nxt)
