@@ -55,6 +55,8 @@ def test_column_table_slopes():
     table = ColumnTable([0.0, 1.0, 3.0], {"a": [0.0, 2.0, 6.0]})
     assert table(2.0) == ([4.0], [2.0])
     assert table(5.0) == ([6.0], [0.0])
+    values, slopes = table.many(np.array([-1.0, 0.5, 2.0, 5.0]))  # the batch engine's lookup agrees
+    assert values[:, 0].tolist() == [0.0, 1.0, 4.0, 6.0] and slopes[:, 0].tolist() == [0.0, 2.0, 2.0, 0.0]
 
 
 def test_burning_rear_motor_moves_cm_forward_and_matches_closed_forms():

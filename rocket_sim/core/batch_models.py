@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rocket_sim.core.constants import GAMMA_AIR, G_UNIVERSAL, M_EARTH, MU_0, R_AIR, R_EARTH, SUTHERLAND_C, THETA_0
+from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity, gravity
 from rocket_sim.core.rocket_model import ALPHA_TOLERANCE, MAX_ALPHA_ITERATIONS
 from rocket_sim.core.tables import bracket_many
 
@@ -30,11 +30,6 @@ class RowParameters:
     thrust: np.ndarray
     wind: np.ndarray
     rail: np.ndarray
-
-
-def _gravity(altitude_msl):
-    r = R_EARTH + altitude_msl
-    return G_UNIVERSAL * M_EARTH / (r * r)
 
 
 def _rotation(q):
@@ -99,18 +94,10 @@ class BatchRocketModel:
 
     def mass_properties(self, t, rows):
         """(mass, mass rate, x_cm, (n, 3) inertia, c_da) of ``rows`` at flight times t."""
-        tm = t - self.config.ignition_time
-        table = self.config.mass_properties
-        grid, data = table.axis, table.data
+        values, slopes = self.config.mass_properties.many(t - self.config.ignition_time)
         ms, isc = self.p.mass[rows], self.p.inertia[rows]
-        # One bracket for all six columns: at a thousand rows this is three times faster than six np.interp.
-        i, w = bracket_many(grid, tm)
-        lo = data[i]
-        values = lo + w[:, None] * (data[i + 1] - lo)
-        inside = (tm >= grid[0]) & (tm <= grid[-1])
-        mdot = table._np_slopes[i, 0] * inside * ms
         inertia = values[:, 2:5] * (isc * ms)[:, None]
-        return values[:, 0] * ms, mdot, values[:, 1], inertia, values[:, 5] * ms
+        return values[:, 0] * ms, slopes[:, 0] * ms, values[:, 1], inertia, values[:, 5] * ms
 
     def state(self, position, quaternion, velocity, omega, t, rows):
         mass, _, _, inertia, _ = self.mass_properties(t, rows)
@@ -159,8 +146,7 @@ class BatchRocketModel:
             point = {"alpha": new_alpha, "mach": speed / sound}
             if not self._iterate or converged.all():
                 break
-        mu = MU_0 * (THETA_0 + SUTHERLAND_C) / (temp + SUTHERLAND_C) * (temp / THETA_0) ** 1.5
-        point["re"] = rho * speed * geo.x_rb / mu
+        point["re"] = rho * speed * geo.x_rb / dynamic_viscosity(temp)
         qa = 0.5 * rho * speed * speed * geo.a_rb
         cos_alpha = np.where(speed > 0, az / safe, 1.0)
         if aero.c_a_power_off is None:
@@ -198,7 +184,7 @@ class BatchRocketModel:
             roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * p.c_r[rows] * geo.r_f
             torque = np.stack([arm * fny - c_da * wx, -arm * fnx - c_da * wy, roll], axis=1)
         force = np.einsum("nij,nj->ni", r, np.stack([fnx, fny, f_axial], axis=1))
-        force[:, 2] -= mass * _gravity(h)
+        force[:, 2] -= mass * gravity(h)
         dydt = np.empty_like(y)
         dydt[:, 0:3] = v
         if self.on_rail:
@@ -245,7 +231,7 @@ class BatchParachuteModel:
         out = np.empty_like(y)
         out[:, 0:3] = v
         out[:, 3:6] = k[:, None] * u
-        out[:, 5] -= m * _gravity(h)
+        out[:, 5] -= m * gravity(h)
         return out
 
     def velocity(self, t, y, rows):

@@ -163,9 +163,7 @@ class ColumnTable:
         lo = self.data[i]
         slopes = self._np_slopes[i]
         values = lo + w[:, None] * (self.data[i + 1] - lo)
-        outside = (x < self.axis[0]) | (x > self.axis[-1])
-        if outside.any():
-            slopes = np.where(outside[:, None], 0.0, slopes)
+        slopes[(x < self.axis[0]) | (x > self.axis[-1])] = 0.0  # fancy indexing made slopes a copy
         return values, slopes
 
     def column(self, name):
