@@ -46,11 +46,7 @@ def align(reference, other, max_lag=0.5):
     ok = np.isfinite(a) & np.isfinite(b)
     a, b = a - np.nanmean(a[ok]), b - np.nanmean(b[ok])
     a[~ok], b[~ok] = 0.0, 0.0
-    corr = correlate(a, b, mode="full")
-    lags = (np.arange(corr.size) - (b.size - 1)) / GRID_HZ
-    window = np.abs(lags) <= max_lag
-    best = lags[window][np.argmax(corr[window])]
-    return (t_ref - t_oth) + best
+    return (t_ref - t_oth) + _peak_lag(a, b, 1.0 / GRID_HZ, max_lag)
 
 
 def burnout_time(log):
@@ -106,13 +102,17 @@ def fit_oscillation(t, y):
                        float(phase), float(offset))
 
 
+def _peak_lag(a, b, dt, max_lag):
+    """The shift (s) of b that best matches a, within +-max_lag: the cross-correlation's peak."""
+    corr = correlate(a, b, mode="full")
+    lags = (np.arange(corr.size) - (b.size - 1)) * dt
+    window = np.abs(lags) <= max_lag
+    return lags[window][np.argmax(corr[window])]
+
+
 def _lag(t, a, b, max_lag=0.5):
     """Lag (s) of b behind a by cross-correlation on a common uniform grid."""
-    a, b = a - a.mean(), b - b.mean()
-    corr = correlate(a, b, mode="full")
-    lags = (np.arange(corr.size) - (b.size - 1)) * np.median(np.diff(t))
-    window = np.abs(lags) <= max_lag
-    return float(-lags[window][np.argmax(corr[window])])
+    return float(-_peak_lag(a - a.mean(), b - b.mean(), np.median(np.diff(t)), max_lag))
 
 
 def compare(measured, simulated, window=None, lateral_axis=0):

@@ -251,6 +251,3 @@ class Airframe:
     @property
     def reference_area(self):
         return math.pi * self.reference_radius**2
-
-    def radius_at(self, x):
-        return max(float(b.radius(x)) for b in self.bodies)

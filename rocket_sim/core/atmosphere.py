@@ -70,11 +70,6 @@ class Profile:
         if n > 1 and not np.all(np.diff(self.altitude) > 0):
             raise ValueError("profile altitude must be strictly increasing")
 
-    def with_wind(self, east, north, up=None):
-        """A copy with other wind components on the same altitudes (used by the wind model)."""
-        return Profile(self.altitude, east, north, self.wind_up if up is None else up,
-                       self.temperature, self.pressure, self.density, self.source)
-
 
 class Atmosphere:
     """Density, temperature, pressure and wind at an altitude above the launch pad.

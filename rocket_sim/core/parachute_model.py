@@ -9,10 +9,6 @@ import numpy as np
 
 from rocket_sim.core.constants import gravity as paper_gravity
 
-X, P = slice(0, 3), slice(3, 6)
-STATE_SIZE = 6
-
-
 class ParachuteModel:
     """Point mass ``mass`` (kg, rocket and parachute) under a drag area ``c_d * area`` (m^2).
 
@@ -38,11 +34,6 @@ class ParachuteModel:
         k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * self.c_d_area
         g = self.gravity(z + self.atmosphere.site_altitude)
         return [vx, vy, vz, k * ux, k * uy, k * uz - m * g]
-
-    def terminal_velocity(self, z):
-        """Still-air descent rate (m/s) at height z: sqrt(2 M g / (rho C_D A_P))."""
-        rho = self.atmosphere(z)[0]
-        return math.sqrt(2 * self.mass * self.gravity(z + self.atmosphere.site_altitude) / (rho * self.c_d_area))
 
     @staticmethod
     def altitude(t, y):

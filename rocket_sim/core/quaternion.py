@@ -3,7 +3,6 @@
 The hot path of the dynamics works on Python floats: for 3-vectors plain arithmetic is several
 times faster than numpy, whose per-call overhead dominates at this size.
 """
-import math
 
 import numpy as np
 
@@ -55,18 +54,3 @@ def from_two_vectors(a, b):
         return np.array([0.0, *axis])
     q = np.array([1.0 + dot, ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
     return q / np.linalg.norm(q)
-
-
-def rotation_matrices(q):
-    """Rotation matrices of an array of quaternions, shape (n, 4) -> (n, 3, 3)."""
-    s, vx, vy, vz = np.asarray(q, dtype=float).T
-    return np.stack([np.stack(rows, axis=-1) for rows in (
-        (1 - 2 * (vy**2 + vz**2), 2 * (vx * vy - s * vz), 2 * (vx * vz + s * vy)),
-        (2 * (vx * vy + s * vz), 1 - 2 * (vx**2 + vz**2), 2 * (vy * vz - s * vx)),
-        (2 * (vx * vz - s * vy), 2 * (vy * vz + s * vx), 1 - 2 * (vx**2 + vy**2)),
-    )], axis=-2)
-
-
-def unit_norm(x):
-    """Euclidean norm of a 3-tuple."""
-    return math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])

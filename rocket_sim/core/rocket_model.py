@@ -27,7 +27,6 @@ from rocket_sim.core import quaternion as quat
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity, gravity as paper_gravity
 
 X, Q, P, L = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
-STATE_SIZE = 13
 ALPHA_TOLERANCE = 1e-6
 """Convergence of the X_cp(alpha) iteration, rad."""
 MAX_ALPHA_ITERATIONS = 8

@@ -111,10 +111,6 @@ class Table:
         """The same table with every value multiplied by ``factor``."""
         return Table(dict(zip(self.axis_names, self.grids)), self.values * factor)
 
-    def shifted(self, offset):
-        """The same table with ``offset`` added to every value."""
-        return Table(dict(zip(self.axis_names, self.grids)), self.values + offset)
-
 
 class ColumnTable:
     """Several quantities tabulated on one increasing axis, linearly interpolated, clamped.

@@ -26,7 +26,6 @@ from rocket_sim.io.drag_curve import load_drag_curve
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
 
-ROCKET_SECTIONS = ("name", "motor", "mass", "geometry", "aerodynamics", "recovery")
 COEFFICIENT_AXES = {
     "c_a": ("re", "alpha", "mach"),
     "c_a_power_off": ("re", "alpha", "mach"),
@@ -282,7 +281,8 @@ def _recovery(sec):
 
 
 def _configuration(sec, base, name_default):
-    """One configuration's keys of ``sec`` (ROCKET_SECTIONS, or components); the caller finishes ``sec``."""
+    """One configuration's keys of ``sec`` (name, motor, mass, geometry, aerodynamics or components, recovery);
+    the caller finishes ``sec``."""
     motor, position = _motor(sec.section("motor"), base)
     if sec.has("components"):
         return _component_configuration(sec, base, name_default, motor, position)

@@ -14,9 +14,6 @@ from rocket_sim.io.bag import BagWriter
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.ros.messages import event_message, header
 
-AVIONICS_TOPICS = ("/imu/data", "/pressure", "/altitude", "/flight_events")
-
-
 def log_messages(log, frame="base_link", world="map"):
     """Time-ordered (t since launch, topic, message) of a FlightLog."""
     launch = log.launch_time if log.specific_force is not None else 0.0
