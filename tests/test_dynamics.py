@@ -205,3 +205,42 @@ def test_accelerometer_reads_g_on_the_pad_zero_in_free_fall_and_centripetal_when
     w = 3.0
     y = free.state([0, 0, 500.0], UPRIGHT, [0, 0, 0], [0, w, 0])
     np.testing.assert_allclose(free.accelerometer(0.0, y), [0, 0, -w**2 * 0.8], atol=1e-9)
+
+
+def _hamilton(a, b):
+    s1, v1, s2, v2 = a[0], np.asarray(a[1:]), b[0], np.asarray(b[1:])
+    return np.r_[s1 * s2 - v1 @ v2, s1 * v2 + s2 * v1 + np.cross(v1, v2)]
+
+
+def test_batch_model_in_non_rolling_attitude_has_the_scalar_models_derivative():
+    from dataclasses import replace
+
+    from rocket_sim.core.batch_models import BatchAtmosphere, BatchRocketModel, RowParameters
+    from rocket_sim.io.config import default_rocket_path, load_rocket
+    config = load_rocket(default_rocket_path()).rocket
+    config = replace(config, geometry=replace(config.geometry, eta=0.01))  # canted fins: a roll torque
+    site = 100.0
+    air = Atmosphere(site)
+    scalar = RocketModel(config, air)
+    ones, zero = np.ones(1), np.zeros(1)
+    params = RowParameters(ones, ones, ones, ones, zero, ones, ones, ones, np.zeros((1, 1, 3)), np.array([[0, 0, 1.0]]))
+    batch = BatchRocketModel(config, BatchAtmosphere(air, [site], params.wind), params)
+    q_body = np.array([0.9, 0.2, -0.3, 0.25])
+    q_body /= np.linalg.norm(q_body)
+    y = scalar.state([30.0, -20.0, 900.0], q_body, [15.0, 8.0, 210.0], [0.4, -0.7, 60.0], t=2.0)
+    phi = 5.3  # the body frame is the non-rolling frame turned by phi about its axis
+    q_roll = np.array([math.cos(phi / 2), 0.0, 0.0, math.sin(phi / 2)])
+    q_nr = _hamilton(q_body, q_roll * [1, -1, -1, -1])
+    yb = np.r_[y[:3], q_nr, y[7:13], phi][None, :]
+    expected, got = scalar(2.0, y), batch(np.array([2.0]), yb, np.array([0]))[0]
+    np.testing.assert_allclose(got[:3], expected[:3], rtol=1e-12)
+    np.testing.assert_allclose(got[7:13], expected[7:13], rtol=1e-9, atol=1e-9)
+    # d/dt (Q_nr Q_roll(phi)) is the scalar model's body quaternion rate ...
+    dq_roll = 0.5 * got[13] * np.array([-math.sin(phi / 2), 0.0, 0.0, math.cos(phi / 2)])
+    np.testing.assert_allclose(_hamilton(got[3:7], q_roll) + _hamilton(q_nr, dq_roll), expected[3:7], atol=1e-12)
+    # ... the non-rolling frame's angular velocity has no component along the rocket's axis, and phi
+    # turns at the body's roll rate.
+    r = quat.rotation_matrix(*q_body)
+    omega_nr = 2 * _hamilton(got[3:7], q_nr * [1, -1, -1, -1])[1:]
+    assert abs(omega_nr @ quat.rotate(r, 0.0, 0.0, 1.0)) < 1e-12 and np.linalg.norm(omega_nr) > 0.5
+    assert got[13] == pytest.approx(quat.rotate_inverse(r, 0.4, -0.7, 60.0)[2], rel=1e-12)

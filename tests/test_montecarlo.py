@@ -51,16 +51,19 @@ def test_noise_coefficients_have_the_stated_distribution():
 
 
 def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path):
-    # At rtol = atol = 1e-6 the two engines (different error norms under parachute, different event
-    # location) must agree to centimetres after three minutes of flight.
+    # At rtol = atol = 1e-6 the two engines (the batch one carries a non-rolling attitude, so its steps
+    # differ; different error norms under parachute, different event location) must land within 5 cm
+    # of each other after three minutes of flight (each lands about 3 cm from its rtol 1e-10 point).
+    # The apogee converges slowly with the tolerance in either engine (the still-air demo flight's
+    # moves by 0.3 m between rtol 1e-6 and 1e-9).
     tight = replace(spec, n=12, config=mc.with_tolerance(spec.config, 1e-6))
     rows = read(mc.run(tight, tmp_path, chunk_size=12, workers=1).flights_csv)
     for index in (0, 5, 11):
         alone = mc.rerun(tight, index).summary()
         row = rows[rows["index"] == index][0]
-        assert row["landing_east_m"] == pytest.approx(alone["landing_east_m"], abs=0.02)
-        assert row["landing_north_m"] == pytest.approx(alone["landing_north_m"], abs=0.02)
-        assert row["apogee_m"] == pytest.approx(alone["apogee_m"], abs=0.01)
+        assert row["landing_east_m"] == pytest.approx(alone["landing_east_m"], abs=0.05)
+        assert row["landing_north_m"] == pytest.approx(alone["landing_north_m"], abs=0.05)
+        assert row["apogee_m"] == pytest.approx(alone["apogee_m"], abs=0.3)
         assert row["flight_time_s"] == pytest.approx(alone["flight_time_s"], abs=0.01)
 
 
@@ -69,9 +72,10 @@ def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
     b = read(mc.run(spec, tmp_path / "b", chunk_size=5, workers=2).flights_csv)
     np.testing.assert_array_equal(a["xi_c_a"], b["xi_c_a"])
     np.testing.assert_array_equal(a["xi_eta"], b["xi_eta"])
-    # Vectorised maths may round differently in a batch of another length: agreement to 0.1 mm.
-    for name in ("landing_east_m", "landing_north_m", "apogee_m"):
-        np.testing.assert_allclose(a[name], b[name], atol=1e-4)
+    # The batch engine's arithmetic is row by row (no BLAS reductions), so a flight computes the same
+    # numbers in a batch of any length.
+    for name in ("landing_east_m", "landing_north_m", "apogee_m", "flight_time_s"):
+        np.testing.assert_array_equal(a[name], b[name])
     other = read(mc.run(replace(spec, seed=12), tmp_path / "c", chunk_size=24, workers=1).flights_csv)
     assert not np.allclose(a["landing_east_m"], other["landing_east_m"])
 

@@ -3,6 +3,14 @@ of flights that share a parameter database but each have their own noise coeffic
 
 The physics is that of the scalar models (their docstrings list the departures from the printed
 paper); tests hold the two to the integrator's tolerance. Arrays are (n,) per flight, or (n, 3).
+
+One change of coordinates: the attitude is carried as the quaternion of a non-rolling frame (the body
+frame turned back about its axis by the roll angle phi) and phi itself. Fin cant spins a rocket at
+50-120 rad/s; the body quaternion then oscillates at that rate and an error-controlled integrator
+must resolve every turn although nothing downrange depends on the roll phase. The non-rolling
+quaternion moves only as fast as the axis pitches and yaws, and phi grows as smoothly as the roll
+rate, so the steps follow the flight instead of the spin. The body frame, rebuilt from both in each
+evaluation, is exact: no symmetry of the rocket is assumed.
 """
 from dataclasses import dataclass
 
@@ -32,8 +40,9 @@ class RowParameters:
     rail: np.ndarray
 
 
-def _rotation(q):
-    """(n, 3, 3) rotation matrices of (n, 4) quaternions."""
+def _rotation(q, phi):
+    """(n, 3, 3) body-to-world rotation matrices of (n, 4) non-rolling quaternions turned by roll
+    angles phi (n,) about their third axis."""
     s, x, y, z = q.T
     r = np.empty((q.shape[0], 3, 3))
     xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
@@ -46,6 +55,10 @@ def _rotation(q):
     r[:, 2, 0] = 2 * (xz - sy)
     r[:, 2, 1] = 2 * (yz + sx)
     r[:, 2, 2] = 1 - 2 * (xx + yy)
+    c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+    first, second = r[:, :, 0].copy(), r[:, :, 1].copy()
+    r[:, :, 0] = c * first + sn * second
+    r[:, :, 1] = c * second - sn * first
     return r
 
 
@@ -76,8 +89,9 @@ class BatchAtmosphere:
 
 
 class BatchRocketModel:
-    """Six-degree-of-freedom rockets, y (n, 13) = [X, Q, P, L]; ``on_rail`` constrains them to their
-    towers (RowParameters.rail) as the scalar model's rail does."""
+    """Six-degree-of-freedom rockets, y (n, 14) = [X, Q, P, L, phi] with Q the non-rolling quaternion
+    (module docstring); ``on_rail`` constrains them to their towers (RowParameters.rail) as the scalar
+    model's rail does."""
 
     def __init__(self, config, atmosphere, params, on_rail=False):
         self.config = config
@@ -100,11 +114,13 @@ class BatchRocketModel:
         return values[:, 0] * ms, slopes[:, 0] * ms, values[:, 1], inertia, values[:, 5] * ms
 
     def state(self, position, quaternion, velocity, omega, t, rows):
+        """States of bodies at attitudes ``quaternion`` (n, 4), counting roll from there (phi = 0)."""
         mass, _, _, inertia, _ = self.mass_properties(t, rows)
-        r = _rotation(quaternion)
+        r = _rotation(quaternion, np.zeros(len(rows)))
         wb = np.einsum("nji,nj->ni", r, omega)
         angular = np.einsum("nij,nj->ni", r, inertia * wb)
-        return np.concatenate([position, quaternion, mass[:, None] * velocity, angular], axis=1)
+        return np.concatenate([position, quaternion, mass[:, None] * velocity, angular, np.zeros((len(rows), 1))],
+                              axis=1)
 
     @staticmethod
     def normalise(y):
@@ -120,7 +136,7 @@ class BatchRocketModel:
         thrust = np.where(tm >= 0, np.interp(tm, cfg.thrust.axis, cfg.thrust.data[:, 0]), 0.0) * p.thrust[rows]
         rho, temp, wind, h = self.atm(y[:, 2], rows)
         q = y[:, 3:7]
-        r = _rotation(q)
+        r = _rotation(q, y[:, 13])
         v = y[:, 7:10] / mass[:, None]
         air = np.einsum("nji,nj->ni", r, v - wind)
         if self.on_rail:
@@ -195,9 +211,10 @@ class BatchRocketModel:
             along = np.where(held, 0.0, along + mdot * v_along)
             dydt[:, 3:7] = 0.0
             dydt[:, 7:10] = along[:, None] * e
-            dydt[:, 10:13] = 0.0
+            dydt[:, 10:14] = 0.0
         else:
-            w_world = np.einsum("nij,nj->ni", r, omega)
+            # The non-rolling frame turns with the body's pitch and yaw rates only; roll goes to phi.
+            w_world = r[:, :, 0] * wx[:, None] + r[:, :, 1] * wy[:, None]
             qv = q[:, 1:]
             dydt[:, 3] = -0.5 * np.einsum("ni,ni->n", w_world, qv)
             wx_, wy_, wz_ = w_world.T
@@ -207,6 +224,7 @@ class BatchRocketModel:
             dydt[:, 6] = 0.5 * (q[:, 0] * wz_ + wx_ * vy_ - wy_ * vx_)
             dydt[:, 7:10] = force + mdot[:, None] * v
             dydt[:, 10:13] = np.einsum("nij,nj->ni", r, torque)
+            dydt[:, 13] = wz
         return dydt
 
     def velocity(self, t, y, rows):

@@ -14,6 +14,24 @@ import numpy as np
 from rocket_sim.core.rkf45 import A, B5, C, E, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY
 
 
+def _combine(weights, k):
+    """sum_j weights[j] k[j], term by term: a BLAS product's rounding would depend on the batch's
+    length, and the same flight must give the same numbers in any batch."""
+    total = None
+    for w, kj in zip(weights, k):
+        if w:
+            total = w * kj if total is None else total + w * kj
+    return total
+
+
+def _rms(x):
+    """RMS of each row of x (k, m), summed column by column for the same reason."""
+    total = x[:, 0] * x[:, 0]
+    for j in range(1, x.shape[1]):
+        total += x[:, j] * x[:, j]
+    return np.sqrt(total / x.shape[1])
+
+
 @dataclass
 class BatchEvent:
     name: str
@@ -56,24 +74,22 @@ class BatchRKF45:
 
     def trial(self, t, y, f, h, rows):
         """One Fehlberg step of sizes h (k,) for ``rows``: (y_new (k, m), error norm (k,))."""
-        k = np.empty((6,) + y.shape)
-        k[0] = f
-        flat = k.reshape(6, -1)
+        k = [f]
         hc = h[:, None]
         for i in range(1, 6):
-            k[i] = self._eval(t + C[i] * h, y + hc * (A[i, :i] @ flat[:i]).reshape(y.shape), rows)
-        y_new = y + hc * (B5 @ flat).reshape(y.shape)
+            k.append(self._eval(t + C[i] * h, y + hc * _combine(A[i, :i], k), rows))
+        y_new = y + hc * _combine(B5, k)
         scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
-        err = hc * (E @ flat).reshape(y.shape) / scale
-        return y_new, np.sqrt(np.mean(err * err, axis=1))
+        err = hc * _combine(E, k) / scale
+        return y_new, _rms(err)
 
     def initial_step(self, t, y, f, rows):
         scale = self.atol + self.rtol * np.abs(y)
-        d0 = np.sqrt(np.mean((y / scale) ** 2, axis=1))
-        d1 = np.sqrt(np.mean((f / scale) ** 2, axis=1))
+        d0 = _rms(y / scale)
+        d1 = _rms(f / scale)
         h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.maximum(d1, 1e-300))
         f1 = self._eval(t + h0, y + h0[:, None] * f, rows)
-        d2 = np.sqrt(np.mean(((f1 - f) / scale) ** 2, axis=1)) / h0
+        d2 = _rms((f1 - f) / scale) / h0
         dm = np.maximum(d1, d2)
         h1 = np.where(dm <= 1e-15, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(dm, 1e-300)) ** 0.2)
         return np.minimum(100 * h0, h1)

@@ -136,7 +136,7 @@ class FlightProgram:
             elif m == FREE:
                 out[sel] = self.free_model(t[sel], y[sel], rows[sel])
             else:
-                # Three degrees of freedom on the X and P slots of the 13-element state.
+                # Three degrees of freedom on the X and P slots of the rocket's state.
                 ys = y[sel]
                 d = self.chute_model(t[sel], np.concatenate([ys[:, 0:3], ys[:, 7:10]], axis=1), rows[sel])
                 block = np.zeros_like(ys)
