@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from rocket_sim.core.batch_rkf45 import BatchEvent, integrate_batch
 from rocket_sim.core.rkf45 import Event, RKF45, integrate
 
 
@@ -68,3 +69,53 @@ def test_projection_is_applied_to_each_accepted_step():
 def test_bad_tolerances_are_refused():
     with pytest.raises(ValueError, match="tolerances must be positive"):
         RKF45(exponential, 0.0, [1.0], rtol=0.0)
+
+
+def batch_oscillators(omega):
+    """y'' = -omega_i^2 y, one row per frequency; y = [x, v]."""
+    def fun(t, y, rows):
+        return np.stack([y[:, 1], -omega[rows] ** 2 * y[:, 0]], axis=1)
+    return fun
+
+
+def test_batch_rows_follow_their_own_steps_to_the_closed_form():
+    omega = np.array([0.5, 1.0, 3.0, 7.0])
+    y0 = np.tile([1.0, 0.0], (4, 1))
+    sol = integrate_batch(batch_oscillators(omega), np.zeros(4), y0, 6.0, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(sol.y[:, 0], np.cos(omega * 6.0), atol=1e-7)
+    np.testing.assert_allclose(sol.t, 6.0)
+    assert list(sol.status) == [-1] * 4
+    assert np.all(np.diff(sol.nsteps) > 0)  # the faster a row turns, the more steps it takes
+    # A row alone takes exactly the steps it takes among others.
+    alone = integrate_batch(batch_oscillators(omega[2:3]), np.zeros(1), y0[:1], 6.0, rtol=1e-9, atol=1e-9)
+    assert alone.y[0, 0] == sol.y[2, 0] and alone.nsteps[0] == sol.nsteps[2]
+
+
+def test_batch_events_reset_rows_at_the_closed_form_times():
+    # Balls dropped from different heights, bouncing with restitution e until the third impact. The
+    # motion is a polynomial the method integrates exactly, so its steps would grow without bound:
+    # max_step keeps any step from holding a whole bounce.
+    g, e, heights = 9.81, 0.6, np.array([1.0, 5.0, 20.0])
+    bounces = np.zeros(3, dtype=int)
+
+    def fall(t, y, rows):
+        return np.stack([y[:, 1], np.full(rows.size, -g)], axis=1)
+
+    def bounce(k, rows, t, y):
+        bounces[rows] += 1
+        y = y.copy()
+        y[:, 1] *= -e
+        return y, bounces[rows] < 3
+
+    floor = BatchEvent("floor", lambda t, y, rows: y[:, 0], direction=-1)
+    y0 = np.stack([heights, np.zeros(3)], axis=1)
+    sol = integrate_batch(fall, np.zeros(3), y0, 100.0, [floor], rtol=1e-8, atol=1e-8, max_step=0.1,
+                          on_event=bounce)
+    t1 = np.sqrt(2 * heights / g)
+    v1 = g * t1
+    expected = t1 + 2 * e * v1 / g + 2 * e**2 * v1 / g
+    np.testing.assert_allclose(sol.t, expected, rtol=1e-8)
+    assert list(sol.status) == [0, 0, 0] and list(bounces) == [3, 3, 3]
+    # Each row ends at its third impact, in the state on_event returned.
+    np.testing.assert_allclose(sol.y[:, 0], 0.0, atol=1e-9)
+    np.testing.assert_allclose(sol.y[:, 1], e**3 * v1, rtol=1e-7)

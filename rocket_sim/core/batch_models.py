@@ -42,24 +42,14 @@ class RowParameters:
 
 def _rotation(q, phi):
     """(n, 3, 3) body-to-world rotation matrices of (n, 4) non-rolling quaternions turned by roll
-    angles phi (n,) about their third axis."""
-    s, x, y, z = q.T
-    r = np.empty((q.shape[0], 3, 3))
+    angles phi (n,) about their third axis: those of the body quaternions q (cos phi/2, 0, 0, sin phi/2)."""
+    c, sn = np.cos(0.5 * phi), np.sin(0.5 * phi)
+    s0, x0, y0, z0 = q.T
+    s, x, y, z = s0 * c - z0 * sn, x0 * c + y0 * sn, y0 * c - x0 * sn, z0 * c + s0 * sn
     xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
-    r[:, 0, 0] = 1 - 2 * (yy + zz)
-    r[:, 0, 1] = 2 * (xy - sz)
-    r[:, 0, 2] = 2 * (xz + sy)
-    r[:, 1, 0] = 2 * (xy + sz)
-    r[:, 1, 1] = 1 - 2 * (xx + zz)
-    r[:, 1, 2] = 2 * (yz - sx)
-    r[:, 2, 0] = 2 * (xz - sy)
-    r[:, 2, 1] = 2 * (yz + sx)
-    r[:, 2, 2] = 1 - 2 * (xx + yy)
-    c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
-    first, second = r[:, :, 0].copy(), r[:, :, 1].copy()
-    r[:, :, 0] = c * first + sn * second
-    r[:, :, 1] = c * second - sn * first
-    return r
+    return np.stack([1 - 2 * (yy + zz), 2 * (xy - sz), 2 * (xz + sy),
+                     2 * (xy + sz), 1 - 2 * (xx + zz), 2 * (yz - sx),
+                     2 * (xz - sy), 2 * (yz + sx), 1 - 2 * (xx + yy)], axis=1).reshape(-1, 3, 3)
 
 
 class BatchAtmosphere:
@@ -70,22 +60,25 @@ class BatchAtmosphere:
         table = atmosphere.table
         self.site_altitude = atmosphere.site_altitude
         self.grid = table.axis
-        self.density = table.column("density")
-        self.temperature = table.column("temperature")
+        # Values and their increments to the next node side by side: one gather per lookup.
+        air = np.stack([table.column("density"), table.column("temperature")], axis=1)
+        self._air = np.concatenate([air[:-1], np.diff(air, axis=0)], axis=1)
         self.wind_grid = np.asarray(wind_grid, dtype=float)
         self.wind = wind
+        if self.wind_grid.size > 1:
+            self._wind = np.concatenate([wind[:, :-1], np.diff(wind, axis=1)], axis=2)
 
     def __call__(self, z, rows):
         """(density, temperature, wind (k, 3), altitude MSL) at heights z above the pad."""
         h = z + self.site_altitude
         i, w = bracket_many(self.grid, h)
-        rho = self.density[i] + w * (self.density[i + 1] - self.density[i])
-        temp = self.temperature[i] + w * (self.temperature[i + 1] - self.temperature[i])
+        a = self._air[i]
+        rho, temp = a[:, 0] + w * a[:, 2], a[:, 1] + w * a[:, 3]
         if self.wind_grid.size == 1:
             return rho, temp, self.wind[rows, 0], h
         j, wj = bracket_many(self.wind_grid, h)
-        lo, hi = self.wind[rows, j], self.wind[rows, j + 1]
-        return rho, temp, lo + wj[:, None] * (hi - lo), h
+        b = self._wind[rows, j]
+        return rho, temp, b[:, :3] + wj[:, None] * b[:, 3:], h
 
 
 class BatchRocketModel:
@@ -105,6 +98,7 @@ class BatchRocketModel:
         n = aero.n_fin_points
         theta = 2 * np.pi * np.arange(n) / n
         self._fin_cos, self._fin_sin = np.cos(theta), np.sin(theta)
+        self._cos_eta, self._sin_eta = np.cos(config.geometry.eta + params.eta), np.sin(config.geometry.eta + params.eta)
 
     def mass_properties(self, t, rows):
         """(mass, mass rate, x_cm, (n, 3) inertia, c_da) of ``rows`` at flight times t."""
@@ -173,19 +167,20 @@ class BatchRocketModel:
             c_a = np.where(thrust > 0, on, off)
         f_axial = thrust - qa * c_a * p.c_a[rows]
 
-        zf = -(geo.x_f - x_cm)
-        fx, fy = geo.r_f * self._fin_cos[None, :], geo.r_f * self._fin_sin[None, :]
-        eta = (geo.eta + p.eta[rows])[:, None]
-        ce, se = np.cos(eta), np.sin(eta)
-        nx, ny, nz = -self._fin_sin[None, :] * ce, self._fin_cos[None, :] * ce, -se
-        ux = ax[:, None] + (wy * zf)[:, None] - wz[:, None] * fy
-        uy = ay[:, None] + wz[:, None] * fx - (wx * zf)[:, None]
-        uz = az[:, None] + wx[:, None] * fy - wy[:, None] * fx
-        u = np.sqrt(ux * ux + uy * uy + uz * uz)
-        us = np.where(u > 0, u, 1.0)
+        # Flow at the fin points (X_f, r_f, theta_i): the air plus omega x (point - CM), on the
+        # tangential (lateral) and axial directions, then alpha_f,i = -asin(u_i . n_i / |u_i|).
+        zf = x_cm - geo.x_f
+        lat_x, lat_y, spin = (ax + wy * zf)[:, None], (ay - wx * zf)[:, None], (wz * geo.r_f)[:, None]
+        cos_t, sin_t = self._fin_cos, self._fin_sin
+        tangential = lat_y * cos_t - lat_x * sin_t + spin
+        axial = az[:, None] + geo.r_f * (wx[:, None] * sin_t - wy[:, None] * cos_t)
+        radial = lat_x * cos_t + lat_y * sin_t
+        u = np.sqrt(tangential * tangential + axial * axial + radial * radial)
+        ce, se = self._cos_eta[rows][:, None], self._sin_eta[rows][:, None]
         # Where u = 0 the numerator is 0 too: the point sees no flow and contributes no angle.
-        inv_n = 1.0 / self._fin_cos.size
-        alpha_f = -np.arcsin(np.minimum(np.maximum((ux * nx + uy * ny + uz * nz) / us, -1.0), 1.0)).sum(axis=1) * inv_n
+        sine = (ce * tangential - se * axial) / np.where(u > 0, u, 1.0)
+        inv_n = 1.0 / cos_t.size
+        alpha_f = -np.arcsin(np.minimum(np.maximum(sine, -1.0), 1.0)).sum(axis=1) * inv_n
         v_f = u.sum(axis=1) * inv_n
         point["alpha_f"] = alpha_f
 

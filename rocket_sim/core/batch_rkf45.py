@@ -1,11 +1,15 @@
 """Runge-Kutta-Fehlberg 4(5) over a batch of independent systems, each with its own time, step size
-and events: the same method, error norm and step control as rocket_sim.core.rkf45, row by row, so a
-system integrated in a batch follows the steps it would take alone.
+and events: the same method, error norm and step control as rocket_sim.core.rkf45, row by row.
 
 The derivative takes the rows it is asked about: f(t (k,), y (k, m), rows (k,)) -> (k, m), so a model
-can hold per-row parameters. Events are vectorised the same way: g(t, y, rows) -> (k,). Crossings are
-located on the step's cubic Hermite interpolant (Illinois regula falsi), then reached by a real
-Fehlberg step of the located size.
+can hold per-row parameters. Events are vectorised the same way, g(t, y, rows) -> (k,), and every
+event is terminal: it stops its row, or resets it through ``on_event`` (a hybrid system's switch).
+A crossing is located on the step's cubic Hermite interpolant (Illinois regula falsi); the row then
+retakes the step with the located size, among the other rows of the next pass, so events cost no
+evaluations of their own.
+
+Every number a row computes depends on that row alone (no BLAS reductions, whose rounding varies with
+the batch's length), so a system gives the same result in any batch.
 """
 from dataclasses import dataclass
 
@@ -34,9 +38,10 @@ def _rms(x):
 
 @dataclass
 class BatchEvent:
+    """A terminal zero crossing of ``fun``; direction > 0 only from negative to positive, < 0 only the
+    other way. ``fun`` may return NaN for rows it does not apply to."""
     name: str
     fun: callable
-    terminal: bool = True
     direction: int = 0
 
     def crossed(self, g0, g1):
@@ -51,16 +56,14 @@ class BatchEvent:
 
 @dataclass
 class BatchSolution:
-    """Final (or terminal-event) time and state of every row; ``status`` holds the index of the
-    terminal event that stopped the row, -1 for t_end, -2 for an integration failure.
-    ``records`` lists the non-terminal events as (event index, rows, times, states)."""
+    """Final time and state of every row; ``status`` holds the index of the event that stopped the
+    row, -1 for t_end, -2 for an integration failure. ``nsteps`` counts accepted steps, ``nfev``
+    the derivative evaluations of all rows."""
     t: np.ndarray
     y: np.ndarray
     status: np.ndarray
-    records: list
     nsteps: np.ndarray
     nfev: int
-    rows: np.ndarray = None
 
 
 class BatchRKF45:
@@ -124,100 +127,100 @@ class BatchRKF45:
 
 
 def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_step=np.inf, project=None,
-                    event_tol=1e-9, rows=None, on_event=None):
-    """Integrate every row of y0 (n, m) from t0 (n,) until its first terminal event or t_end (n,).
+                    event_tol=1e-9, on_event=None):
+    """Integrate every row of y0 (n, m) from t0 (n,) until its first event or t_end (n,).
 
-    ``rows`` (n,) are the indices passed to ``fun`` and the events (default 0..n-1). An event function
-    may return NaN for rows it does not apply to. ``on_event(k, ids, t, y) -> (ids, t, y, keep)``, if
-    given, is called when terminal event k stops the rows with indices ``ids`` at (t, y): rows with
-    ``keep`` continue from the returned time and state, under the returned indices, with a fresh step
-    size (a hybrid system's reset, or a slot handed to a new system); the others stop.
+    ``on_event(k, rows, t, y) -> (y, keep)``, if given, is called when event k stops ``rows`` at
+    (t, y): rows with ``keep`` continue from the returned state with the step size they had before
+    the event; the others stop. Rows are passed to ``fun`` and the events as indices 0..n-1.
     """
     solver = BatchRKF45(fun, rtol, atol, max_step, project)
     n = y0.shape[0]
-    rows = np.arange(n) if rows is None else np.array(rows)
+    rows = np.arange(n)
     t = np.array(t0, dtype=float).copy()
     t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (n,)).copy()
     y = np.array(y0, dtype=float).copy()
     status = np.full(n, -1)
     nsteps = np.zeros(n, dtype=int)
-    records = []
     active = t < t_end
-    if not active.any():
-        return BatchSolution(t, y, status, records, nsteps, 0, rows)
-    f = np.empty_like(y)
-    f[active] = solver._eval(t[active], y[active], rows[active])
+    f = np.zeros_like(y)
+    g = np.full((len(events), n), np.nan)
     h = np.zeros(n)
-    h[active] = np.minimum(solver.initial_step(t[active], y[active], f[active], rows[active]), max_step)
-    g_prev = [np.zeros(n) for _ in events]
-    for k, ev in enumerate(events):
-        g_prev[k][active] = ev.fun(t[active], y[active], rows[active])
+    first = np.flatnonzero(active)
+    if first.size:
+        f[first] = solver._eval(t[first], y[first], first)
+        h[first] = np.minimum(solver.initial_step(t[first], y[first], f[first], first), max_step)
+        for k, ev in enumerate(events):
+            g[k, first] = ev.fun(t[first], y[first], first)
+    target = np.full(n, -1)  # the event a row's next step is sized to reach
+    resume = np.zeros(n)  # the step size to go on with after that event
+    fresh = np.zeros(n, dtype=bool)  # reset rows, waiting for their derivative
+    fired = np.zeros(n, dtype=int)  # the event that reset a fresh row
     while active.any():
-        idx = np.flatnonzero(active)
+        idx = np.flatnonzero(active & ~fresh)
         hh = np.minimum(np.minimum(h[idx], max_step), t_end[idx] - t[idx])
-        y_new, err = solver.trial(t[idx], y[idx], f[idx], hh, rows[idx])
+        y_new, err = solver.trial(t[idx], y[idx], f[idx], hh, rows[idx]) if idx.size else (y[:0], t[:0])
         finite = np.all(np.isfinite(y_new), axis=1) & np.isfinite(err)
         ok = finite & (err <= 1.0)
         with np.errstate(divide="ignore"):
             factor = np.where(err == 0, MAX_FACTOR, np.clip(SAFETY * err**ERROR_EXPONENT, MIN_FACTOR, MAX_FACTOR))
-        factor = np.where(finite, factor, MIN_FACTOR)
-        h[idx] = hh * factor
+        h[idx] = hh * np.where(finite, factor, MIN_FACTOR)
+        target[idx[~ok]] = -1
         dead = idx[(~ok) & (h[idx] < 1e-12 * np.maximum(1.0, np.abs(t[idx])))]
         status[dead], active[dead] = -2, False
-        acc = idx[ok]
-        if acc.size == 0:
-            continue
-        ha = hh[ok]
-        ya = y_new[ok]
-        if project:
+        acc, ha, ya = idx[ok], hh[ok], y_new[ok]
+        if project and acc.size:
             ya = project(ya)
         ta = np.where(ha < t_end[acc] - t[acc], t[acc] + ha, t_end[acc])
         nsteps[acc] += 1
-        fa = solver._eval(ta, ya, rows[acc])
-        first_time = np.full(acc.size, np.inf)
-        first_event = np.full(acc.size, -1)
-        g_new = []
+        arrived = target[acc] >= 0
+        moving, tm, ym, hm = acc[~arrived], ta[~arrived], ya[~arrived], ha[~arrived]
+
+        # One evaluation serves the moved rows' step ends and the reset rows' new starts.
+        due = np.flatnonzero(fresh)
+        fm = f[:0]
+        if moving.size or due.size:
+            f_all = solver._eval(np.concatenate([tm, t[due]]), np.concatenate([ym, y[due]]),
+                                 np.concatenate([moving, due]))
+            fm, f[due] = f_all[:moving.size], f_all[moving.size:]
         for k, ev in enumerate(events):
-            gk = ev.fun(ta, ya, rows[acc])
-            g_new.append(gk)
-            hit = ev.crossed(g_prev[k][acc], gk)
-            if not hit.any():
-                continue
-            sel = np.flatnonzero(hit)
-            src = acc[sel]
-            h_star = solver.locate(ev, t[src], y[src], f[src], ya[sel], fa[sel], ha[sel], g_prev[k][src], gk[sel],
-                                   rows[src], event_tol)
-            if ev.terminal:
-                earlier = h_star < first_time[sel]
-                first_time[sel[earlier]] = h_star[earlier]
-                first_event[sel[earlier]] = k
-            else:
-                y_star = solver.trial(t[src], y[src], f[src], h_star, rows[src])[0]
-                records.append((k, rows[src].copy(), t[src] + h_star, project(y_star) if project else y_star))
-        stopped = first_event >= 0
-        if stopped.any():
-            sel = np.flatnonzero(stopped)
-            rows_s = acc[sel]
-            y_star = solver.trial(t[rows_s], y[rows_s], f[rows_s], first_time[sel], rows[rows_s])[0]
-            y[rows_s] = project(y_star) if project else y_star
-            t[rows_s] = t[rows_s] + first_time[sel]
-            status[rows_s] = first_event[sel]
-            active[rows_s] = False
-            if on_event is not None:
-                for k in np.unique(first_event[sel]):
-                    hit = rows_s[first_event[sel] == k]
-                    rows[hit], t[hit], y[hit], keep = on_event(int(k), rows[hit], t[hit], y[hit])
-                    again = hit[keep & (t[hit] < t_end[hit])]
-                    if again.size:
-                        status[again], active[again] = -1, True
-                        f[again] = solver._eval(t[again], y[again], rows[again])
-                        h[again] = np.minimum(solver.initial_step(t[again], y[again], f[again], rows[again]), max_step)
-                        for j, ev in enumerate(events):
-                            g_prev[j][again] = ev.fun(t[again], y[again], rows[again])
-        go = acc[~stopped]
-        if go.size:
-            t[go], y[go], f[go] = ta[~stopped], ya[~stopped], fa[~stopped]
-            for k in range(len(events)):
-                g_prev[k][go] = g_new[k][~stopped]
-            active[go] = t[go] < t_end[go]
-    return BatchSolution(t, y, status, records, nsteps, solver.nfev, rows)
+            g[k, due] = ev.fun(t[due], y[due], due)
+        # At the reset point the event that fired is zero to rounding, on either side: it may not
+        # fire again before the row has moved away.
+        g[fired[due], due] = np.nan
+        fresh[due] = False
+
+        first_time = np.full(moving.size, np.inf)
+        first_event = np.full(moving.size, -1)
+        g_new = np.empty((len(events), moving.size))
+        for k, ev in enumerate(events):
+            g_new[k] = ev.fun(tm, ym, moving)
+            hit = np.flatnonzero(ev.crossed(g[k, moving], g_new[k]))
+            if hit.size:
+                src = moving[hit]
+                h_star = solver.locate(ev, t[src], y[src], f[src], ym[hit], fm[hit], hm[hit], g[k, src],
+                                       g_new[k, hit], src, event_tol)
+                earlier = h_star < first_time[hit]
+                first_time[hit[earlier]], first_event[hit[earlier]] = h_star[earlier], k
+        # A row that crossed an event stays where it was and retakes the step, sized to reach it.
+        crossing = first_event >= 0
+        back = moving[crossing]
+        resume[back], h[back], target[back] = h[back], first_time[crossing], first_event[crossing]
+        nsteps[back] -= 1
+        go = moving[~crossing]
+        t[go], y[go], f[go] = tm[~crossing], ym[~crossing], fm[~crossing]
+        g[:, go] = g_new[:, ~crossing]
+        active[go] = t[go] < t_end[go]
+
+        stop = acc[arrived]
+        if stop.size:
+            t[stop], y[stop] = ta[arrived], ya[arrived]
+            kinds = target[stop]
+            status[stop], active[stop], target[stop] = kinds, False, -1
+            for k in np.unique(kinds) if on_event is not None else ():
+                hit = stop[kinds == k]
+                y[hit], keep = on_event(int(k), hit, t[hit], y[hit])
+                again = hit[keep & (t[hit] < t_end[hit])]
+                status[again], active[again], fresh[again], h[again] = -1, True, True, resume[again]
+                fired[again] = k
+    return BatchSolution(t, y, status, nsteps, solver.nfev)

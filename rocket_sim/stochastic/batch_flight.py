@@ -2,8 +2,8 @@
 
 The scenario of rocket_sim.flight.scenarios (tower, climb split at burnout, apogee, then the descent
 plan or a ballistic fall) becomes a small program of phases; every flight runs through it at its own
-pace inside one batched integration (rocket_sim.core.batch_rkf45 with resets), so the batch stays full
-until the last flights land instead of waiting, phase after phase, for the slowest flight.
+pace inside one batched integration (rocket_sim.core.batch_rkf45 with resets), so no flight waits,
+phase after phase, for the slowest one.
 """
 from dataclasses import dataclass
 
@@ -104,15 +104,15 @@ class FlightProgram:
         self.out["failed"][:] = failed
         self.events = [
             BatchEvent("tower_clear", self._armed(TOWER_CLEAR, lambda t, y, r: np.einsum(
-                "ni,ni->n", y[:, 0:3], params.rail[r]) - self.tower.length), True, 1),
-            BatchEvent("burnout", self._armed(BURNOUT, lambda t, y, r: t - self.burnout), True, 1),
-            BatchEvent("apogee", self._armed(APOGEE, lambda t, y, r: y[:, 9]), True, -1),
-            BatchEvent("landed", self._armed(GROUND, lambda t, y, r: y[:, 2]), True, -1),
+                "ni,ni->n", y[:, 0:3], params.rail[r]) - self.tower.length), 1),
+            BatchEvent("burnout", self._armed(BURNOUT, lambda t, y, r: t - self.burnout), 1),
+            BatchEvent("apogee", self._armed(APOGEE, lambda t, y, r: y[:, 9]), -1),
+            BatchEvent("landed", self._armed(GROUND, lambda t, y, r: y[:, 2]), -1),
             BatchEvent("altitude", self._armed(ALTITUDE, lambda t, y, r: y[:, 2] - self._altitude[self.phase[r]]),
-                       True, -1),
-            BatchEvent("delay", self._armed(DELAY, lambda t, y, r: t - self.deadline[r]), True, 1),
+                       -1),
+            BatchEvent("delay", self._armed(DELAY, lambda t, y, r: t - self.deadline[r]), 1),
             BatchEvent("altitude_limit", self._armed(CEILING, lambda t, y, r: y[:, 2] - config.integration.max_altitude),
-                       True, 1),
+                       1),
         ]
         self._altitude = np.array([p.altitude for p in self.phases])
         self._armed_table = np.array([[k in p.events for k in range(len(self.events))] for p in self.phases])
@@ -159,7 +159,6 @@ class FlightProgram:
 
     def on_event(self, k, rows, t, y):
         phases = self.phase[rows]
-        keep = np.ones(rows.size, dtype=bool)
         if k == TOWER_CLEAR:
             self.out["tower_clear_speed_mps"][rows] = np.linalg.norm(self.free_model.velocity(t, y, rows), axis=1)
         if k == APOGEE:
@@ -168,9 +167,9 @@ class FlightProgram:
         if k == GROUND:
             self.out["landing_east_m"][rows], self.out["landing_north_m"][rows] = y[:, 0], y[:, 1]
             self.out["flight_time_s"][rows] = t
-            return self.refill(rows, t, y)
+            return y, np.zeros(rows.size, dtype=bool)
         if k == CEILING:
-            return self.refill(rows, t, y)  # left the models: not landed, so counted as failed
+            return y, np.zeros(rows.size, dtype=bool)  # left the models: not landed, so counted as failed
         nxt = np.array([self.phases[p].events[k] for p in phases])
         if k == APOGEE:
             nxt = np.where(self.failed[rows], self.ballistic, nxt)
@@ -184,7 +183,7 @@ class FlightProgram:
             self.start(rows[skip], t[skip])
             self.phase[rows[skip]] = [self.phases[p].events[ALTITUDE] for p in self.phase[rows[skip]]]
         self.start(rows, t)
-        return rows, t, y, keep
+        return y, np.ones(rows.size, dtype=bool)
 
     def pad_state(self, ids):
         """Initial states of flights ``ids``: at rest on the pad, aligned with their towers."""
@@ -193,21 +192,8 @@ class FlightProgram:
         zero = np.zeros((ids.size, 3))
         return self.free_model.state(zero, q0, zero, zero, np.zeros(ids.size), ids)
 
-    def refill(self, rows, t, y):
-        """Hand the slots of landed flights to flights still waiting to be flown."""
-        keep = np.zeros(rows.size, dtype=bool)
-        count = min(rows.size, self.waiting.size)
-        if count:
-            new, self.waiting = self.waiting[:count], self.waiting[count:]
-            rows, t, y = rows.copy(), t.copy(), y.copy()
-            rows[:count], t[:count], y[:count] = new, 0.0, self.pad_state(new)
-            keep[:count] = True
-        return rows, t, y, keep
-
-
-def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple", slots=None):
-    """Fly the flights of ``draws``, at most ``slots`` at a time (default all; a landed flight's slot goes to the
-    next one); returns a dict of OUTCOME_FIELDS arrays in the order of ``draws``."""
+def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario="simple"):
+    """Fly the flights of ``draws`` together; returns a dict of OUTCOME_FIELDS arrays in their order."""
     if scenario not in BATCH_SCENARIOS:
         raise ValueError(f"the batch engine flies {', '.join(BATCH_SCENARIOS)}, not '{scenario}'")
     rocket, integ = config.rocket, config.integration
@@ -217,12 +203,9 @@ def fly_batch(config, forecast_atmosphere, forecast, wind_model, draws, scenario
     failed = np.array([d.failed for d in draws]) | (scenario == "parachute_failure")
     failed &= bool(rocket.recovery.parachutes) or scenario == "parachute_failure"
     program = FlightProgram(config, atm, params, failed, draws)
-    first = np.arange(n if slots is None else min(n, slots))
-    program.waiting = np.arange(first.size, n)
-    integrate_batch(program, np.zeros(first.size), program.pad_state(first), integ.max_time, program.events,
-                    integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, rows=first,
-                    on_event=program.on_event)
-    # Flights whose integration failed, and any their slots never reached, did not land.
+    integrate_batch(program, np.zeros(n), program.pad_state(np.arange(n)), integ.max_time, program.events,
+                    integ.rtol, integ.atol, integ.max_step, program.free_model.normalise, on_event=program.on_event)
+    # Flights whose integration failed or ran out of time did not land.
     landed = np.isfinite(program.out["flight_time_s"])
     program.out["status"][~landed] = 1
     return program.out
