@@ -71,17 +71,16 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
           f"numpy {np.__version__}")
     print(f"rocket: {config.rocket.name}, full flights (ascent and descent), default wind model, Table 7 sigmas, "
           f"rtol = atol = {tolerance:g}")
+    repeats = 3 if n <= 5000 else 1  # this machine's timings scatter by 10-15 % from run to run
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        result = mc.run(spec, tmp, workers=workers)
-        wall = time.perf_counter() - t0
+        walls, result = _time(lambda: mc.run(spec, tmp, workers=workers), repeats)
+        wall = statistics.median(walls)
         print(f"Monte Carlo, {n} flights, {workers} worker processes: {wall:.2f} s, {n / wall:.1f} flights/s "
-              f"({result.summary['n_failed']} failed)")
+              f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):.1f} flights/s)")
         if n <= 5000:
             one = mc.MonteCarloSpec(config, min(n, 1000), 1, spec.sigmas, None, spec.wind_model)
-            t0 = time.perf_counter()
-            mc.run(one, tmp, workers=1, chunk_size=one.n)
-            single = time.perf_counter() - t0
+            singles, _ = _time(lambda: mc.run(one, tmp, workers=1, chunk_size=one.n), repeats)
+            single = statistics.median(singles)
             print(f"  one process, one batch of {one.n}: {single:.2f} s, {one.n / single:.1f} flights/s")
     k = 20
     t0 = time.perf_counter()
@@ -90,9 +89,32 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     scalar = (time.perf_counter() - t0) / k
     print(f"  the same stochastic flights one at a time (single-flight engine): {scalar * 1e3:.0f} ms each, "
           f"{1 / scalar:.1f} flights/s")
+    print("  batched 6-DOF derivative, in flight: " + ", ".join(
+        f"{us:.0f} us a call for {k} ({us / k:.2f} us a rocket)" for k, us in _batch_derivative(spec, (1, 100, 1000))))
     rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
     print(f"  peak resident memory of one process: {rss / 1024:.0f} MiB")
     return 0
+
+
+def _batch_derivative(spec, sizes):
+    """(size, microseconds a call) of the batch engine's rocket derivative, rockets 2 s into flight
+    (standard atmosphere, the spec's winds)."""
+    from rocket_sim.core.batch_models import BatchAtmosphere, BatchRocketModel
+    from rocket_sim.stochastic.batch_flight import row_parameters
+
+    draws = [spec.draw(i) for i in range(max(sizes))]
+    params, grid = row_parameters(draws, spec.config, spec.forecast, spec.wind_model)
+    model = BatchRocketModel(spec.config.rocket, BatchAtmosphere(Atmosphere(spec.config.site.altitude), grid, params.wind), params)
+    rng = np.random.default_rng(0)
+    out = []
+    for k in sizes:
+        rows = np.arange(k)
+        q = np.tile([np.cos(0.05), np.sin(0.05), 0.0, 0.0], (k, 1))
+        y = model.state(np.tile([0.0, 10.0, 500.0], (k, 1)), q, rng.normal([5.0, 20.0, 200.0], 1.0, (k, 3)),
+                        np.tile([0.1, -0.2, 60.0], (k, 1)), np.full(k, 2.0), rows)
+        times, _ = _time(lambda: model(np.full(k, 2.0), y, rows), max(20, 20000 // k))
+        out.append((k, statistics.median(times) * 1e6))
+    return out
 
 
 def run_ros(real_time=True):

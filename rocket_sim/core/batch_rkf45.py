@@ -132,7 +132,8 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
 
     ``on_event(k, rows, t, y) -> (y, keep)``, if given, is called when event k stops ``rows`` at
     (t, y): rows with ``keep`` continue from the returned state with the step size they had before
-    the event; the others stop. Rows are passed to ``fun`` and the events as indices 0..n-1.
+    the event (the event that fired is not watched during their first step); the others stop, in the
+    returned state. Rows are passed to ``fun`` and the events as indices 0..n-1.
     """
     solver = BatchRKF45(fun, rtol, atol, max_step, project)
     n = y0.shape[0]

@@ -126,22 +126,24 @@ class FlightProgram:
 
     def __call__(self, t, y, rows):
         mode = self._modes[self.phase[rows]]
+        if mode[0] == mode[-1] and np.all(mode == mode[0]):
+            return self._derivative(mode[0], t, y, rows)
         out = np.empty_like(y)
-        for m in np.unique(mode):
+        for m in (RAIL, FREE, CHUTE):
             sel = np.flatnonzero(mode == m)
-            if sel.size == mode.size:
-                sel = slice(None)
-            if m == RAIL:
-                out[sel] = self.rail_model(t[sel], y[sel], rows[sel])
-            elif m == FREE:
-                out[sel] = self.free_model(t[sel], y[sel], rows[sel])
-            else:
-                # Three degrees of freedom on the X and P slots of the rocket's state.
-                ys = y[sel]
-                d = self.chute_model(t[sel], np.concatenate([ys[:, 0:3], ys[:, 7:10]], axis=1), rows[sel])
-                block = np.zeros_like(ys)
-                block[:, 0:3], block[:, 7:10] = d[:, 0:3], d[:, 3:6]
-                out[sel] = block
+            if sel.size:
+                out[sel] = self._derivative(m, t[sel], y[sel], rows[sel])
+        return out
+
+    def _derivative(self, mode, t, y, rows):
+        if mode == RAIL:
+            return self.rail_model(t, y, rows)
+        if mode == FREE:
+            return self.free_model(t, y, rows)
+        # Three degrees of freedom on the X and P slots of the rocket's state.
+        d = self.chute_model(t, y[:, [0, 1, 2, 7, 8, 9]], rows)
+        out = np.zeros_like(y)
+        out[:, 0:3], out[:, 7:10] = d[:, 0:3], d[:, 3:6]
         return out
 
     def start(self, rows, t):
