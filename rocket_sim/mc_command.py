@@ -45,12 +45,12 @@ def _outputs(spec, result, out):
         return paths
     mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
     cov = np.array(summary["landing_cov"])
-    points = np.vstack(list(mc.iter_landings(result.flights_csv)))
+    landed = np.vstack(list(mc.iter_landings(result.flights_csv, columns=(
+        "landing_east_m", "landing_north_m", "apogee_east_m", "apogee_north_m", "apogee_m"))))
+    points = landed[:, :2]
     title = f"{spec.config.rocket.name}: {summary['n_landed']} flights, seed {spec.seed}"
     paths.append(plot_landing(points, mean, cov, out / "landing.png", title))
-    apogees = np.vstack(list(mc.iter_landings(result.flights_csv, columns=("apogee_east_m", "apogee_north_m",
-                                                                              "apogee_m"))))
-    paths.append(plot_apogees([(title, apogees)], out / "apogee.png", max_points=1000))
+    paths.append(plot_apogees([(title, landed[:, 2:])], out / "apogee.png", max_points=1000))
     try:
         nominal = fly(spec.config, mc._forecast_atmosphere(spec), scenario=spec.scenario)
         paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))

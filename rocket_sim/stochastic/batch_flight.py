@@ -54,7 +54,8 @@ class Phase:
 
 
 def build_program(rocket, tower_length):
-    """Phases of a single-stage flight: (phases, first, first of the descent, ballistic descent)."""
+    """Phases of a single-stage flight and the index of the first; phase 0 is the ballistic fall of a
+    flight whose parachutes failed."""
     segments, mode, pending = [], FREE, None
     for kind, value, name in descent_plan(rocket.recovery):
         if kind == "deploy":
@@ -79,7 +80,7 @@ def build_program(rocket, tower_length):
     if tower_length > 0:
         phases.append(Phase("tower", RAIL, {TOWER_CLEAR: coast + 1}))
         first = coast + 2
-    return phases, first, descent, 0
+    return phases, first
 
 
 class FlightProgram:
@@ -89,8 +90,7 @@ class FlightProgram:
         self.rocket, self.tower = config.rocket, config.tower
         self.params, self.failed = params, failed
         n = failed.size
-        self.phases, first, self.descent, self.ballistic = build_program(self.rocket, config.tower.length)
-        self.first = first
+        self.phases, first = build_program(self.rocket, config.tower.length)
         self.phase = np.full(n, first)
         self.rail_model = BatchRocketModel(self.rocket, atmosphere, params, on_rail=True)
         self.free_model = BatchRocketModel(self.rocket, atmosphere, params)
@@ -174,7 +174,7 @@ class FlightProgram:
             return y, np.zeros(rows.size, dtype=bool)  # left the models: not landed, so counted as failed
         nxt = np.array([self.phases[p].events[k] for p in phases])
         if k == APOGEE:
-            nxt = np.where(self.failed[rows], self.ballistic, nxt)
+            nxt = np.where(self.failed[rows], 0, nxt)  # the ballistic fall
         self.phase[rows] = nxt
         # A deployment altitude already below the rocket (a low apogee) is passed at once.
         while True:
