@@ -52,6 +52,13 @@ def _rotation(q, phi):
                      2 * (xz - sy), 2 * (yz + sx), 1 - 2 * (xx + yy)], axis=1).reshape(-1, 3, 3)
 
 
+def _angle(axial, speed):
+    """Angles (rad) between the rocket's axis and air velocities of axial components ``axial`` and
+    magnitudes ``speed``; 0 in still air."""
+    safe = np.where(speed > 0, speed, 1.0)
+    return np.where(speed > 0, np.arccos(np.minimum(np.maximum(axial / safe, -1.0), 1.0)), 0.0)
+
+
 class BatchAtmosphere:
     """Density and temperature from an Atmosphere's table, shared; wind (n, G, 3) per flight on its own
     altitude grid ``wind_grid`` (G,) m above mean sea level, linearly interpolated and held beyond."""
@@ -98,7 +105,12 @@ class BatchRocketModel:
         n = aero.n_fin_points
         theta = 2 * np.pi * np.arange(n) / n
         self._fin_cos, self._fin_sin = np.cos(theta), np.sin(theta)
-        self._cos_eta, self._sin_eta = np.cos(config.geometry.eta + params.eta), np.sin(config.geometry.eta + params.eta)
+        eta = config.geometry.eta + params.eta
+        # The per-flight factors every evaluation needs, side by side: one gather per call.
+        self._factors = np.stack([params.thrust, params.x_cp, params.c_a, params.c_n, params.c_r, np.cos(eta),
+                                  np.sin(eta)], axis=1)
+        tables = (aero.c_a, aero.c_a_power_off, aero.c_n, aero.c_r, aero.x_cp)
+        self._needs_re = any(tb is not None and "re" in tb.axis_names for tb in tables)
 
     def mass_properties(self, t, rows):
         """(mass, mass rate, x_cm, (n, 3) inertia, c_da) of ``rows`` at flight times t."""
@@ -127,7 +139,8 @@ class BatchRocketModel:
         aero, geo = cfg.aero, cfg.geometry
         tm = t - cfg.ignition_time
         mass, mdot, x_cm, inertia, c_da = self.mass_properties(t, rows)
-        thrust = np.where(tm >= 0, np.interp(tm, cfg.thrust.axis, cfg.thrust.data[:, 0]), 0.0) * p.thrust[rows]
+        k_thrust, k_x_cp, k_c_a, k_c_n, k_c_r, ce, se = self._factors[rows].T
+        thrust = np.where(tm >= 0, np.interp(tm, cfg.thrust.axis, cfg.thrust.data[:, 0]), 0.0) * k_thrust
         rho, temp, wind, h = self.atm(y[:, 2], rows)
         q = y[:, 3:7]
         r = _rotation(q, y[:, 13])
@@ -141,31 +154,29 @@ class BatchRocketModel:
         ax, ay, az = air.T
         wx, wy, wz = omega.T
         speed = np.sqrt(ax * ax + ay * ay + az * az)
-        safe = np.where(speed > 0, speed, 1.0)
-        alpha = np.where(speed > 0, np.arccos(np.minimum(np.maximum(az / safe, -1.0), 1.0)), 0.0)
-        point = {"alpha": alpha, "mach": speed / sound}
-        converged = np.zeros(alpha.shape, dtype=bool)
+        point = {"mach": speed / sound}
+        if self._iterate:  # X_cp(alpha): start from the angle of attack at the CM
+            point["alpha"] = _angle(az, speed)
         for _ in range(MAX_ALPHA_ITERATIONS):
-            x_cp = aero.x_cp.many(point) * p.x_cp[rows]
-            arm = x_cp - x_cm
+            arm = aero.x_cp.many(point) * k_x_cp - x_cm
             cx, cy = ax - wy * arm, ay + wx * arm
             speed = np.sqrt(cx * cx + cy * cy + az * az)
-            safe = np.where(speed > 0, speed, 1.0)
-            new_alpha = np.where(speed > 0, np.arccos(np.minimum(np.maximum(az / safe, -1.0), 1.0)), 0.0)
-            converged = np.abs(new_alpha - point["alpha"]) < ALPHA_TOLERANCE
+            new_alpha = _angle(az, speed)
+            converged = not self._iterate or np.all(np.abs(new_alpha - point["alpha"]) < ALPHA_TOLERANCE)
             point = {"alpha": new_alpha, "mach": speed / sound}
-            if not self._iterate or converged.all():
+            if converged:
                 break
-        point["re"] = rho * speed * geo.x_rb / dynamic_viscosity(temp)
+        if self._needs_re:
+            point["re"] = rho * speed * geo.x_rb / dynamic_viscosity(temp)
         qa = 0.5 * rho * speed * speed * geo.a_rb
-        cos_alpha = np.where(speed > 0, az / safe, 1.0)
+        cos_alpha = np.where(speed > 0, az / np.where(speed > 0, speed, 1.0), 1.0)
         if aero.c_a_power_off is None:
             c_a = aero.c_a.many(point) * (cos_alpha if self._c_a_cos else 1.0)
         else:
             on = aero.c_a.many(point) * (cos_alpha if self._c_a_cos else 1.0)
             off = aero.c_a_power_off.many(point) * (cos_alpha if self._c_a_off_cos else 1.0)
             c_a = np.where(thrust > 0, on, off)
-        f_axial = thrust - qa * c_a * p.c_a[rows]
+        f_axial = thrust - qa * c_a * k_c_a
 
         # Flow at the fin points (X_f, r_f, theta_i): the air plus omega x (point - CM), on the
         # tangential (lateral) and axial directions, then alpha_f,i = -asin(u_i . n_i / |u_i|).
@@ -176,9 +187,8 @@ class BatchRocketModel:
         axial = az[:, None] + geo.r_f * (wx[:, None] * sin_t - wy[:, None] * cos_t)
         radial = lat_x * cos_t + lat_y * sin_t
         u = np.sqrt(tangential * tangential + axial * axial + radial * radial)
-        ce, se = self._cos_eta[rows][:, None], self._sin_eta[rows][:, None]
         # Where u = 0 the numerator is 0 too: the point sees no flow and contributes no angle.
-        sine = (ce * tangential - se * axial) / np.where(u > 0, u, 1.0)
+        sine = (ce[:, None] * tangential - se[:, None] * axial) / np.where(u > 0, u, 1.0)
         inv_n = 1.0 / cos_t.size
         alpha_f = -np.arcsin(np.minimum(np.maximum(sine, -1.0), 1.0)).sum(axis=1) * inv_n
         v_f = u.sum(axis=1) * inv_n
@@ -190,9 +200,9 @@ class BatchRocketModel:
             torque = np.zeros((n, 3))
         else:
             perp = np.sqrt(cx * cx + cy * cy)
-            fn = np.where(perp > 0, qa * aero.c_n.many(point) * p.c_n[rows] / np.where(perp > 0, perp, 1.0), 0.0)
+            fn = np.where(perp > 0, qa * aero.c_n.many(point) * k_c_n / np.where(perp > 0, perp, 1.0), 0.0)
             fnx, fny = -fn * cx, -fn * cy
-            roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * p.c_r[rows] * geo.r_f
+            roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * k_c_r * geo.r_f
             torque = np.stack([arm * fny - c_da * wx, -arm * fnx - c_da * wy, roll], axis=1)
         force = np.einsum("nij,nj->ni", r, np.stack([fnx, fny, f_axial], axis=1))
         force[:, 2] -= mass * gravity(h)

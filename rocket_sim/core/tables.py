@@ -155,6 +155,8 @@ class ColumnTable:
 
     def many(self, x):
         """(values (n, k), slopes (n, k)) at an (n,) array, clamped (slope zero beyond the ends)."""
+        if x.size and x.min() > self.axis[-1]:  # all past the end (a motor after burnout): no lookup
+            return np.broadcast_to(self.data[-1], (x.size, self.data.shape[1])), np.zeros((x.size, self.data.shape[1]))
         i, w = bracket_many(self.axis, x)
         lo = self.data[i]
         slopes = self._np_slopes[i]
