@@ -78,10 +78,13 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
         print(f"Monte Carlo, {n} flights, {workers} worker processes: {wall:.2f} s, {n / wall:.1f} flights/s "
               f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):.1f} flights/s)")
         if n <= 5000:
-            one = mc.MonteCarloSpec(config, min(n, 1000), 1, spec.sigmas, None, spec.wind_model)
-            singles, _ = _time(lambda: mc.run(one, tmp, workers=1, chunk_size=one.n), repeats)
-            single = statistics.median(singles)
-            print(f"  one process, one batch of {one.n}: {single:.2f} s, {one.n / single:.1f} flights/s")
+            rates = []
+            for size in (500, 1000, 2000, 4000):
+                one = mc.MonteCarloSpec(config, size, 1, spec.sigmas, None, spec.wind_model)
+                t0 = time.perf_counter()
+                mc.run(one, tmp, workers=1, chunk_size=size)
+                rates.append(f"{size}: {size / (time.perf_counter() - t0):.0f}")
+            print(f"  one process, one batch of (flights: flights/s) {', '.join(rates)}")
     k = 20
     t0 = time.perf_counter()
     for i in range(k):

@@ -188,7 +188,8 @@ def add_parsers(sub):
     p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")
     p.add_argument("--rtol", type=float, default=mc.MC_TOLERANCE, help="integration tolerance (rtol = atol)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--batch-size", type=int, default=500, help="flights per batch (default 500)")
+    p.add_argument("--batch-size", type=int, default=mc.BATCH_SIZE,
+                   help=f"flights per batch, at most n / workers (default {mc.BATCH_SIZE})")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler to run the batches on")
     p.add_argument("--rerun", type=int, metavar="INDEX", help="fly one flight of the run alone and compare")
     p.add_argument("--out", metavar="DIR", default="out/montecarlo")

@@ -80,6 +80,15 @@ def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
     assert not np.allclose(a["landing_east_m"], other["landing_east_m"])
 
 
+def test_chunks_cover_every_flight_once_in_equal_shares_per_worker():
+    for n, size, workers in ((1000, 4000, 2), (10001, 4000, 2), (7, 3, 1), (1, 4000, 2), (24, 5, 2)):
+        chunks = mc._chunks(n, size, workers)
+        assert [i for c in chunks for i in c] == list(range(n))
+        lengths = [len(c) for c in chunks]
+        assert max(lengths) <= size and max(lengths) - min(lengths) <= 1
+        assert len(chunks) % workers == 0 or n < workers
+
+
 def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
     distributed = pytest.importorskip("distributed")
     small = replace(spec, n=8)

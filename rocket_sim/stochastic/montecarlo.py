@@ -23,6 +23,10 @@ from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squ
 
 INPUT_FIELDS = tuple(f"xi_{name}" for name in PARAMETERS)
 FIELDS = OUTCOME_FIELDS + INPUT_FIELDS
+BATCH_SIZE = 4000
+"""Default flights per batch: a batch pays about 0.5 s of per-call overhead whatever its size, so one
+process flies about 350 flights/s in batches of 500 and 630 in batches of 4000, for about 40 MB more
+memory (`rocket-sim bench --montecarlo 1000`, README)."""
 MC_TOLERANCE = 1e-4
 """Default rtol = atol of Monte Carlo flights: landing points within about 0.1 m of rtol 1e-9 for the
 demo rocket (README), far below the dispersion, at a third of the cost of the deterministic default."""
@@ -103,8 +107,11 @@ def run_chunk(spec, indices):
     return out
 
 
-def _chunks(n, size):
-    return [range(start, min(start + size, n)) for start in range(0, n, size)]
+def _chunks(n, size, workers):
+    """Equal chunks of at most ``size`` flights, as many as a multiple of ``workers``: a batch runs as
+    long as its slowest flight, so unequal chunks would leave a worker idle at the end."""
+    count = workers * math.ceil(n / (workers * max(1, size)))
+    return [range(k * n // count, (k + 1) * n // count) for k in range(count) if (k + 1) * n // count > k * n // count]
 
 
 def _results(spec, chunks, workers, scheduler):
@@ -130,7 +137,7 @@ class MonteCarloResult:
     flights_csv: Path
 
 
-def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
+def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
         on_chunk=None):
     """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult."""
     out_dir = Path(out_dir)
@@ -138,7 +145,7 @@ def run(spec, out_dir, chunk_size=500, workers=2, scheduler=None, polygon=None, 
     path = out_dir / "flights.csv"
     tmp = path.with_name(path.name + ".part")
     acc = LandingAccumulator(polygon, keep_out)
-    chunks = _chunks(spec.n, max(1, min(chunk_size, math.ceil(spec.n / max(workers, 1)))))
+    chunks = _chunks(spec.n, chunk_size, max(workers, 1))
     bar = None
     if progress:
         from tqdm import tqdm
