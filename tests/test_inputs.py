@@ -9,7 +9,7 @@ from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
-from rocket_sim.io.profile import load_atmosphere, load_profile
+from rocket_sim.io.profile import load_atmosphere, load_forecast, load_profile
 
 DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data"
 PAPER = DATA / "rockets" / "paper_l730.yaml"
@@ -150,9 +150,10 @@ def test_the_real_l730_file_parses():
 def test_bad_profiles(tmp_path, text, message):
     path = tmp_path / "wind.csv"
     path.write_text(text)
-    with pytest.raises(InputError) as err:
-        load_atmosphere(path, LaunchSite(altitude=100.0))
-    assert message in str(err.value) and "wind.csv" in str(err.value)
+    for load in (load_atmosphere, load_forecast):  # the Monte Carlo reads forecasts with load_forecast
+        with pytest.raises(InputError) as err:
+            load(path, LaunchSite(altitude=100.0))
+        assert message in str(err.value) and "wind.csv" in str(err.value)
 
 
 def test_profile_forms_agree(tmp_path):

@@ -93,27 +93,29 @@ def default_forecast_path():
 
 
 def load_forecast(path, site):
-    """The Profile of a forecast file (any format above; ERA5 at the site and launch time), or None."""
+    """The Profile of a forecast file (any format above; ERA5 at the site and launch time), or None.
+    A profile an atmosphere over the site cannot use (one that does not reach down to the site) is
+    refused here, naming the file, before any flight is flown."""
     if path is None:
         return None
     path = Path(path)
     if path.suffix.lower() == ".nc":
         if site.time is None:
             raise InputError(path, "launch.time", "reading ERA5 weather needs the launch time in the rocket description")
-        return load_era5_profile(path, site.latitude, site.longitude, site.time)
-    return load_profile(path, site.altitude)
+        profile = load_era5_profile(path, site.latitude, site.longitude, site.time)
+    else:
+        profile = load_profile(path, site.altitude)
+    try:
+        Atmosphere(site.altitude, profile)
+    except ValueError as exc:
+        raise InputError(path, "altitude", str(exc)) from None
+    return profile
 
 
 def load_atmosphere(path, site):
     """Atmosphere over a LaunchSite from a profile file: CSV, YAML, or ERA5 netCDF (``.nc``, read at the
     site's latitude, longitude and launch time). None gives the still standard atmosphere."""
-    if path is None:
-        return Atmosphere(site.altitude)
-    profile = load_forecast(path, site)
-    try:
-        return Atmosphere(site.altitude, profile)
-    except ValueError as exc:
-        raise InputError(path, "altitude", str(exc)) from None
+    return Atmosphere(site.altitude, load_forecast(path, site))
 
 
 __all__ = ["default_forecast_path", "load_atmosphere", "load_forecast", "load_profile"]
