@@ -67,8 +67,11 @@ class BatchSolution:
 
 
 class BatchRKF45:
-    def __init__(self, fun, rtol=1e-6, atol=1e-6, max_step=np.inf, project=None):
-        self.fun, self.rtol, self.atol, self.max_step, self.project = fun, rtol, atol, max_step, project
+    """The method as data: derivative, tolerances and the count of row evaluations; the step loop is
+    integrate_batch."""
+
+    def __init__(self, fun, rtol=1e-6, atol=1e-6):
+        self.fun, self.rtol, self.atol = fun, rtol, atol
         self.nfev = 0
 
     def _eval(self, t, y, rows):
@@ -135,7 +138,7 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
     the event (the event that fired is not watched during their first step); the others stop, in the
     returned state. Rows are passed to ``fun`` and the events as indices 0..n-1.
     """
-    solver = BatchRKF45(fun, rtol, atol, max_step, project)
+    solver = BatchRKF45(fun, rtol, atol)
     n = y0.shape[0]
     rows = np.arange(n)
     t = np.array(t0, dtype=float).copy()
