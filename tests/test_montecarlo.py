@@ -50,15 +50,21 @@ def test_noise_coefficients_have_the_stated_distribution():
     assert draw_flight(5, 17, sigmas).values == draws[17].values  # a flight's inputs depend on (seed, index) only
 
 
-def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path):
+@pytest.mark.parametrize("rocket, indices", [
+    (None, (0, 5, 11)),
+    # Built from components: X_cp(alpha, Mach) iterated, C_A without alpha scaled by cos(alpha).
+    ("ndrt_2020.yaml", (0, 3)),
+])
+def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path, rocket, indices):
     # At rtol = atol = 1e-6 the two engines (the batch one carries a non-rolling attitude, so its steps
     # differ; different error norms under parachute, different event location) must land within 5 cm
     # of each other after three minutes of flight (each lands about 3 cm from its rtol 1e-10 point).
     # The apogee converges slowly with the tolerance in either engine (the still-air demo flight's
-    # moves by 0.3 m between rtol 1e-6 and 1e-9).
-    tight = replace(spec, n=12, config=mc.with_tolerance(spec.config, 1e-6))
-    rows = read(mc.run(tight, tmp_path, chunk_size=12, workers=1).flights_csv)
-    for index in (0, 5, 11):
+    # spans 0.3 m over rtol 1e-6 to 1e-9).
+    config = load_rocket(ROOT / "launch_configs" / "rockets" / rocket) if rocket else spec.config
+    tight = replace(spec, n=max(indices) + 1, config=mc.with_tolerance(config, 1e-6))
+    rows = read(mc.run(tight, tmp_path, workers=1).flights_csv)
+    for index in indices:
         alone = mc.rerun(tight, index).summary()
         row = rows[rows["index"] == index][0]
         assert row["landing_east_m"] == pytest.approx(alone["landing_east_m"], abs=0.05)
