@@ -47,9 +47,13 @@ def _rotation(q, phi):
     s0, x0, y0, z0 = q.T
     s, x, y, z = s0 * c - z0 * sn, x0 * c + y0 * sn, y0 * c - x0 * sn, z0 * c + s0 * sn
     xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
-    return np.stack([1 - 2 * (yy + zz), 2 * (xy - sz), 2 * (xz + sy),
-                     2 * (xy + sz), 1 - 2 * (xx + zz), 2 * (yz - sx),
-                     2 * (xz - sy), 2 * (yz + sx), 1 - 2 * (xx + yy)], axis=1).reshape(-1, 3, 3)
+    r = np.empty((q.shape[0], 9))  # filled column by column: cheaper than stacking nine arrays
+    r[:, 0], r[:, 4], r[:, 8] = yy + zz, xx + zz, xx + yy
+    r[:, 1], r[:, 3], r[:, 2], r[:, 6] = xy - sz, xy + sz, xz + sy, xz - sy
+    r[:, 5], r[:, 7] = yz - sx, yz + sx
+    r *= 2.0
+    r[:, 0::4] = 1.0 - r[:, 0::4]
+    return r.reshape(-1, 3, 3)
 
 
 def _angle(axial, speed):
@@ -194,17 +198,17 @@ class BatchRocketModel:
         v_f = u.sum(axis=1) * inv_n
         point["alpha_f"] = alpha_f
 
-        n = y.shape[0]
-        if self.on_rail:
-            fnx = fny = np.zeros(n)
-            torque = np.zeros((n, 3))
-        else:
+        body = np.zeros((y.shape[0], 3))  # force, body axes
+        if not self.on_rail:
+            torque = np.empty_like(body)
             perp = np.sqrt(cx * cx + cy * cy)
             fn = np.where(perp > 0, qa * aero.c_n.many(point) * k_c_n / np.where(perp > 0, perp, 1.0), 0.0)
-            fnx, fny = -fn * cx, -fn * cy
-            roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * k_c_r * geo.r_f
-            torque = np.stack([arm * fny - c_da * wx, -arm * fnx - c_da * wy, roll], axis=1)
-        force = np.einsum("nij,nj->ni", r, np.stack([fnx, fny, f_axial], axis=1))
+            body[:, 0], body[:, 1] = -fn * cx, -fn * cy
+            torque[:, 0] = arm * body[:, 1] - c_da * wx
+            torque[:, 1] = -arm * body[:, 0] - c_da * wy
+            torque[:, 2] = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r.many(point) * k_c_r * geo.r_f
+        body[:, 2] = f_axial
+        force = np.einsum("nij,nj->ni", r, body)
         force[:, 2] -= mass * gravity(h)
         dydt = np.empty_like(y)
         dydt[:, 0:3] = v
