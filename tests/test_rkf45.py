@@ -119,3 +119,24 @@ def test_batch_events_reset_rows_at_the_closed_form_times():
     # Each row ends at its third impact, in the state on_event returned.
     np.testing.assert_allclose(sol.y[:, 0], 0.0, atol=1e-9)
     np.testing.assert_allclose(sol.y[:, 1], e**3 * v1, rtol=1e-7)
+
+
+def test_batch_event_armed_again_right_after_its_reset_is_not_missed():
+    # A falling body crossing thresholds 1 m apart, each reset arming the next one: the step size
+    # carried over the reset spans the next crossing, which must still be found, at its closed-form time.
+    g, top = 9.81, 120.0
+    threshold = np.array([100.0])
+    times = []
+
+    def next_threshold(k, rows, t, y):
+        times.append(float(t[0]))
+        threshold[rows] -= 1.0
+        return y, threshold[rows] > 95.0
+
+    def fall(t, y, rows):
+        return np.stack([y[:, 1], np.full(rows.size, -g)], axis=1)
+
+    crossing = BatchEvent("threshold", lambda t, y, rows: y[:, 0] - threshold[rows], direction=-1)
+    integrate_batch(fall, np.zeros(1), np.array([[top, 0.0]]), 100.0, [crossing], rtol=1e-9, atol=1e-9,
+                    on_event=next_threshold)
+    np.testing.assert_allclose(times, np.sqrt(2 * (top - np.array([100.0, 99, 98, 97, 96])) / g), rtol=1e-8)

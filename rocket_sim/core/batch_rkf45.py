@@ -135,8 +135,7 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
 
     ``on_event(k, rows, t, y) -> (y, keep)``, if given, is called when event k stops ``rows`` at
     (t, y): rows with ``keep`` continue from the returned state with the step size they had before
-    the event (the event that fired is not watched during their first step); the others stop, in the
-    returned state. Rows are passed to ``fun`` and the events as indices 0..n-1.
+    the event, watching all events from the new state on; the others stop, in the returned state. Rows are passed to ``fun`` and the events as indices 0..n-1.
     """
     solver = BatchRKF45(fun, rtol, atol)
     n = y0.shape[0]
@@ -159,7 +158,6 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
     target = np.full(n, -1)  # the event a row's next step is sized to reach
     resume = np.zeros(n)  # the step size to go on with after that event
     fresh = np.zeros(n, dtype=bool)  # reset rows, waiting for their derivative
-    fired = np.zeros(n, dtype=int)  # the event that reset a fresh row
     while active.any():
         idx = np.flatnonzero(active & ~fresh)
         hh = np.minimum(np.minimum(h[idx], max_step), t_end[idx] - t[idx])
@@ -189,9 +187,6 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
             fm, f[due] = f_all[:moving.size], f_all[moving.size:]
         for k, ev in enumerate(events):
             g[k, due] = ev.fun(t[due], y[due], due)
-        # At the reset point the event that fired is zero to rounding, on either side: it may not
-        # fire again before the row has moved away.
-        g[fired[due], due] = np.nan
         fresh[due] = False
 
         first_time = np.full(moving.size, np.inf)
@@ -226,5 +221,4 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
                 y[hit], keep = on_event(int(k), hit, t[hit], y[hit])
                 again = hit[keep & (t[hit] < t_end[hit])]
                 status[again], active[again], fresh[again], h[again] = -1, True, True, resume[again]
-                fired[again] = k
     return BatchSolution(t, y, status, nsteps, solver.nfev)
