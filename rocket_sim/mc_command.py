@@ -176,7 +176,8 @@ def add_parsers(sub):
     p = sub.add_parser("montecarlo", help="landing dispersion: stochastic parameters and wind, many flights")
     p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
     p.add_argument("-n", type=int, default=500, help="number of flights (default 500)")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=int, default=1,
+                   help="random seed: flight i of seed S is the same in any run (default 1)")
     p.add_argument("--forecast", metavar="PROFILE", help="forecast profile (default: the description's weather)")
     p.add_argument("--wind-model", metavar="MODEL", help="wind uncertainty model JSON (default: the placeholder)")
     p.add_argument("--no-wind-model", action="store_true", help="no wind uncertainty: the forecast as it is")
@@ -186,13 +187,15 @@ def add_parsers(sub):
     p.add_argument("--scenario", help="simple, dual_deploy, parachute_failure or two_stage")
     p.add_argument("--polygon", metavar="E,N;E,N;...", help="area (m from the pad): P(landing inside)")
     p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")
-    p.add_argument("--rtol", type=float, default=mc.MC_TOLERANCE, help="integration tolerance (rtol = atol)")
+    p.add_argument("--rtol", type=float, default=mc.MC_TOLERANCE,
+                   help=f"integration tolerance, rtol = atol (default {mc.MC_TOLERANCE:g})")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--batch-size", type=int, default=mc.BATCH_SIZE,
                    help=f"flights per batch, at most n / workers (default {mc.BATCH_SIZE})")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler to run the batches on")
     p.add_argument("--rerun", type=int, metavar="INDEX", help="fly one flight of the run alone and compare")
-    p.add_argument("--out", metavar="DIR", default="out/montecarlo")
+    p.add_argument("--out", metavar="DIR", default="out/montecarlo",
+                   help="flights.csv, summary.json, plots, KML and GeoJSON (default out/montecarlo)")
     p.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     p.set_defaults(func=montecarlo)
     wind = sub.add_parser("wind", help="wind uncertainty model: fit from profile pairs, sample").add_subparsers(
@@ -209,7 +212,8 @@ def add_parsers(sub):
     p = wind.add_parser("sample", help="draw difference profiles (Figure 13)")
     p.add_argument("model", nargs="?")
     p.add_argument("-n", type=int, default=20)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=int, default=1,
+                   help="random seed: flight i of seed S is the same in any run (default 1)")
     p.add_argument("--noise", action="store_true")
     p.add_argument("--plot", metavar="PNG")
     p.set_defaults(func=wind_sample)
