@@ -9,7 +9,9 @@ from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.eng import load_eng
 from rocket_sim.io.errors import InputError
+from rocket_sim.io.logs.columns import load_column_map
 from rocket_sim.io.profile import load_atmosphere, load_forecast, load_profile
+from rocket_sim.ros import launch as launch_file
 
 DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data"
 PAPER = DATA / "rockets" / "paper_l730.yaml"
@@ -80,6 +82,22 @@ def test_malformed_yaml_names_the_line(rocket_dir):
     path = write(rocket_dir, "name: x\ngeometry: {x_rb: 2.6\nmass: 3\n")
     with pytest.raises(InputError, match=r"r\.yaml: line \d+: malformed YAML"):
         load_rocket(path)
+
+
+@pytest.mark.parametrize("what, load", [
+    ("rocket description", load_rocket),
+    ("launch file", lambda path: launch_file.parse(path, {})),
+    ("column map", load_column_map),
+    (None, lambda path: load_atmosphere(path, LaunchSite())),  # a YAML wind profile
+])
+def test_every_yaml_input_names_the_file_and_line(tmp_path, what, load):
+    path = tmp_path / "in.yaml"
+    path.write_text("a: 1\nb: {c: 2\nd: 3\n")
+    with pytest.raises(InputError, match=r"in\.yaml: line 3: malformed YAML \(.*expected ','"):
+        load(path)
+    if what:
+        with pytest.raises(InputError, match=f"absent.yaml: cannot read {what} \\(No such file or directory\\)"):
+            load(tmp_path / "absent.yaml")
 
 
 def test_mass_table_and_jet_damping(rocket_dir):

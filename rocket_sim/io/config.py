@@ -10,7 +10,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from rocket_sim.aero import build
 from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMass, Shell
@@ -24,7 +23,7 @@ from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.drag_curve import load_drag_curve
 from rocket_sim.io.eng import load_eng
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_yaml
 
 COEFFICIENT_AXES = {
     "c_a": ("re", "alpha", "mach"),
@@ -466,14 +465,7 @@ def load_rocket(path):
     Raises InputError (file, key, problem) on any bad input.
     """
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read rocket description ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else ""
-        raise InputError(path, where, f"malformed YAML ({getattr(exc, 'problem', None) or exc})") from None
+    data = read_yaml(path, "rocket description")
     top = Section(path, "", data if data is not None else {})
     base = path.resolve().parent
     rocket = _configuration(top, base, path.stem)

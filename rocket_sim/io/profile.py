@@ -11,12 +11,11 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.io.era5 import load_era5_profile
 from rocket_sim.io import soundings
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, parse_yaml
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
@@ -24,10 +23,7 @@ KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_di
 
 def _read_columns(path, text):
     if path.suffix.lower() in (".yaml", ".yml"):
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise InputError(path, "", f"malformed YAML ({exc})") from None
+        data = parse_yaml(path, text)
         if not isinstance(data, dict):
             raise InputError(path, "", "expected a mapping of column name to list of values")
         return {str(k): v for k, v in data.items()}

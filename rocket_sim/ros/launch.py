@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_yaml
 
 NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "on_exit", "output"}
 GRACE_S = 10.0
@@ -52,12 +52,7 @@ def substitute(text, args, path):
 def parse(path, overrides):
     """[(name, argv, shutdown_on_exit)] of the file's nodes, with launch arguments applied."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read launch file ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise InputError(path, "", f"malformed YAML ({exc})") from None
+    data = read_yaml(path, "launch file")
     if not isinstance(data, dict) or not isinstance(data.get("launch"), list):
         raise InputError(path, "launch", "expected a top-level 'launch' list")
     args, nodes = {}, []

@@ -16,9 +16,8 @@ import math
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_yaml
 from rocket_sim.io.logs.flight_log import G0, FlightLog
 
 UNITS = {
@@ -141,10 +140,7 @@ def _clean(path, t, values, name, warnings):
 
 
 def load_column_map(path):
-    try:
-        return yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise InputError(path, "", f"cannot read column map ({exc})") from None
+    return read_yaml(path, "column map")
 
 
 CATS = {
