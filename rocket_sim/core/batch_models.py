@@ -25,7 +25,7 @@ from rocket_sim.core.tables import bracket_many
 class RowParameters:
     """Per-flight noise coefficients (multiplicative, 1 = nominal) and offsets, shape (n,).
 
-    wind : (n, G, 3) wind on the atmosphere's altitude grid (m/s, ENU).
+    wind : (n, G, 3) wind on the wind grid of BatchAtmosphere (m/s, ENU).
     rail : (n, 3) tower directions.
     """
     c_a: np.ndarray

@@ -135,11 +135,11 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
 
     ``on_event(k, rows, t, y) -> (y, keep)``, if given, is called when event k stops ``rows`` at
     (t, y): rows with ``keep`` continue from the returned state with the step size they had before
-    the event, watching all events from the new state on; the others stop, in the returned state. Rows are passed to ``fun`` and the events as indices 0..n-1.
+    the event, watching all events from the new state on; the others stop, in the returned state.
+    Rows are passed to ``fun`` and the events as indices 0..n-1.
     """
     solver = BatchRKF45(fun, rtol, atol)
     n = y0.shape[0]
-    rows = np.arange(n)
     t = np.array(t0, dtype=float).copy()
     t_end = np.broadcast_to(np.asarray(t_end, dtype=float), (n,)).copy()
     y = np.array(y0, dtype=float).copy()
@@ -148,20 +148,14 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
     active = t < t_end
     f = np.zeros_like(y)
     g = np.full((len(events), n), np.nan)
-    h = np.zeros(n)
-    first = np.flatnonzero(active)
-    if first.size:
-        f[first] = solver._eval(t[first], y[first], first)
-        h[first] = np.minimum(solver.initial_step(t[first], y[first], f[first], first), max_step)
-        for k, ev in enumerate(events):
-            g[k, first] = ev.fun(t[first], y[first], first)
+    h = np.full(n, np.nan)  # NaN: no step size yet
     target = np.full(n, -1)  # the event a row's next step is sized to reach
     resume = np.zeros(n)  # the step size to go on with after that event
-    fresh = np.zeros(n, dtype=bool)  # reset rows, waiting for their derivative
+    fresh = active.copy()  # rows at a start or a reset, waiting for their derivative
     while active.any():
         idx = np.flatnonzero(active & ~fresh)
         hh = np.minimum(np.minimum(h[idx], max_step), t_end[idx] - t[idx])
-        y_new, err = solver.trial(t[idx], y[idx], f[idx], hh, rows[idx]) if idx.size else (y[:0], t[:0])
+        y_new, err = solver.trial(t[idx], y[idx], f[idx], hh, idx) if idx.size else (y[:0], t[:0])
         finite = np.all(np.isfinite(y_new), axis=1) & np.isfinite(err)
         ok = finite & (err <= 1.0)
         with np.errstate(divide="ignore"):
@@ -174,17 +168,19 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
         if project and acc.size:
             ya = project(ya)
         ta = np.where(ha < t_end[acc] - t[acc], t[acc] + ha, t_end[acc])
-        nsteps[acc] += 1
         arrived = target[acc] >= 0
         moving, tm, ym, hm = acc[~arrived], ta[~arrived], ya[~arrived], ha[~arrived]
 
-        # One evaluation serves the moved rows' step ends and the reset rows' new starts.
+        # One evaluation serves the moved rows' step ends and the fresh rows' starts.
         due = np.flatnonzero(fresh)
         fm = f[:0]
         if moving.size or due.size:
             f_all = solver._eval(np.concatenate([tm, t[due]]), np.concatenate([ym, y[due]]),
                                  np.concatenate([moving, due]))
             fm, f[due] = f_all[:moving.size], f_all[moving.size:]
+        new = due[np.isnan(h[due])]
+        if new.size:
+            h[new] = np.minimum(solver.initial_step(t[new], y[new], f[new], new), max_step)
         for k, ev in enumerate(events):
             g[k, due] = ev.fun(t[due], y[due], due)
         fresh[due] = False
@@ -205,13 +201,14 @@ def integrate_batch(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, max_ste
         crossing = first_event >= 0
         back = moving[crossing]
         resume[back], h[back], target[back] = h[back], first_time[crossing], first_event[crossing]
-        nsteps[back] -= 1
         go = moving[~crossing]
         t[go], y[go], f[go] = tm[~crossing], ym[~crossing], fm[~crossing]
         g[:, go] = g_new[:, ~crossing]
         active[go] = t[go] < t_end[go]
 
         stop = acc[arrived]
+        nsteps[go] += 1
+        nsteps[stop] += 1
         if stop.size:
             t[stop], y[stop] = ta[arrived], ya[arrived]
             kinds = target[stop]
