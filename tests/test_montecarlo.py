@@ -73,6 +73,20 @@ def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path, rocke
         assert row["flight_time_s"] == pytest.approx(alone["flight_time_s"], abs=0.01)
 
 
+def test_a_rerun_keeps_the_deployment_decision_of_its_run(spec):
+    # With a failure probability strictly between 0 and 1 the decision is one of the flight's drawn
+    # inputs: flying the flight alone must not draw it again.
+    recovery = replace(spec.config.rocket.recovery, failure_probability=0.5)
+    half = replace(spec, n=12, config=replace(spec.config, rocket=replace(spec.config.rocket, recovery=recovery)))
+    out = mc.run_chunk(half, range(12))
+    assert 0 < out["failed"].sum() < 12
+    for index in range(12):
+        alone = mc.rerun(half, index).summary()
+        assert alone["parachute_failed"] == bool(out["failed"][index])
+        assert [alone["landing_east_m"], alone["landing_north_m"]] == pytest.approx(
+            [out["landing_east_m"][index], out["landing_north_m"][index]], abs=1.0)  # rtol 1e-4
+
+
 def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
     a = read(mc.run(spec, tmp_path / "a", chunk_size=24, workers=1).flights_csv)
     b = read(mc.run(spec, tmp_path / "b", chunk_size=5, workers=2).flights_csv)

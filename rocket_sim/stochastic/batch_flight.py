@@ -111,8 +111,8 @@ class FlightProgram:
             BatchEvent("altitude", self._armed(ALTITUDE, lambda t, y, r: y[:, 2] - self._altitude[self.phase[r]]),
                        -1),
             BatchEvent("delay", self._armed(DELAY, lambda t, y, r: t - self.deadline[r]), 1),
-            BatchEvent("altitude_limit", self._armed(CEILING, lambda t, y, r: y[:, 2] - config.integration.max_altitude),
-                       1),
+            BatchEvent("altitude_limit",
+                       self._armed(CEILING, lambda t, y, r: y[:, 2] - config.integration.max_altitude), 1),
         ]
         self._altitude = np.array([p.altitude for p in self.phases])
         self._armed_table = np.array([[k in p.events for k in range(len(self.events))] for p in self.phases])

@@ -18,7 +18,7 @@ from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.stochastic.batch_flight import BATCH_SCENARIOS, OUTCOME_FIELDS, fly_batch
-from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, flight_atmosphere, perturbed_config
+from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, flight_atmosphere, perturbed_config, stage_rng
 from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
 
 INPUT_FIELDS = tuple(f"xi_{name}" for name in PARAMETERS)
@@ -28,8 +28,8 @@ BATCH_SIZE = 4000
 process flies about 350 flights/s in batches of 500 and 630 in batches of 4000, for about 40 MB more
 memory (`rocket-sim bench --montecarlo 1000`, README)."""
 MC_TOLERANCE = 1e-4
-"""Default rtol = atol of Monte Carlo flights: landing points within about 0.1 m of rtol 1e-9 for the
-demo rocket (README), far below the dispersion, at a third of the cost of the deterministic default."""
+"""Default rtol = atol of Monte Carlo flights: over 200 flights of the demo rocket the landing points lie
+within 0.28 m of those at rtol 1e-9 (README), far inside a dispersion of about 180 m."""
 
 
 @dataclass
@@ -60,18 +60,18 @@ class MonteCarloSpec:
 
 
 def _forecast_atmosphere(spec):
-    site = spec.config.site.altitude
-    return Atmosphere(site, spec.forecast) if spec.forecast is not None else Atmosphere(site)
+    return Atmosphere(spec.config.site.altitude, spec.forecast)
 
 
 def rerun(spec, index):
     """Fly flight ``index`` of a run alone with the single-flight engine: a FlightResult."""
     draw = spec.draw(index)
-    scenario = spec.scenario_name
-    if draw.failed and scenario in BATCH_SCENARIOS:
+    scenario, rng = spec.scenario_name, None
+    if scenario not in BATCH_SCENARIOS:
+        rng = stage_rng(spec.seed, index)
+    elif draw.failed:  # a single stage's deployment was decided with the flight's other inputs
         scenario = "parachute_failure"
     atmosphere = flight_atmosphere(spec.forecast, spec.config.site.altitude, spec.wind_model, draw)
-    rng = np.random.default_rng([spec.seed, index, 1])
     return fly(perturbed_config(spec.config, draw), atmosphere, scenario=scenario, rng=rng)
 
 
@@ -111,7 +111,8 @@ def _chunks(n, size, workers):
     """Equal chunks of at most ``size`` flights, as many as a multiple of ``workers``: a batch runs as
     long as its slowest flight, so unequal chunks would leave a worker idle at the end."""
     count = workers * math.ceil(n / (workers * max(1, size)))
-    return [range(k * n // count, (k + 1) * n // count) for k in range(count) if (k + 1) * n // count > k * n // count]
+    bounds = [k * n // count for k in range(count + 1)]
+    return [range(a, b) for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
 def _results(spec, chunks, workers, scheduler):

@@ -4,9 +4,11 @@ Every flight i of a run with seed S draws its random inputs from its own generat
 normal per parameter of PARAMETERS and then one uniform for the parachute decision from
 ``numpy.random.default_rng([S, i])``, and its wind difference profiles from
 ``numpy.random.default_rng([S, i, 1])`` (wind_rng), so that a weather service can hand out flight i's
-wind without knowing the rocket. A flight's inputs therefore depend only on (S, i): not on batch size,
-worker count or executor, and any flight can be re-run alone. Changing a sigma rescales the same normals (common random numbers), which keeps
-sensitivity sweeps (Section 5.4) free of sampling noise between their runs.
+wind without knowing the rocket. A two-stage flight draws the deployment of each stage from
+``numpy.random.default_rng([S, i, 2])`` (stage_rng). A flight's inputs therefore depend only on (S, i):
+not on batch size, worker count or executor, and any flight can be re-run alone. Changing a sigma
+rescales the same normals (common random numbers), which keeps sensitivity sweeps (Section 5.4) free
+of sampling noise between their runs.
 """
 import math
 from dataclasses import dataclass, replace
@@ -91,6 +93,11 @@ def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, w
 
 def wind_rng(seed, index):
     return np.random.default_rng([seed, index, 1])
+
+
+def stage_rng(seed, index):
+    """The generator of a two-stage flight's per-stage deployment decisions."""
+    return np.random.default_rng([seed, index, 2])
 
 
 def sample_wind(seed, index, wind_model, noise=False):
