@@ -1,4 +1,5 @@
 """``rocket-sim montecarlo`` and ``rocket-sim wind``: the stochastic layer from the command line."""
+import argparse
 import json
 import math
 from dataclasses import replace
@@ -14,6 +15,24 @@ from rocket_sim.io.wind_pairs import default_wind_model_path, differences, load_
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim.stochastic.wind_model import fit
+
+
+def _grid(text):
+    """Heights (m) of a START:STOP:STEP argument, STOP included."""
+    try:
+        start, stop, step = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP in metres, got '{text}'") from None
+    if not (step > 0 and stop > start):
+        raise argparse.ArgumentTypeError(f"expected STEP > 0 and STOP > START, got '{text}'")
+    return np.arange(start, stop + step / 2, step)
+
+
+def basis_count(text):
+    value = int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"at least 2 basis functions, got {value}")
+    return value
 
 
 def _points(text, width, what):
@@ -37,12 +56,13 @@ def build_spec(args):
 
 
 def _outputs(spec, result, out):
+    """Plots, GeoJSON and KML of a run: (paths written, (k, 3) apogee points of the landed flights)."""
     from rocket_sim.io.geo import write_geojson, write_kml
     from rocket_sim.io.plots import plot_apogees, plot_landing, plot_mean_path
     summary = result.summary
     paths = []
     if "landing_cov" not in summary:
-        return paths
+        return paths, None
     mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
     cov = np.array(summary["landing_cov"])
     landed = np.vstack(list(mc.iter_landings(result.flights_csv, columns=(
@@ -58,7 +78,7 @@ def _outputs(spec, result, out):
         print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})")
     paths.append(write_geojson(out / "landing.geojson", points, mean, cov, spec.config.site))
     paths.append(write_kml(out / "landing.kml", points, mean, cov, spec.config.site))
-    return paths
+    return paths, landed[:, 2:]
 
 
 def montecarlo(args):
@@ -81,24 +101,22 @@ def montecarlo(args):
         where = out if value is None else out / f"sweep_{name}_{value:g}"
         result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
                         polygon=polygon, keep_out=keep_out, progress=not args.json)
-        written = _outputs(s, result, where)
+        written, apogees = _outputs(s, result, where)
         (where / "summary.json").write_text(json.dumps(result.summary, indent=2))
-        reports.append((value, result, written))
+        reports.append((value, result, written, apogees))
     if args.sweep:
         from rocket_sim.io.plots import plot_apogees, plot_sweep
-        done = [(v, r) for v, r, _ in reports if "landing_cov" in r.summary]
+        done = [(v, r, apogees) for v, r, _, apogees in reports if "landing_cov" in r.summary]
         plot_sweep([(v, [r.summary["landing_mean_east_m"], r.summary["landing_mean_north_m"]],
-                     np.array(r.summary["landing_cov"])) for v, r in done], out / f"sweep_{name}.png", name)
-        plot_apogees([(f"σ({name}) = {v:g}", np.vstack(list(mc.iter_landings(
-            r.flights_csv, columns=("apogee_east_m", "apogee_north_m", "apogee_m"))))) for v, r in done],
-            out / f"sweep_{name}_apogee.png")
-        document = {"sweep": {"parameter": name, "runs": [dict(value=v, **r.summary) for v, r, _ in reports]}}
+                     np.array(r.summary["landing_cov"])) for v, r, _ in done], out / f"sweep_{name}.png", name)
+        plot_apogees([(f"σ({name}) = {v:g}", apogees) for v, _, apogees in done], out / f"sweep_{name}_apogee.png")
+        document = {"sweep": {"parameter": name, "runs": [dict(value=v, **r.summary) for v, r, _, _ in reports]}}
     else:
         document = reports[0][1].summary
     if args.json:
         print(json.dumps(document))
     else:
-        for value, result, written in reports:
+        for value, result, written, _ in reports:
             print(format_mc_summary(result.summary, value, name if args.sweep else None))
             print(f"wrote {result.flights_csv}")
             for path in written:
@@ -117,7 +135,8 @@ def format_mc_summary(s, value=None, name=None):
             f"  mean landing point [E, N]      [{s['landing_mean_east_m']:.1f}, {s['landing_mean_north_m']:.1f}] m",
             f"  1σ ellipse (39.3 % if Gaussian) {e1[0]:.1f} x {e1[1]:.1f} m, major axis {e1[2]:.0f}° from north; "
             f"holds {100 * emp.get('1sigma', math.nan):.1f} %",
-            f"  2σ ellipse (86.5 % if Gaussian) {e2[0]:.1f} x {e2[1]:.1f} m; holds {100 * emp.get('2sigma', math.nan):.1f} %",
+            f"  2σ ellipse (86.5 % if Gaussian) {e2[0]:.1f} x {e2[1]:.1f} m; "
+            f"holds {100 * emp.get('2sigma', math.nan):.1f} %",
             f"  apogee                          {s['apogee_mean_m']:.1f} ± {s['apogee_std_m']:.1f} m",
         ]
         for key, label in (("p_inside_polygon", "P(inside polygon)"), ("p_outside_keep_out", "P(outside keep-out)")):
@@ -135,7 +154,8 @@ def _rerun(spec, index, out):
           f"apogee {s['apogee_m']:.2f} m")
     recorded = out / "flights.csv"
     if recorded.exists():
-        for row in mc.iter_landings(recorded, columns=("index", "landing_east_m", "landing_north_m"), landed_only=False):
+        columns = ("index", "landing_east_m", "landing_north_m")
+        for row in mc.iter_landings(recorded, columns=columns, landed_only=False):
             hit = row[row[:, 0] == index]
             if hit.size:
                 print(f"flight {index} in {recorded}: landing [{hit[0, 1]:.3f}, {hit[0, 2]:.3f}] m")
@@ -146,8 +166,7 @@ def wind_fit(args):
     pairs = [parse_pair(p) for p in args.pairs] + (read_pair_list(args.pair_list) if args.pair_list else [])
     if len(pairs) < 2:
         raise InputError("wind fit", "", f"at least two forecast/measured pairs are needed, got {len(pairs)}")
-    start, stop, step = (float(v) for v in args.grid.split(":"))
-    heights = np.arange(start, stop + step / 2, step)
+    heights = args.grid
     d = differences(pairs, heights, args.site_altitude, args.lead_time)
     if len(next(iter(d.values()))) < 2:
         raise InputError("wind fit", "", f"fewer than two pairs have lead time {args.lead_time} h")
@@ -204,9 +223,11 @@ def add_parsers(sub):
     p.add_argument("pairs", nargs="*", metavar="FORECAST,MEASURED")
     p.add_argument("--pair-list", metavar="CSV", help="CSV with forecast, measured[, lead_time_h] columns")
     p.add_argument("-o", "--output", required=True, metavar="MODEL")
-    p.add_argument("--grid", default="0:5000:100", metavar="START:STOP:STEP", help="heights above the site, m")
-    p.add_argument("--basis", type=int, default=12, help="number of Gaussian basis functions")
-    p.add_argument("--lead-time", type=float, help="forecast lead time (h) to fit; pairs of other lead times are skipped")
+    p.add_argument("--grid", type=_grid, default="0:5000:100", metavar="START:STOP:STEP",
+                   help="heights above the site, m (default 0:5000:100)")
+    p.add_argument("--basis", type=basis_count, default=12, help="number of Gaussian basis functions (default 12)")
+    p.add_argument("--lead-time", type=float,
+                   help="forecast lead time (h) to fit; pairs of other lead times are skipped")
     p.add_argument("--site-altitude", type=float, default=0.0, help="m above mean sea level")
     p.set_defaults(func=wind_fit)
     p = wind.add_parser("sample", help="draw difference profiles (Figure 13)")

@@ -139,3 +139,10 @@ def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "fit", pairs[0], "-o", str(tmp_path / "x.json")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "at least two forecast/measured pairs" in bad.stderr
+    for option, value, message in (("--grid", "0:5000", "expected START:STOP:STEP in metres, got '0:5000'"),
+                                   ("--grid", "0:5000:-1", "expected STEP > 0 and STOP > START"),
+                                   ("--basis", "1", "at least 2 basis functions, got 1")):
+        bad = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "fit", *pairs[:2], "-o",
+                              str(tmp_path / "x.json"), option, value], capture_output=True, text=True)
+        assert bad.returncode == 2 and f"{option}: {message}" in bad.stderr and "Traceback" not in bad.stderr
+        assert not (tmp_path / "x.json").exists()
