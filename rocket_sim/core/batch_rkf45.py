@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rocket_sim.core.rkf45 import A, B5, C, E, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY
+from rocket_sim.core.rkf45 import A, B5, C, E, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY, hermite
 
 
 def _combine(weights, k):
@@ -116,10 +116,7 @@ class BatchRKF45:
             x = x_new
             if done.all():
                 break
-            th = (x / h)[:, None]
-            h00, h10, h01, h11 = 2 * th**3 - 3 * th**2 + 1, th**3 - 2 * th**2 + th, -2 * th**3 + 3 * th**2, th**3 - th**2
-            y_mid = h00 * y0 + h10 * h[:, None] * f0 + h01 * y1 + h11 * h[:, None] * f1
-            gx = event.fun(t0 + x, y_mid, rows)
+            gx = event.fun(t0 + x, hermite(y0, f0, y1, f1, h[:, None], (x / h)[:, None]), rows)
             low_side = np.sign(gx) == np.sign(glo)
             lo, glo = np.where(low_side, x, lo), np.where(low_side, gx, glo)
             ghi = np.where(low_side & (side == 1), 0.5 * ghi, ghi)

@@ -74,6 +74,13 @@ class Solution:
     nrejected: int = 0
 
 
+def hermite(y0, f0, y1, f1, h, s):
+    """The cubic Hermite interpolant of a step of size h from (y0, f0) to (y1, f1), at the fraction s of
+    the step (arrays broadcast): a state between accepted steps from their states and derivatives."""
+    return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
+            + (-2 * s**3 + 3 * s**2) * y1 + (s**3 - s**2) * h * f1)
+
+
 def _rms(x):
     return float(np.sqrt(np.dot(x, x) / x.size))
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rocket_sim.core.rkf45 import hermite
 from rocket_sim.core.rocket_model import RocketModel
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -31,25 +32,17 @@ class Sample:
     """Static pressure, Pa."""
 
 
-def _hermite(t0, y0, f0, t1, y1, f1, t):
-    h = t1 - t0
-    if h <= 0:
-        return y0
-    s = (t - t0) / h
-    return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
-            + (-2 * s**3 + 3 * s**2) * y1 + (s**3 - s**2) * h * f1)
-
-
 def _segment_samples(segment, times, body):
     model, sol = segment.model, segment.solution
     rocket = isinstance(model, RocketModel)
     derivatives = [np.asarray(model(t, y), dtype=float) for t, y in zip(sol.t, sol.y)]
     for t in times:
         k = int(np.clip(np.searchsorted(sol.t, t, side="right") - 1, 0, sol.t.size - 2)) if sol.t.size > 1 else 0
-        if sol.t.size > 1:
-            y = _hermite(sol.t[k], sol.y[k], derivatives[k], sol.t[k + 1], sol.y[k + 1], derivatives[k + 1], t)
+        h = sol.t[k + 1] - sol.t[k] if sol.t.size > 1 else 0.0
+        if h > 0:
+            y = hermite(sol.y[k], derivatives[k], sol.y[k + 1], derivatives[k + 1], h, (t - sol.t[k]) / h)
         else:
-            y = sol.y[0]
+            y = sol.y[k]
         z = float(y[2])
         pressure = float(model.atmosphere(z)[2])
         if rocket:
