@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rocket_sim.core import quaternion as quat
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity, gravity
 from rocket_sim.core.rocket_model import ALPHA_TOLERANCE, MAX_ALPHA_ITERATIONS
 from rocket_sim.core.tables import bracket_many
@@ -44,15 +45,10 @@ def _rotation(q, phi):
     """(n, 3, 3) body-to-world rotation matrices of (n, 4) non-rolling quaternions turned by roll
     angles phi (n,) about their third axis: those of the body quaternions q (cos phi/2, 0, 0, sin phi/2)."""
     c, sn = np.cos(0.5 * phi), np.sin(0.5 * phi)
-    s0, x0, y0, z0 = q.T
-    s, x, y, z = s0 * c - z0 * sn, x0 * c + y0 * sn, y0 * c - x0 * sn, z0 * c + s0 * sn
-    xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
+    s, x, y, z = q.T
     r = np.empty((q.shape[0], 9))  # filled column by column: cheaper than stacking nine arrays
-    r[:, 0], r[:, 4], r[:, 8] = yy + zz, xx + zz, xx + yy
-    r[:, 1], r[:, 3], r[:, 2], r[:, 6] = xy - sz, xy + sz, xz + sy, xz - sy
-    r[:, 5], r[:, 7] = yz - sx, yz + sx
-    r *= 2.0
-    r[:, 0::4] = 1.0 - r[:, 0::4]
+    for k, entry in enumerate(quat.rotation_matrix(s * c - z * sn, x * c + y * sn, y * c - x * sn, z * c + s * sn)):
+        r[:, k] = entry
     return r.reshape(-1, 3, 3)
 
 
@@ -224,13 +220,8 @@ class BatchRocketModel:
         else:
             # The non-rolling frame turns with the body's pitch and yaw rates only; roll goes to phi.
             w_world = r[:, :, 0] * wx[:, None] + r[:, :, 1] * wy[:, None]
-            qv = q[:, 1:]
-            dydt[:, 3] = -0.5 * np.einsum("ni,ni->n", w_world, qv)
-            wx_, wy_, wz_ = w_world.T
-            vx_, vy_, vz_ = qv.T
-            dydt[:, 4] = 0.5 * (q[:, 0] * wx_ + wy_ * vz_ - wz_ * vy_)
-            dydt[:, 5] = 0.5 * (q[:, 0] * wy_ + wz_ * vx_ - wx_ * vz_)
-            dydt[:, 6] = 0.5 * (q[:, 0] * wz_ + wx_ * vy_ - wy_ * vx_)
+            for k, rate in enumerate(quat.derivative(*q.T, *w_world.T), start=3):
+                dydt[:, k] = rate
             dydt[:, 7:10] = force + mdot[:, None] * v
             dydt[:, 10:13] = np.einsum("nij,nj->ni", r, torque)
             dydt[:, 13] = wz

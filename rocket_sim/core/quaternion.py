@@ -1,7 +1,8 @@
 """Unit quaternions Q = [s, vx, vy, vz] (scalar first, as in the paper's eq. (1)).
 
 The hot path of the dynamics works on Python floats: for 3-vectors plain arithmetic is several
-times faster than numpy, whose per-call overhead dominates at this size.
+times faster than numpy, whose per-call overhead dominates at this size. Being plain arithmetic,
+rotation_matrix and derivative take numpy arrays of components as well (the batch engine).
 """
 
 import numpy as np
@@ -12,10 +13,11 @@ def rotation_matrix(s, vx, vy, vz):
 
     R maps body-frame vectors to world-frame vectors: x_world = R x_body.
     """
+    xx, yy, zz, xy, xz, yz, sx, sy, sz = vx * vx, vy * vy, vz * vz, vx * vy, vx * vz, vy * vz, s * vx, s * vy, s * vz
     return (
-        1.0 - 2.0 * (vy * vy + vz * vz), 2.0 * (vx * vy - s * vz), 2.0 * (vx * vz + s * vy),
-        2.0 * (vx * vy + s * vz), 1.0 - 2.0 * (vx * vx + vz * vz), 2.0 * (vy * vz - s * vx),
-        2.0 * (vx * vz - s * vy), 2.0 * (vy * vz + s * vx), 1.0 - 2.0 * (vx * vx + vy * vy),
+        1.0 - 2.0 * (yy + zz), 2.0 * (xy - sz), 2.0 * (xz + sy),
+        2.0 * (xy + sz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - sx),
+        2.0 * (xz - sy), 2.0 * (yz + sx), 1.0 - 2.0 * (xx + yy),
     )
 
 
