@@ -9,6 +9,7 @@ from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
+from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
@@ -109,7 +110,7 @@ def _validate(args):
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "ndrt_2020.json").write_text(json.dumps(figures, indent=2))
+        write_text(out / "ndrt_2020.json", json.dumps(figures, indent=2))
         path = plot_ndrt(figures, result, log, out / "ndrt_2020_overlay.png")
         if not args.json:
             print(f"wrote {path}")

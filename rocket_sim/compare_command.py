@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.io.errors import InputError
+from rocket_sim.io.files import write_text
 
 
 def _load_side(path, kind=None, columns=None, wind=None):
@@ -108,8 +109,8 @@ def compare_cmd(args):
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "comparison.json").write_text(json.dumps(figures, indent=2))
-        (out / "comparison.md").write_text(markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+        write_text(out / "comparison.json", json.dumps(figures, indent=2))
+        write_text(out / "comparison.md", markdown_report(figures, Path(args.log).name, Path(args.sim).name))
         plot_comparison(measured, simulated, figures, out)
     for warning in measured.warnings:
         print(f"warning: {warning}")

@@ -10,8 +10,10 @@ import numpy as np
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
+from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_forecast
-from rocket_sim.io.wind_pairs import default_wind_model_path, differences, load_wind_model, parse_pair, read_pair_list
+from rocket_sim.io.wind_pairs import (default_wind_model_path, differences, load_wind_model, parse_pair,
+                                     read_pair_list, save_wind_model)
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim.stochastic.wind_model import fit
@@ -102,7 +104,7 @@ def montecarlo(args):
         result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
                         polygon=polygon, keep_out=keep_out, progress=not args.json)
         written, apogees = _outputs(s, result, where)
-        (where / "summary.json").write_text(json.dumps(result.summary, indent=2))
+        write_text(where / "summary.json", json.dumps(result.summary, indent=2))
         reports.append((value, result, written, apogees))
     if args.sweep:
         from rocket_sim.io.plots import plot_apogees, plot_sweep
@@ -172,7 +174,7 @@ def wind_fit(args):
         raise InputError("wind fit", "", f"fewer than two pairs have lead time {args.lead_time} h")
     model = fit(d, heights, n_basis=args.basis, lead_time_h=args.lead_time or 0.0,
                 description=f"fitted by rocket-sim wind fit from {len(pairs)} pairs")
-    model.save(args.output)
+    save_wind_model(model, args.output)
     for name, c in model.components.items():
         print(f"{name}: {c.iterations} EM iterations ({'converged' if c.converged else 'not converged'}), "
               f"noise sd {c.beta ** -0.5:.3f} m/s, log-likelihood {c.log_likelihood[-1]:.2f}")

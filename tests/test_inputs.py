@@ -183,3 +183,15 @@ def test_profile_forms_agree(tmp_path):
     # A westerly (from 270 deg) blows towards the east; a southerly (from 180 deg) towards the north.
     for name in ("altitude", "wind_east", "wind_north"):
         assert getattr(a, name) == pytest.approx(getattr(b, name), abs=1e-12)
+
+
+def test_output_files_appear_only_when_complete(tmp_path):
+    from rocket_sim.io.files import atomic_open, write_text
+    path = tmp_path / "out.csv"
+    write_text(path, "old\n")
+    with pytest.raises(RuntimeError):
+        with atomic_open(path) as fh:
+            fh.write("half a fi")
+            raise RuntimeError("interrupted")
+    assert path.read_text() == "old\n" and not (tmp_path / "out.csv.part").exists()
+    assert write_text(path, "new\n").read_text() == "new\n"

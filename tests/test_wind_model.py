@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rocket_sim.io.profile import load_profile
-from rocket_sim.io.wind_pairs import load_wind_model
+from rocket_sim.io.wind_pairs import load_wind_model, save_wind_model
 from rocket_sim.stochastic.default_wind import make_default_model
 from rocket_sim.stochastic.wind_model import WindModel, basis_matrix, fit, fit_component, log_likelihood
 
@@ -60,7 +60,7 @@ def test_generated_profiles_have_the_model_covariance():
 def test_fit_records_grid_basis_lead_time_and_count(tmp_path):
     d, _ = synthetic(50, seed=1)
     model = fit({"east": d, "north": -d}, HEIGHTS, n_basis=8, lead_time_h=4.0)
-    data = json.loads(model.save(tmp_path / "m.json").read_text())
+    data = json.loads(save_wind_model(model, tmp_path / "m.json").read_text())
     assert data["lead_time_h"] == 4.0 and data["n_profiles"] == 50
     assert data["heights_m"] == HEIGHTS.tolist() and len(data["basis"]["centres_m"]) == 8
     loaded = load_wind_model(tmp_path / "m.json")

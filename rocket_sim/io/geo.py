@@ -1,11 +1,11 @@
 """Landing points and ellipses as GeoJSON and KML, from the launch site's latitude and longitude
 (ENU to geodetic with pymap3d on the WGS 84 ellipsoid)."""
 import json
-from pathlib import Path
 
 import numpy as np
 import pymap3d
 
+from rocket_sim.io.files import write_text
 from rocket_sim.stochastic.statistics import ellipse_outline
 
 
@@ -32,9 +32,7 @@ def _features(points, mean, cov, site):
 
 
 def write_geojson(path, points, mean, cov, site):
-    path = Path(path)
-    path.write_text(json.dumps({"type": "FeatureCollection", "features": _features(points, mean, cov, site)}))
-    return path
+    return write_text(path, json.dumps({"type": "FeatureCollection", "features": _features(points, mean, cov, site)}))
 
 
 def write_kml(path, points, mean, cov, site):
@@ -54,6 +52,4 @@ def write_kml(path, points, mean, cov, site):
         placemarks.append(f"<Placemark><name>{name}</name>{body}</Placemark>")
     text = ('<?xml version="1.0" encoding="UTF-8"?>\n<kml xmlns="http://www.opengis.net/kml/2.2"><Document>'
             + "".join(placemarks) + "</Document></kml>\n")
-    path = Path(path)
-    path.write_text(text)
-    return path
+    return write_text(path, text)

@@ -1,19 +1,12 @@
-"""Flight results to files: CSV time histories and events, JSON summary.
-
-Each file is written under a temporary name and renamed when complete, so an interrupted run never
-leaves a truncated file that looks finished.
-"""
+"""Flight results to files: CSV time histories and events, JSON summary (each written atomically,
+rocket_sim.io.files)."""
 import csv
 import json
 import math
 from pathlib import Path
 
 from rocket_sim.flight.result import OUTPUT_COLUMNS
-
-
-def _atomic_writer(path):
-    tmp = path.with_name(path.name + ".part")
-    return tmp, open(tmp, "w", newline="")
+from rocket_sim.io.files import atomic_open
 
 
 def write_csv(result, directory):
@@ -24,22 +17,18 @@ def write_csv(result, directory):
     for name, body in result.bodies.items():
         history, phases = body.history()
         path = directory / f"{name}.csv"
-        tmp, fh = _atomic_writer(path)
-        with fh:
+        with atomic_open(path) as fh:
             writer = csv.writer(fh)
             writer.writerow([*OUTPUT_COLUMNS, "phase"])
             for row, phase in zip(history, phases):
                 writer.writerow([f"{v:.9g}" for v in row] + [phase])
-        tmp.replace(path)
         paths.append(path)
     path = directory / "events.csv"
-    tmp, fh = _atomic_writer(path)
-    with fh:
+    with atomic_open(path) as fh:
         writer = csv.writer(fh)
         writer.writerow(["body", "event", "t", "x", "y", "z", "vx", "vy", "vz"])
         for ev in result.events:
             writer.writerow([ev.body, ev.name, f"{ev.t:.9g}", *(f"{v:.9g}" for v in (*ev.position, *ev.velocity))])
-    tmp.replace(path)
     paths.append(path)
     return paths
 
@@ -53,8 +42,6 @@ def summary_json(result):
 
 def write_summary(result, directory):
     path = Path(directory) / "summary.json"
-    tmp, fh = _atomic_writer(path)
-    with fh:
+    with atomic_open(path) as fh:
         json.dump(summary_json(result), fh, indent=2)
-    tmp.replace(path)
     return path

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.io.errors import InputError
+from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_profile
 from rocket_sim.stochastic.wind_model import WindModel
 
@@ -61,6 +62,11 @@ def differences(pairs, heights, site_altitude, lead_time=None, components=("east
 def default_wind_model_path():
     """The shipped placeholder model (rocket_sim.stochastic.default_wind)."""
     return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
+
+
+def save_wind_model(model, path):
+    """A WindModel to a JSON file (atomically); returns the path."""
+    return write_text(path, json.dumps(model.to_dict(), indent=1))
 
 
 def load_wind_model(path):

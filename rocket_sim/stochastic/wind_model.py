@@ -8,9 +8,7 @@ prod_n N(d_n | Phi mu, beta^-1 I + Phi Sigma Phi^T) by expectation-maximisation 
 corrected forms of READING_NOTES (I is M x M, the noise counts N M samples, the symmetric Sigma update).
 Each wind component (east, north, optionally up) and each forecast lead time has its own model.
 """
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -144,13 +142,6 @@ class WindModel:
         return cls(np.array(data["heights_m"]), np.array(data["basis"]["centres_m"]), float(data["basis"]["width_m"]),
                    comps, float(data.get("lead_time_h", 0.0)), int(data.get("n_profiles", 0)),
                    data.get("description", ""))
-
-    def save(self, path):
-        path = Path(path)
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1))
-        tmp.replace(path)
-        return path
 
 
 def fit(differences, heights, n_basis=12, width=None, lead_time_h=0.0, description=""):

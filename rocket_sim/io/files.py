@@ -1,0 +1,26 @@
+"""Output files written under a temporary name and renamed when complete, so that an interrupted run
+never leaves a truncated file that looks finished."""
+from contextlib import contextmanager
+from pathlib import Path
+
+
+@contextmanager
+def atomic_open(path, newline=""):
+    """A text file handle that becomes ``path`` when the block ends without an error; on an error the
+    partial file is removed and ``path`` is left as it was."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    try:
+        with open(tmp, "w", newline=newline) as fh:
+            yield fh
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    tmp.replace(path)
+
+
+def write_text(path, text):
+    """``text`` to ``path``, atomically; returns the path."""
+    with atomic_open(path) as fh:
+        fh.write(text)
+    return Path(path)
