@@ -15,6 +15,8 @@ from pathlib import Path
 import yaml
 from mcap.writer import CompressionType, Writer
 
+from rocket_sim.io.files import write_text
+
 PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
               "int64", "uint64", "string", "wstring"}
 CHUNK_SIZE = 64 * 1024
@@ -164,9 +166,7 @@ class BagWriter:
         }}
 
     def _write_metadata(self):
-        tmp = self.directory / "metadata.yaml.part"
-        tmp.write_text(yaml.safe_dump(self.info(), sort_keys=False))
-        tmp.replace(self.directory / "metadata.yaml")
+        write_text(self.directory / "metadata.yaml", yaml.safe_dump(self.info(), sort_keys=False))
         self._last_meta = time.monotonic()
 
     def close(self):
