@@ -12,6 +12,7 @@ from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
+from rocket_sim.bag_command import add_parsers as add_bag_parsers
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
 from rocket_sim.stochastic.sampling import SigmaError
@@ -40,7 +41,14 @@ def format_summary(result):
     return "\n".join(lines)
 
 
+MAX_RATE_HZ = 1000.0
+
+
 def _fly(args):
+    if args.bag and not 0 < args.rate <= MAX_RATE_HZ:
+        raise InputError("--rate", "", f"must be above 0 and at most {MAX_RATE_HZ:g} Hz, got {args.rate}")
+    if args.bag and Path(args.bag).exists() and (not Path(args.bag).is_dir() or any(Path(args.bag).iterdir())):
+        raise InputError(args.bag, "", "the bag directory exists and is not empty")
     config = load_rocket(args.config or default_rocket_path())
     atmosphere = load_atmosphere(args.wind or config.weather, config.site)
     result = fly(config, atmosphere, scenario=args.scenario)
@@ -53,7 +61,10 @@ def _fly(args):
             written += plot_flight(result, args.out)
     if args.bag:
         from rocket_sim.ros.export import export_bag
-        written.append(export_bag(result, config.site, args.bag, args.rate))
+        try:
+            written.append(export_bag(result, config.site, args.bag, args.rate))
+        except OSError as exc:
+            raise InputError(args.bag, "", f"cannot write the bag ({exc})") from None
     if args.json:
         print(json.dumps(summary_json(result)))
     else:
@@ -160,6 +171,7 @@ def build_parser():
     p.set_defaults(func=_validate)
     add_stochastic_parsers(sub)
     add_compare_parsers(sub)
+    add_bag_parsers(sub)
     p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
     p.add_argument("--repeats", type=int, default=20)
     p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")

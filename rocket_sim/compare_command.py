@@ -1,5 +1,6 @@
 """``rocket-sim compare`` and ``rocket-sim log2bag``: real flight logs against the simulation."""
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -113,7 +114,7 @@ def compare_cmd(args):
         write_text(out / "comparison.md", markdown_report(figures, Path(args.log).name, Path(args.sim).name))
         plot_comparison(measured, simulated, figures, out)
     for warning in measured.warnings:
-        print(f"warning: {warning}")
+        print(f"warning: {warning}", file=sys.stderr)
     print(json.dumps(figures) if args.json else markdown_report(figures, Path(args.log).name, Path(args.sim).name))
     return 0
 
@@ -123,8 +124,11 @@ def log2bag_cmd(args):
     from rocket_sim.ros.log_bag import log_to_bag
     log = load_log(args.log, args.kind, args.columns)
     for warning in log.warnings:
-        print(f"warning: {warning}")
-    print(f"wrote {log_to_bag(log, args.output)}")
+        print(f"warning: {warning}", file=sys.stderr)
+    try:
+        print(f"wrote {log_to_bag(log, args.output)}")
+    except OSError as exc:
+        raise InputError(args.output, "", str(exc)) from None
     return 0
 
 

@@ -100,26 +100,21 @@ def test_truncated_rows_import_with_a_warning(tmp_path):
 def test_log_to_bag_round_trip_with_an_independent_reader(tmp_path):
     pytest.importorskip("rclpy")
     pytest.importorskip("rocket_sim_msgs")
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import Stores, get_typestore
+    from rosbag2_rules import check_bag
     from rocket_sim.ros.log_bag import log_to_bag
     log = load_log(RAVEN)
     log_to_bag(log, tmp_path / "raven")
-    store = get_typestore(Stores.ROS2_JAZZY)
-    imu, altitude = [], []
-    with Reader(tmp_path / "raven") as reader:
-        for conn, stamp, raw in reader.messages():
-            if conn.topic not in ("/imu/data", "/altitude"):
-                continue
-            msg = store.deserialize_cdr(raw, conn.msgtype)
-            if conn.topic == "/imu/data":
-                imu.append((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, msg.linear_acceleration.z))
-            elif conn.topic == "/altitude":
-                altitude.append(msg.data)
-    imu = np.array(imu)
-    np.testing.assert_allclose(imu[:, 1], log.specific_force[:, 2])
-    np.testing.assert_allclose(imu[:, 0], log.accel_time - log.launch_time, atol=1e-9)  # stamped from launch
-    np.testing.assert_allclose(altitude, log.altitude)
+    messages, store = check_bag(tmp_path / "raven")
+    imu = [(stamp, store.deserialize_cdr(raw, t)) for stamp, raw, t in messages["/imu/data"]]
+    header_ns = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in imu])
+    # Valid ROS times from the first sample on, and each message logged at its own header stamp.
+    assert header_ns[0] == 0 and np.all(np.diff(header_ns) > 0)
+    np.testing.assert_array_equal([stamp for stamp, _ in imu], header_ns)
+    np.testing.assert_allclose(header_ns * 1e-9, log.accel_time - log.accel_time[0], atol=1e-9)
+    np.testing.assert_allclose([m.linear_acceleration.z for _, m in imu], log.specific_force[:, 2])
+    np.testing.assert_allclose([store.deserialize_cdr(raw, t).data for _, raw, t in messages["/altitude"]], log.altitude)
+    events = {store.deserialize_cdr(raw, t).name: stamp for stamp, raw, t in messages["/flight_events"]}
+    assert events["liftoff"] * 1e-9 == pytest.approx(log.launch_time - log.accel_time[0], abs=1e-9)
 
 
 @pytest.fixture(scope="module")

@@ -1,26 +1,66 @@
-"""rosbag2-compatible MCAP bags, written the way rosbag2's MCAP storage writes them.
+"""rosbag2 bags with MCAP storage: written, checked and repaired as rosbag2 (jazzy) does.
 
-A bag is a directory holding ``<name>_0.mcap`` and ``metadata.yaml``. The MCAP file has profile
-``ros2``; each type's schema (encoding ``ros2msg``) is its .msg text followed, for every nested type, by
-a line of 80 ``=``, ``MSG: pkg/Type`` and that type's text; messages are CDR from
-rclpy.serialization; a Metadata record ``rosbag2`` carries the bag information. Chunks are small and
-flushed as they are written, and metadata.yaml is rewritten as the bag grows, so a recorder that is
-killed leaves a bag that is readable up to its last flushed chunk.
+A bag is a directory holding ``<name>_0.mcap``, ``<name>_1.mcap``, ... and ``metadata.yaml``
+(``rosbag2_bagfile_information``, version 9). Each MCAP file has profile ``ros2``; each type's schema
+(encoding ``ros2msg``) is its .msg text followed, for every nested type, by a line of 80 ``=``,
+``MSG: pkg/Type`` and that type's text; messages are CDR; every channel carries the metadata
+``offered_qos_profiles`` (the YAML text of the publishers' QoS list) and ``topic_type_hash`` (RIHS01);
+a finished file ends with a Metadata record ``rosbag2`` holding the bag information. In metadata.yaml
+rosbag2 jazzy reads ``offered_qos_profiles`` as a YAML *sequence* of profiles (rosbag2_storage
+``yaml.hpp``, ``qos.cpp``): history, depth, reliability, durability, deadline, lifespan, liveliness,
+liveliness_lease_duration, avoid_ros_namespace_conventions, policies as strings, durations as
+{sec, nsec}.
+
+Crash safety, as a recorder needs it: the open chunk is written out at least every
+``flush_interval_s`` (0.5 s), files are split by duration or size, and metadata.yaml is written only
+when a file is finished, so a killed recorder leaves finished files, one truncated file and no claim
+that the truncated one is complete. ``reindex`` rebuilds a valid file from every complete chunk of a
+truncated one and a true metadata.yaml, as ``ros2 bag reindex`` and ``mcap recover`` do; ``open_bag``
+does it for every reader of this project.
+
+Nothing in this module depends on ROS: messages arrive serialised, QoS profiles as dicts
+(``qos_profile``), type definitions and hashes from the ament share directories.
 """
+import json
+import os
 import re
+import shutil
+import struct
 import sys
+import tempfile
 import time
+import zlib
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
+from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
 
 PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
               "int64", "uint64", "string", "wstring"}
-CHUNK_SIZE = 64 * 1024
-METADATA_EVERY_S = 1.0
+METADATA_VERSION = 9
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+INFINITE = {"sec": 9223372036, "nsec": 854775807}
+"""RMW_DURATION_INFINITE as rosbag2 writes it: what an endpoint with no deadline or lifespan reports."""
+CHUNK_SIZE = 768 * 1024
+FLUSH_INTERVAL_S = 0.5
+
+
+def qos_profile(reliability="reliable", durability="volatile", depth=10, history="keep_last",
+                deadline=INFINITE, lifespan=INFINITE, liveliness="automatic", lease_duration=INFINITE,
+                avoid_ros_namespace_conventions=False):
+    """One offered QoS profile in rosbag2's metadata-version-9 form."""
+    return {"history": history, "depth": int(depth), "reliability": reliability, "durability": durability,
+            "deadline": dict(deadline), "lifespan": dict(lifespan), "liveliness": liveliness,
+            "liveliness_lease_duration": dict(lease_duration),
+            "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions)}
 
 
 def _share(package):
@@ -36,6 +76,17 @@ def _share(package):
 def _msg_text(full_type):
     package, kind, name = full_type.split("/")
     return (_share(package) / kind / f"{name}.msg").read_text()
+
+
+def type_hash(full_type):
+    """The RIHS01 type description hash of 'pkg/msg/Type', from the type description rosidl installs
+    beside the .msg file; '' when it is not installed."""
+    package, kind, name = full_type.split("/")
+    try:
+        hashes = json.loads((_share(package) / kind / f"{name}.json").read_text())["type_hashes"]
+    except (OSError, ValueError, KeyError):
+        return ""
+    return next((h["hash_string"] for h in hashes if h["type_name"] == full_type), "")
 
 
 def _dependencies(package, text):
@@ -74,111 +125,346 @@ def message_definition(full_type):
     return "\n".join(parts) + "\n"
 
 
-def type_name(msg):
-    """'pkg/msg/Type' of an rclpy message instance."""
-    module = type(msg).__module__.split(".")
-    return f"{module[0]}/{module[1]}/{type(msg).__name__}"
+@dataclass
+class _Topic:
+    name: str
+    type: str
+    qos: list
+    hash: str
+    count: int = 0
 
 
-class _Flushing:
-    """A file whose every write is flushed, so chunks reach the disk as soon as MCAP emits them."""
+@dataclass
+class _File:
+    path: str
+    count: int = 0
+    first: int = None
+    last: int = None
+    counts: dict = field(default_factory=dict)
 
-    def __init__(self, fh):
-        self.fh = fh
+    def add(self, topic, stamp_ns):
+        self.count += 1
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        self.first = stamp_ns if self.first is None else min(self.first, stamp_ns)
+        self.last = stamp_ns if self.last is None else max(self.last, stamp_ns)
 
-    def write(self, data):
-        n = self.fh.write(data)
-        self.fh.flush()
-        return n
 
-    def __getattr__(self, name):
-        return getattr(self.fh, name)
+def _bag_information(topics, files):
+    """The ``rosbag2_bagfile_information`` of a bag: topics {name: _Topic}, files [_File]."""
+    stamps = [t for f in files for t in (f.first, f.last) if t is not None]
+    start = min(stamps) if stamps else 0
+    return {"rosbag2_bagfile_information": {
+        "version": METADATA_VERSION,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": (max(stamps) - start) if stamps else 0},
+        "starting_time": {"nanoseconds_since_epoch": start},
+        "message_count": sum(f.count for f in files),
+        "topics_with_message_count": [
+            {"topic_metadata": {"name": t.name, "type": t.type, "serialization_format": "cdr",
+                                "offered_qos_profiles": t.qos, "type_description_hash": t.hash},
+             "message_count": sum(f.counts.get(t.name, 0) for f in files)} for t in topics.values()],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [f.path for f in files],
+        "files": [{"path": f.path, "starting_time": {"nanoseconds_since_epoch": f.first or 0},
+                   "duration": {"nanoseconds": (f.last - f.first) if f.first is not None else 0},
+                   "message_count": f.count} for f in files],
+        "custom_data": {},
+        "ros_distro": "jazzy",
+    }}
+
+
+def _dump(info):
+    return yaml.safe_dump(info, sort_keys=False)
 
 
 class BagWriter:
-    """Write serialised ROS 2 messages to a rosbag2 MCAP directory.
+    """Write serialised ROS 2 messages to a rosbag2 MCAP bag directory.
 
-    ``write(topic, msg, stamp_ns)`` registers topics as they first appear; ``close()`` finishes the file
-    (summary and index) and the final metadata.yaml.
+    ``add_topic`` declares a topic with its publishers' QoS (otherwise it is declared at its first
+    message with rosbag2's default offer); ``write`` takes a message, ``write_serialized`` CDR bytes.
+    ``max_duration_s`` / ``max_size_bytes`` (0: no limit) split the bag into files as rosbag2's
+    ``max_bag_duration`` / ``max_bag_size`` do. With ``atomic`` the bag is written as ``DIR.part``
+    and renamed to DIR by ``close``; used as a context manager, an exception removes it instead, so a
+    failed write leaves nothing that looks complete. Without ``atomic`` (a recorder) the files are
+    written in place and stay readable up to the last flush if the process dies. ``compress``: zstd
+    chunks (rosbag2's MCAP ``zstd_fast`` preset does the same) for bags that are kept; a recorder
+    writes uncompressed chunks, as rosbag2 does by default, for speed.
     """
 
-    def __init__(self, directory, qos=None):
-        from rclpy.serialization import serialize_message
-        self._serialize = serialize_message
+    def __init__(self, directory, max_duration_s=0.0, max_size_bytes=0, atomic=False,
+                 flush_interval_s=FLUSH_INTERVAL_S, compress=False):
         self.directory = Path(directory)
-        if self.directory.exists() and any(self.directory.iterdir()):
+        if self.directory.exists() and (not self.directory.is_dir() or any(self.directory.iterdir())):
             raise FileExistsError(f"bag directory {self.directory} exists and is not empty")
-        self.directory.mkdir(parents=True, exist_ok=True)
-        self.file_name = f"{self.directory.name}_0.mcap"
-        self._fh = open(self.directory / self.file_name, "wb")
-        # Uncompressed chunks, as rosbag2 writes by default: recording speed before file size.
-        self._writer = Writer(_Flushing(self._fh), chunk_size=CHUNK_SIZE, compression=CompressionType.NONE)
+        self._target = self.directory
+        if atomic:
+            self.directory = self.directory.with_name(self.directory.name + ".part")
+            shutil.rmtree(self.directory, ignore_errors=True)
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OSError(f"cannot create bag directory {self._target} ({exc.strerror})") from None
+        self.max_duration_ns = int(max_duration_s * 1e9)
+        self.max_size_bytes = int(max_size_bytes)
+        self.flush_interval_s = flush_interval_s
+        self._compression = CompressionType.ZSTD if compress else CompressionType.NONE
+        self.topics, self.files = {}, []
+        self._serialize = None
+        self._writer = None
+        self._open_file()
+
+    def _open_file(self):
+        name = f"{self._target.name}_{len(self.files)}.mcap"
+        self._fh = open(self.directory / name, "wb")
+        self._writer = Writer(self._fh, chunk_size=CHUNK_SIZE, compression=self._compression)
         self._writer.start(profile="ros2", library="rocket_sim")
-        self._schemas, self._channels, self._counts, self._types = {}, {}, {}, {}
-        self._qos = qos or {}
-        self._first = self._last = None
-        self._last_meta = 0.0
-        self._write_metadata()
+        self._schemas, self._channels = {}, {}
+        self.files.append(_File(name))
+        self._flushed = time.monotonic()
 
-    def write(self, topic, msg, stamp_ns):
-        self.write_serialized(topic, type_name(msg), self._serialize(msg), stamp_ns)
-
-    def write_serialized(self, topic, full_type, data, stamp_ns):
-        """Write CDR bytes of type ``full_type`` ('pkg/msg/Type'), as a recorder receives them."""
-        if topic not in self._channels:
-            if full_type not in self._schemas:
-                self._schemas[full_type] = self._writer.register_schema(
-                    name=full_type, encoding="ros2msg", data=message_definition(full_type).encode())
-            self._channels[topic] = self._writer.register_channel(
-                topic=topic, message_encoding="cdr", schema_id=self._schemas[full_type],
-                metadata={"offered_qos_profiles": self._qos.get(topic, "")})
-            self._counts[topic], self._types[topic] = 0, full_type
-        stamp_ns = int(stamp_ns)
-        self._writer.add_message(self._channels[topic], log_time=stamp_ns, data=data, publish_time=stamp_ns,
-                                 sequence=self._counts[topic])
-        self._counts[topic] += 1
-        self._first = stamp_ns if self._first is None else min(self._first, stamp_ns)
-        self._last = stamp_ns if self._last is None else max(self._last, stamp_ns)
-        if time.monotonic() - self._last_meta > METADATA_EVERY_S:
-            self._write_metadata()
-
-    def info(self):
-        start = self._first or 0
-        duration = (self._last - self._first) if self._first is not None else 0
-        total = sum(self._counts.values())
-        return {"rosbag2_bagfile_information": {
-            "version": 9,
-            "storage_identifier": "mcap",
-            "duration": {"nanoseconds": duration},
-            "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": total,
-            "topics_with_message_count": [
-                {"topic_metadata": {"name": topic, "type": self._types[topic], "serialization_format": "cdr",
-                                    "offered_qos_profiles": self._qos.get(topic, ""), "type_description_hash": ""},
-                 "message_count": count} for topic, count in self._counts.items()],
-            "compression_format": "",
-            "compression_mode": "",
-            "relative_file_paths": [self.file_name],
-            "files": [{"path": self.file_name, "starting_time": {"nanoseconds_since_epoch": start},
-                       "duration": {"nanoseconds": duration}, "message_count": total}],
-            "custom_data": {},
-            "ros_distro": "jazzy",
-        }}
-
-    def _write_metadata(self):
-        write_text(self.directory / "metadata.yaml", yaml.safe_dump(self.info(), sort_keys=False))
-        self._last_meta = time.monotonic()
-
-    def close(self):
-        info = self.info()
-        self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(info, sort_keys=False)})
+    def _finish_file(self):
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": _dump(self.information())})
         self._writer.finish()
         self._fh.close()
-        self._write_metadata()
+
+    def add_topic(self, topic, full_type, qos=None):
+        """Declare ``topic`` of type 'pkg/msg/Type' with its offered QoS profiles (list of
+        ``qos_profile`` dicts)."""
+        if topic not in self.topics:
+            self.topics[topic] = _Topic(topic, full_type, list(qos or [qos_profile()]), type_hash(full_type))
+
+    def _channel(self, topic):
+        if topic not in self._channels:
+            t = self.topics[topic]
+            if t.type not in self._schemas:
+                self._schemas[t.type] = self._writer.register_schema(
+                    name=t.type, encoding="ros2msg", data=message_definition(t.type).encode())
+            self._channels[topic] = self._writer.register_channel(
+                topic=topic, message_encoding="cdr", schema_id=self._schemas[t.type],
+                metadata={"offered_qos_profiles": yaml.safe_dump(t.qos, sort_keys=False) if t.qos else "",
+                          "topic_type_hash": t.hash})
+        return self._channels[topic]
+
+    def write(self, topic, msg, stamp_ns):
+        if self._serialize is None:
+            from rclpy.serialization import serialize_message
+            self._serialize = serialize_message
+        module = type(msg).__module__.split(".")
+        self.write_serialized(topic, f"{module[0]}/{module[1]}/{type(msg).__name__}", self._serialize(msg), stamp_ns)
+
+    def write_serialized(self, topic, full_type, data, stamp_ns):
+        """Write CDR bytes of type ``full_type`` ('pkg/msg/Type') with log time ``stamp_ns``."""
+        stamp_ns = int(stamp_ns)
+        if stamp_ns < 0:
+            raise ValueError(f"{topic}: a bag time cannot be negative ({stamp_ns} ns)")
+        self.add_topic(topic, full_type)
+        current = self.files[-1]
+        if current.count and (
+                (self.max_duration_ns and stamp_ns - current.first >= self.max_duration_ns)
+                or (self.max_size_bytes and self._fh.tell() >= self.max_size_bytes)):
+            self._finish_file()
+            self._open_file()
+            self._write_metadata()
+            current = self.files[-1]
+        t = self.topics[topic]
+        self._writer.add_message(self._channel(topic), log_time=stamp_ns, data=data, publish_time=stamp_ns,
+                                 sequence=t.count)
+        t.count += 1
+        current.add(topic, stamp_ns)
+        if self.flush_interval_s and time.monotonic() - self._flushed > self.flush_interval_s:
+            self.flush()
+
+    def flush(self):
+        """Write the open chunk and push it to the disk."""
+        self._writer.flush()
+        self._fh.flush()
+        self._flushed = time.monotonic()
+
+    def information(self):
+        return _bag_information(self.topics, self.files)
+
+    def _write_metadata(self):
+        write_text(self.directory / "metadata.yaml", _dump(self.information()))
+
+    def close(self):
+        """Finish the open file and write metadata.yaml; returns the bag directory."""
+        if self._writer is not None:
+            self._finish_file()
+            self._writer = None
+            self._write_metadata()
+            if self.directory != self._target:
+                self.directory.rename(self._target)
+                self.directory = self._target
         return self.directory
+
+    def abort(self):
+        """Stop writing; an atomic bag is removed, a recorder's bag is left for ``reindex``."""
+        if self._writer is not None:
+            self._fh.close()
+            self._writer = None
+            if self.directory != self._target:
+                shutil.rmtree(self.directory, ignore_errors=True)
 
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, kind, *_):
+        if kind is None:
+            self.close()
+        else:
+            self.abort()
+
+
+# Reading, checking and repairing.
+
+READ_ERRORS = (McapError, EOFError, struct.error, ValueError, zlib.error, KeyError, OSError)
+
+
+def _file_complete(path):
+    """True if the MCAP file ends with its footer and summary (it was finished)."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            if fh.tell() < 2 * len(MCAP_MAGIC):
+                return False
+            fh.seek(-len(MCAP_MAGIC), os.SEEK_END)
+            if fh.read() != MCAP_MAGIC:
+                return False
+            fh.seek(0)
+            return make_reader(fh).get_summary() is not None
+    except READ_ERRORS:
+        return False
+
+
+def _topic_of(channel, schema_name, topics):
+    if channel.topic not in topics:
+        qos = yaml.safe_load(channel.metadata.get("offered_qos_profiles") or "[]") or []
+        topics[channel.topic] = _Topic(channel.topic, schema_name, qos, channel.metadata.get("topic_type_hash", ""))
+
+
+def _recover(path, out, topics, file_info, information):
+    """Copy every complete record of the (truncated) MCAP file ``path`` into a new file ``out``,
+    counting its messages in ``file_info``; the new file ends with the rosbag2 record of
+    ``information()``."""
+    with open(path, "rb") as fh, open(out, "wb") as dst:
+        writer = Writer(dst, chunk_size=CHUNK_SIZE, compression=CompressionType.NONE)
+        writer.start(profile="ros2", library="rocket_sim reindex")
+        schemas, channels, names = {}, {}, {}
+        try:
+            for record in StreamReader(fh, skip_magic=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = writer.register_schema(record.name, record.encoding, record.data)
+                    names[record.id] = record.name
+                elif isinstance(record, Channel) and record.schema_id in schemas:
+                    channels[record.id] = (writer.register_channel(record.topic, record.message_encoding,
+                                                                   schemas[record.schema_id], record.metadata),
+                                           record.topic)
+                    _topic_of(record, names[record.schema_id], topics)
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    channel, topic = channels[record.channel_id]
+                    writer.add_message(channel, record.log_time, record.data, record.publish_time, record.sequence)
+                    file_info.add(topic, record.log_time)
+        except READ_ERRORS:
+            pass  # the end of what was written before the process died
+        writer.add_metadata("rosbag2", {"serialized_metadata": _dump(information())})
+        writer.finish()
+
+
+def _scan(path, topics, file_info):
+    """Topics and per-file counts of a complete MCAP file."""
+    with open(path, "rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        stats = summary.statistics
+        for channel in summary.channels.values():
+            schema = summary.schemas.get(channel.schema_id)
+            _topic_of(channel, schema.name if schema else "", topics)
+            count = stats.channel_message_counts.get(channel.id, 0) if stats else 0
+            if count:
+                file_info.counts[channel.topic] = file_info.counts.get(channel.topic, 0) + count
+        if stats and stats.message_count:
+            file_info.count = stats.message_count
+            file_info.first, file_info.last = stats.message_start_time, stats.message_end_time
+
+
+def _file_index(path):
+    match = re.search(r"_(\d+)\.mcap$", path.name)
+    return (int(match.group(1)) if match else 0, path.name)
+
+
+@dataclass
+class ReindexReport:
+    directory: Path
+    files: list
+    messages: int
+    repaired: list
+    """Names of the files that were truncated and rebuilt."""
+
+    def __str__(self):
+        repaired = f", rebuilt {', '.join(self.repaired)} from its complete chunks" if self.repaired else ""
+        return f"{self.directory}: {len(self.files)} file(s), {self.messages} messages{repaired}"
+
+
+def reindex(directory):
+    """Make ``directory`` a complete bag again: rebuild every truncated MCAP file from its complete
+    records and write a metadata.yaml that describes the files as they are."""
+    directory = Path(directory)
+    paths = sorted(directory.glob("*.mcap"), key=_file_index)
+    if not paths:
+        raise InputError(directory, "", "not a bag: no .mcap file in it")
+    complete = [_file_complete(p) for p in paths]
+    topics, files = {}, [_File(p.name) for p in paths]
+    for path, info, done in zip(paths, files, complete):
+        if done:
+            _scan(path, topics, info)
+    for path, info, done in zip(paths, files, complete):
+        if not done:
+            tmp = path.with_name(path.name + ".reindex")
+            _recover(path, tmp, topics, info, lambda: _bag_information(topics, files))
+            tmp.replace(path)
+    repaired = [p.name for p, done in zip(paths, complete) if not done]
+    write_text(directory / "metadata.yaml", _dump(_bag_information(topics, files)))
+    return ReindexReport(directory, [f.path for f in files], sum(f.count for f in files), repaired)
+
+
+def bag_problem(directory):
+    """Why ``directory`` is not a complete bag, or None if it is one."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        return "not a directory"
+    paths = sorted(directory.glob("*.mcap"), key=_file_index)
+    if not paths:
+        return "no .mcap file in it"
+    try:
+        info = yaml.safe_load((directory / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        listed = set(info["relative_file_paths"])
+    except (OSError, yaml.YAMLError, TypeError, KeyError):
+        return "metadata.yaml is missing or unreadable"
+    if listed != {p.name for p in paths}:
+        return "metadata.yaml does not list the bag's files"
+    broken = [p.name for p in paths if not _file_complete(p)]
+    if broken:
+        return f"{', '.join(broken)} did not end (the recorder stopped without closing it)"
+    return None
+
+
+def open_bag(directory, warn=None):
+    """``directory`` as a readable bag: complete bags as they are; an incomplete one (a recorder that
+    was killed) is reindexed in place, or into a temporary copy if it cannot be written, with a warning
+    through ``warn``. InputError if it is no bag at all."""
+    directory = Path(directory)
+    problem = bag_problem(directory)
+    if problem is None:
+        return directory
+    if problem in ("not a directory", "no .mcap file in it"):
+        raise InputError(directory, "", f"not a bag: {problem}")
+    target = directory
+    if not os.access(directory, os.W_OK):
+        target = Path(tempfile.mkdtemp(prefix="rocket_sim_reindex_")) / directory.name
+        shutil.copytree(directory, target)
+    report = reindex(target)
+    (warn or (lambda text: print(text, file=sys.stderr)))(
+        f"warning: {directory}: {problem}; reindexed{'' if target == directory else ' into ' + str(target)}: "
+        f"{report.messages} messages kept")
+    return target

@@ -6,17 +6,11 @@ from pathlib import Path
 
 from rosgraph_msgs.msg import Clock
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
-from sensor_msgs.msg import FluidPressure, Imu
-from std_msgs.msg import Float64
 
 from rocket_sim.io.logs import load_log
-from rocket_sim.ros.log_bag import bag_to_log, log_messages
-from rocket_sim.ros.messages import stamp
+from rocket_sim.ros.log_bag import AVIONICS_TYPES, REPLAY_QOS, bag_to_log, log_messages
+from rocket_sim.ros.messages import EVENTS_QOS, stamp
 from rocket_sim.ros.params import NodeParameterError, declare, run_node
-from rocket_sim_msgs.msg import FlightEvent
-
-TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
 
 
 class AvionicsReplay(Node):
@@ -38,8 +32,9 @@ class AvionicsReplay(Node):
         for warning in self.log.warnings:
             self.get_logger().warn(warning)
         self.p = p
-        self.clock = self.create_publisher(Clock, "/clock", 50)
-        self.streams = {topic: self.create_publisher(kind, topic, QoSProfile(depth=200)) for topic, kind in TYPES.items()}
+        self.clock = self.create_publisher(Clock, "/clock", REPLAY_QOS)
+        self.streams = {topic: self.create_publisher(kind, topic, EVENTS_QOS if topic == "/flight_events" else REPLAY_QOS)
+                        for topic, kind in AVIONICS_TYPES.items()}
 
     def replay(self):
         wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
@@ -52,7 +47,7 @@ class AvionicsReplay(Node):
                 delay = start + (t - t0) / rate - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
-            self.clock.publish(Clock(clock=stamp(max(t, 0.0))))
+            self.clock.publish(Clock(clock=stamp(t)))
             self.streams[topic].publish(msg)
         self.get_logger().info(f"replayed {len(messages)} messages of {self.log.source}")
         return True

@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.duration import Duration
 from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
@@ -18,18 +18,12 @@ from rocket_sim.flight.scenarios import SCENARIOS, fly
 from rocket_sim.flight.telemetry import sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
-from rocket_sim.ros.messages import TOPICS, event_message, geodetic, telemetry_messages
+from rocket_sim.ros.messages import (EVENTS_QOS, LATCHED, TELEMETRY_TYPES, TOPICS, event_message, geodetic, telemetry_qos,
+                                     telemetry_streams)
 from rocket_sim.ros.params import NodeParameterError, declare, run_node
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
-from geometry_msgs.msg import PoseStamped, TwistStamped
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
-TYPES = {"clock": Clock, "pose": PoseStamped, "twist": TwistStamped, "odom": Odometry, "imu": Imu,
-         "pressure": FluidPressure, "navsat": NavSatFix}
-
+ACK_TIMEOUT_S = 10.0
 
 class FlightSim(Node):
     def __init__(self):
@@ -60,8 +54,9 @@ class FlightSim(Node):
             raise NodeParameterError(f"scenario '{p['scenario']}' is not one of {', '.join(SCENARIOS)}")
         self.p = p
         self.config = load_rocket(p["rocket"] or default_rocket_path())
-        self.streams = {key: self.create_publisher(kind, TOPICS[key], 50) for key, kind in TYPES.items()}
-        self.events = self.create_publisher(FlightEvent, TOPICS["events"], QoSProfile(depth=50))
+        qos = telemetry_qos(p["publish_rate"])
+        self.streams = {key: self.create_publisher(kind, TOPICS[key], qos) for key, kind in TELEMETRY_TYPES.items()}
+        self.events = self.create_publisher(FlightEvent, TOPICS["events"], EVENTS_QOS)
         self.forecast = None
         self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
         self.create_service(Trigger, "~/fly", self._on_fly)
@@ -111,28 +106,39 @@ class FlightSim(Node):
             noise = (np.random.default_rng(p["noise_seed"]), p["accel_noise"], np.asarray(p["accel_bias"], float),
                      p["gyro_noise"])
         samples = list(sample(result, p["publish_rate"]))
-        fixes = list(zip(*geodetic([s.position for s in samples], self.config.site)))
+        # Serialised once, before the clock starts: publishing is then a byte copy per message.
+        streams = telemetry_streams(samples, geodetic([s.position for s in samples], self.config.site), frames, noise)
+        times = [s.t for s in samples]
         events = sorted(result.bodies[result.main].events, key=lambda e: e.t)
         rtf, k = p["real_time_factor"], 0
-        start_wall, t0 = time.monotonic(), samples[0].t
+        start_wall, t0 = time.monotonic(), times[0]
         last = None
-        for s, fix in zip(samples, fixes):
+        for i, t in enumerate(times):
             if rtf > 0:
-                due = start_wall + (s.t - t0) / rtf
-                delay = due - time.monotonic()
+                delay = start_wall + (t - t0) / rtf - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
                 now = time.monotonic()
                 if last is not None:
                     self.jitter.append(now - last - 1.0 / (p["publish_rate"] * rtf))
                 last = now
-            while k < len(events) and events[k].t <= s.t:
+            while k < len(events) and events[k].t <= t:
                 self.events.publish(event_message(events[k], frames[0]))
                 k += 1
-            for key, msg in telemetry_messages(s, fix, frames, noise).items():
-                self.streams[key].publish(msg)
+            for key, publisher in self.streams.items():
+                publisher.publish(streams[key][i])
         for event in events[k:]:
             self.events.publish(event_message(event, frames[0]))
+        wall = time.monotonic() - start_wall
+        reached = (times[-1] - t0) / wall if wall > 0 else float("inf")
+        if rtf > 0 and reached < 0.95 * rtf:
+            self.get_logger().warn(f"real_time_factor {rtf:g} asked, {reached:.1f} reached: this machine cannot "
+                                   f"publish {len(self.streams)} topics at {p['publish_rate']:g} Hz that fast")
+        self.get_logger().info(f"published {len(times)} samples of {times[-1] - t0:.1f} s in {wall:.2f} s "
+                               f"({reached:.1f}x real time)")
+        # Reliable delivery: stay until every subscriber has every message (a recorder that fell behind).
+        for publisher in [*self.streams.values(), self.events]:
+            publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
 
     def _on_fly(self, request, response):
         if self._busy.locked():

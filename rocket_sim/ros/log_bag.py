@@ -2,28 +2,39 @@
 
 Topics: /imu/data (sensor_msgs/Imu: specific force on body axes, rates; NaN where an axis is not
 recorded), /pressure (sensor_msgs/FluidPressure), /altitude (std_msgs/Float64, m above the pad),
-/flight_events (the detected launch and apogee). Times are stamped from the detected launch
-(t = 0 at launch), so a log and a simulation line up in a bag viewer.
+/flight_events (the detected launch and apogee). The clock starts at the log's first sample (a ROS
+time is never negative, and a log records the pad before the launch), and a bag's log time is each
+message's header stamp.
 """
 import numpy as np
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Float64
 
 from rocket_sim.flight.result import FlightEvent as Event
-from rocket_sim.io.bag import BagWriter
+from rocket_sim.io.bag import BagWriter, open_bag
+from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.flight_log import FlightLog
-from rocket_sim.ros.messages import event_message, header
+from rocket_sim.ros.messages import EVENTS_QOS, event_message, header, offered_qos, type_name
+from rocket_sim_msgs.msg import FlightEvent
+
+REPLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
 
 def log_messages(log, frame="base_link", world="map"):
-    """Time-ordered (t since launch, topic, message) of a FlightLog."""
-    launch = log.launch_time if log.specific_force is not None else 0.0
+    """Time-ordered (t, topic, message) of a FlightLog, t from its first sample."""
+    firsts = [a[0] for a in (log.accel_time, log.baro_time) if a is not None and len(a)]
+    if not firsts:
+        raise ValueError("the log has no samples")
+    start = min(firsts)
+    launch = (log.launch_time if log.specific_force is not None else start) - start
     out = []
     if log.specific_force is not None:
         gyro = None
         if log.angular_rate is not None:
             gyro = np.stack([np.interp(log.accel_time, log.gyro_time, log.angular_rate[:, k]) for k in range(3)], 1)
         for k, t in enumerate(log.accel_time):
-            imu = Imu(header=header(t - launch, frame))
+            imu = Imu(header=header(t - start, frame))
             f = log.specific_force[k]
             imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = (float(v) for v in f)
             imu.orientation_covariance[0] = -1.0  # orientation not measured (REP 145)
@@ -31,34 +42,36 @@ def log_messages(log, frame="base_link", world="map"):
                 imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = (float(v) for v in gyro[k])
             else:
                 imu.angular_velocity_covariance[0] = -1.0
-            out.append((t - launch, "/imu/data", imu))
+            out.append((t - start, "/imu/data", imu))
     if log.baro_time is not None:
         for k, t in enumerate(log.baro_time):
             if log.pressure is not None:
-                out.append((t - launch, "/pressure", FluidPressure(header=header(t - launch, frame),
+                out.append((t - start, "/pressure", FluidPressure(header=header(t - start, frame),
                                                                     fluid_pressure=float(log.pressure[k]))))
             if log.altitude is not None:
-                out.append((t - launch, "/altitude", Float64(data=float(log.altitude[k]))))
-    events = [Event("liftoff", 0.0, np.zeros(3), np.zeros(3), "rocket")]
+                out.append((t - start, "/altitude", Float64(data=float(log.altitude[k]))))
+    events = [Event("liftoff", launch, np.zeros(3), np.zeros(3), "rocket")]
     if log.altitude is not None:
         t_apogee, apogee = log.apogee()
-        events.append(Event("apogee", t_apogee - launch, np.array([0.0, 0.0, apogee]), np.zeros(3), "rocket"))
+        events.append(Event("apogee", t_apogee - start, np.array([0.0, 0.0, apogee]), np.zeros(3), "rocket"))
     out += [(e.t, "/flight_events", event_message(e, world)) for e in events]
     out.sort(key=lambda item: item[0])
     return out
 
 
 def log_to_bag(log, directory):
-    with BagWriter(directory) as bag:
-        for t, topic, msg in log_messages(log):
-            # Bags hold unsigned nanoseconds: the recording starts at its first sample.
-            bag.write(topic, msg, max(0.0, t - _start(log)) * 1e9)
-    return directory
-
-
-def _start(log):
-    firsts = [a[0] for a in (log.accel_time, log.baro_time) if a is not None]
-    return min(firsts) - (log.launch_time if log.specific_force is not None else 0.0)
+    """Write a FlightLog as a bag; the messages are all made before the bag is, and a failed write
+    leaves no bag."""
+    try:
+        messages = log_messages(log)
+    except ValueError as exc:
+        raise InputError(log.source, "", f"cannot make a bag of this log: {exc}") from None
+    with BagWriter(directory, atomic=True, compress=True) as bag:
+        for topic, kind in AVIONICS_TYPES.items():
+            bag.add_topic(topic, type_name(kind), [offered_qos(EVENTS_QOS if kind is FlightEvent else REPLAY_QOS)])
+        for t, topic, msg in messages:
+            bag.write(topic, msg, round(t * 1e9))
+    return bag.directory
 
 
 def bag_to_log(directory):
@@ -67,7 +80,7 @@ def bag_to_log(directory):
     from rosbags.typesys import Stores, get_typestore
     store = get_typestore(Stores.ROS2_JAZZY)
     accel_t, accel, gyro, baro_t, pressure, alt_t, altitude = [], [], [], [], [], [], []
-    with Reader(directory) as reader:
+    with Reader(open_bag(directory)) as reader:
         for conn, stamp, raw in reader.messages():
             if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose"):
                 continue
@@ -88,7 +101,7 @@ def bag_to_log(directory):
                 alt_t.append(t)
                 altitude.append(msg.pose.position.z)
     if not accel_t and not alt_t:
-        raise ValueError(f"{directory}: no /imu/data, /altitude or /pose messages")
+        raise InputError(directory, "", "no /imu/data, /altitude or /pose messages in the bag")
     arr = np.array
     times = arr(alt_t) if alt_t else arr(baro_t)
     return FlightLog(str(directory), arr(accel_t) if accel_t else None, arr(accel) if accel else None,

@@ -6,15 +6,20 @@ aligned with map). The IMU reports specific force (REP 145: +9.81 m/s^2 along th
 """
 import numpy as np
 import pymap3d
+import math
+
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, Quaternion, TwistStamped, Vector3
 from nav_msgs.msg import Odometry
+from rclpy.qos import DurabilityPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.io.bag import INFINITE, qos_profile
+from rocket_sim.ros.cdr import Encoder
 from rocket_sim_msgs.msg import Ellipse, FlightEvent, LandingStatistics, WindProfile
 
 EVENT_KINDS = {"liftoff": FlightEvent.LAUNCH, "tower_clear": FlightEvent.TOWER_CLEAR, "burnout": FlightEvent.BURNOUT,
@@ -23,9 +28,50 @@ EVENT_KINDS = {"liftoff": FlightEvent.LAUNCH, "tower_clear": FlightEvent.TOWER_C
                "landed": FlightEvent.LANDED}
 
 
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+"""Data a late subscriber must still get: the forecast, Monte Carlo results."""
+EVENTS_QOS = QoSProfile(depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+"""Flight events: a ground station that joins after liftoff still learns of every event of the flight."""
+BACKLOG_S = 120.0
+"""Telemetry a publisher keeps until every reliable subscriber has it: a recorder that falls behind
+at 50x real time catches up instead of losing samples."""
+
+
+def telemetry_qos(rate_hz):
+    return QoSProfile(depth=max(100, math.ceil(rate_hz * BACKLOG_S)), reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _duration(d):
+    ns = d.nanoseconds
+    if ns <= 0:  # unspecified: the middleware reports it as infinite
+        return dict(INFINITE)
+    return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+
+def offered_qos(profile):
+    """rosbag2's record (``rocket_sim.io.bag.qos_profile``) of an rclpy QoSProfile as offered."""
+    # A publisher left at the system default offers (and the graph reports) automatic liveliness.
+    liveliness = "automatic" if profile.liveliness == LivelinessPolicy.SYSTEM_DEFAULT else profile.liveliness.short_key
+    return qos_profile(reliability=profile.reliability.short_key, durability=profile.durability.short_key,
+                       depth=profile.depth, history=profile.history.short_key, deadline=_duration(profile.deadline),
+                       lifespan=_duration(profile.lifespan), liveliness=liveliness,
+                       lease_duration=_duration(profile.liveliness_lease_duration),
+                       avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions)
+
+
+def stamp_parts(t):
+    """(sec, nanosec) of times ``t`` (s, scalar or array), rounded to the nanosecond; a ROS time is
+    never negative (rclpy refuses it), so neither may ``t`` be."""
+    ns = np.round(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
+    if np.any(ns < 0):
+        raise ValueError(f"a ROS time cannot be negative (got {float(np.min(t)):g} s)")
+    return ns // 1_000_000_000, ns % 1_000_000_000
+
+
 def stamp(t):
-    sec = int(np.floor(t))
-    return Time(sec=sec, nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000)
+    sec, nanosec = stamp_parts(t)
+    return Time(sec=int(sec), nanosec=int(nanosec))
 
 
 def header(t, frame):
@@ -50,47 +96,61 @@ def geodetic(positions, site):
     return pymap3d.enu2geodetic(p[:, 0], p[:, 1], p[:, 2], site.latitude, site.longitude, site.altitude)
 
 
-def telemetry_messages(sample, fix_position, frames, imu_noise=None):
-    """{topic key: message} for one telemetry Sample. ``fix_position``: its (latitude, longitude,
-    altitude); ``frames``: (map, base_link, imu frame); ``imu_noise``: (rng, accel sd, accel bias (3,),
-    gyro sd) or None."""
+def _xyz(prefix, v):
+    return {f"{prefix}.x": v[0], f"{prefix}.y": v[1], f"{prefix}.z": v[2]}
+
+
+def _xyzw(prefix, q):
+    return {f"{prefix}.w": q[0], f"{prefix}.x": q[1], f"{prefix}.y": q[2], f"{prefix}.z": q[3]}
+
+
+def _stamped(prefix, sec, nanosec):
+    return {f"{prefix}.sec": sec, f"{prefix}.nanosec": nanosec}
+
+
+def telemetry_streams(samples, fixes, frames, imu_noise=None):
+    """{topic key: [CDR bytes]} of telemetry Samples, one message per sample and topic.
+
+    ``fixes``: (latitude, longitude, altitude) arrays of the samples; ``frames``: (map, base_link, imu
+    frame); ``imu_noise``: (rng, accel sd, accel bias (3,), gyro sd) or None.
+    """
     world, body, imu_frame = frames
-    # One header per frame, shared by this sample's messages (they are serialised, never mutated).
-    h_world, h_body = header(sample.t, world), header(sample.t, body)
-    h_imu = h_body if imu_frame == body else header(sample.t, imu_frame)
-    r = quat.rotation_matrix(*sample.quaternion.tolist())
-    pose = Pose(position=_point(sample.position), orientation=_quaternion(sample.quaternion))
-    omega_world = quat.rotate(r, *sample.omega_body.tolist())
-    twist = TwistStamped(header=h_world)
-    twist.twist.linear, twist.twist.angular = _vector(sample.velocity), _vector(omega_world)
-    odom = Odometry(header=h_world, child_frame_id=body)
-    odom.pose.pose = pose
-    # nav_msgs/Odometry: the twist is in the child frame.
-    odom.twist.twist.linear = _vector(quat.rotate_inverse(r, *sample.velocity.tolist()))
-    odom.twist.twist.angular = _vector(sample.omega_body)
-    accel, gyro = sample.specific_force_body, sample.omega_body
+    t = np.array([s.t for s in samples])
+    p, v = np.array([s.position for s in samples]).T, np.array([s.velocity for s in samples]).T
+    q, w = np.array([s.quaternion for s in samples]).T, np.array([s.omega_body for s in samples]).T
+    accel, gyro = np.array([s.specific_force_body for s in samples]).T, w
+    r = quat.rotation_matrix(*q)
+    imu = Imu(header=Header(frame_id=imu_frame))
     if imu_noise is not None:
         rng, accel_sd, bias, gyro_sd = imu_noise
-        accel = accel + bias + rng.normal(0.0, accel_sd, 3)
-        gyro = gyro + rng.normal(0.0, gyro_sd, 3)
-    imu = Imu(header=h_imu, orientation=pose.orientation,
-              angular_velocity=_vector(gyro), linear_acceleration=_vector(accel))
-    if imu_noise is not None:
-        imu.linear_acceleration_covariance = list(np.diag([imu_noise[1] ** 2] * 3).ravel())
-        imu.angular_velocity_covariance = list(np.diag([imu_noise[3] ** 2] * 3).ravel())
-    lat, lon, alt = fix_position
-    fix = NavSatFix(header=h_body, latitude=float(lat), longitude=float(lon), altitude=float(alt))
+        # Per sample three accelerometer then three gyro draws, as a sensor reads them.
+        noise = rng.standard_normal((t.size, 6)).T
+        accel = accel + np.asarray(bias, dtype=float)[:, None] + accel_sd * noise[:3]
+        gyro = gyro + gyro_sd * noise[3:]
+        imu.linear_acceleration_covariance = list(np.diag([accel_sd ** 2] * 3).ravel())
+        imu.angular_velocity_covariance = list(np.diag([gyro_sd ** 2] * 3).ravel())
+    fix = NavSatFix(header=Header(frame_id=body), position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
     fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
-    fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
-    return {
-        "clock": Clock(clock=h_world.stamp),
-        "pose": PoseStamped(header=h_world, pose=pose),
-        "twist": twist,
-        "odom": odom,
-        "imu": imu,
-        "pressure": FluidPressure(header=h_body, fluid_pressure=float(sample.pressure)),
-        "navsat": fix,
+    sec, nanosec = stamp_parts(t)
+    header_stamp = _stamped("header.stamp", sec, nanosec)
+    pose = {**_xyz("position", p), **_xyzw("orientation", q)}
+    # nav_msgs/Odometry: the twist is in the child frame.
+    streams = {
+        "clock": (Clock(), _stamped("clock", sec, nanosec)),
+        "pose": (PoseStamped(header=Header(frame_id=world)),
+                 {**header_stamp, **{f"pose.{k}": a for k, a in pose.items()}}),
+        "twist": (TwistStamped(header=Header(frame_id=world)),
+                  {**header_stamp, **_xyz("twist.linear", v), **_xyz("twist.angular", quat.rotate(r, *w))}),
+        "odom": (Odometry(header=Header(frame_id=world), child_frame_id=body),
+                 {**header_stamp, **{f"pose.pose.{k}": a for k, a in pose.items()},
+                  **_xyz("twist.twist.linear", quat.rotate_inverse(r, *v)), **_xyz("twist.twist.angular", w)}),
+        "imu": (imu, {**header_stamp, **_xyzw("orientation", q), **_xyz("angular_velocity", gyro),
+                      **_xyz("linear_acceleration", accel)}),
+        "pressure": (FluidPressure(header=Header(frame_id=body)),
+                     {**header_stamp, "fluid_pressure": np.array([s.pressure for s in samples])}),
+        "navsat": (fix, {**header_stamp, "latitude": fixes[0], "longitude": fixes[1], "altitude": fixes[2]}),
     }
+    return {key: Encoder(template, list(columns)).encode(columns) for key, (template, columns) in streams.items()}
 
 
 def event_message(event, world):
@@ -158,6 +218,13 @@ def landing_markers(points, mean, cov, t, world):
 TOPICS = {"clock": "/clock", "pose": "pose", "twist": "twist", "odom": "odom", "imu": "imu/data",
           "pressure": "pressure", "navsat": "navsat/fix", "events": "flight_events"}
 """Topic of each telemetry stream; relative names resolve in the node's namespace (``/`` by default)."""
+TELEMETRY_TYPES = {"clock": Clock, "pose": PoseStamped, "twist": TwistStamped, "odom": Odometry, "imu": Imu,
+                   "pressure": FluidPressure, "navsat": NavSatFix}
+
+
+def type_name(kind):
+    """'pkg/msg/Type' of a message class."""
+    return f"{kind.__module__.split('.')[0]}/msg/{kind.__name__}"
 
 
 def absolute(topic):

@@ -18,8 +18,7 @@ from visualization_msgs.msg import MarkerArray
 
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.ros.flight_sim import LATCHED
-from rocket_sim.ros.messages import landing_markers, landing_poses, statistics_message
+from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, statistics_message
 from rocket_sim.ros.params import NodeParameterError, declare, run_node
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas

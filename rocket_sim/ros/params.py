@@ -6,7 +6,7 @@ import threading
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import ScenarioError
@@ -39,18 +39,24 @@ def declare(node, spec):
     return values
 
 
-def run_node(node_class, work=None, args=None, threads=4):
-    """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
-    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
-    ``threads`` = 1 spins single-threaded, which handles high message rates best."""
-    rclpy.init(args=sys.argv if args is None else args)
+def start_node(node_class):
+    """The node, or None (logged as one line, rclpy shut down) if its parameters or input are bad."""
     try:
-        node = node_class()
+        return node_class()
     except BAD_INPUT as exc:
         rclpy.logging.get_logger(node_class.__name__).error(f"cannot start: {exc}")
         rclpy.try_shutdown()
+        return None
+
+
+def run_node(node_class, work=None, args=None):
+    """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
+    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input."""
+    rclpy.init(args=sys.argv if args is None else args)
+    node = start_node(node_class)
+    if node is None:
         return 2
-    executor = SingleThreadedExecutor() if threads == 1 else MultiThreadedExecutor(num_threads=threads)
+    executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     status = [0]
 

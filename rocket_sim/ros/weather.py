@@ -12,8 +12,7 @@ from rclpy.node import Node
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.profile import default_forecast_path, load_forecast
 from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
-from rocket_sim.ros.flight_sim import LATCHED
-from rocket_sim.ros.messages import wind_profile_message
+from rocket_sim.ros.messages import LATCHED, wind_profile_message
 from rocket_sim.ros.params import NodeParameterError, declare, run_node
 from rocket_sim.stochastic.sampling import FlightDraw, forecast_wind, sample_wind, stochastic_wind, wind_grid
 from rocket_sim_msgs.msg import WindProfile

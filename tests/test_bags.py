@@ -1,0 +1,142 @@
+"""Every bag the project writes, checked by rosbag2 jazzy's rules and read back by independent readers;
+truncated bags repaired; failed writes leave nothing."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("rocket_sim_msgs")
+
+from rosbag2_rules import check_bag  # noqa: E402
+
+from rocket_sim.io.bag import BagWriter, bag_problem, open_bag, qos_profile, reindex  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+RAVEN = ROOT / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "raven_flight_data.csv"
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "rocket_sim.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=300)
+
+
+@pytest.mark.parametrize("name", ["ndrt_2020_raven", "hedy_2025_cats"])
+def test_shipped_bags_follow_rosbag2_rules(name):
+    messages, _ = check_bag(ROOT / "bags" / name)
+    assert len(messages["/imu/data"]) > 1000
+
+
+def test_fly_bag_follows_rosbag2_rules_with_flight_sim_qos(tmp_path):
+    out = cli("fly", "--bag", tmp_path / "b", "--rate", "20")
+    assert out.returncode == 0, out.stderr
+    messages, store = check_bag(tmp_path / "b")
+    import yaml
+    info = yaml.safe_load((tmp_path / "b" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    qos = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+           for t in info["topics_with_message_count"]}
+    # A ground station that joins late still gets every event: replayed as transient_local.
+    assert qos["/flight_events"]["durability"] == "transient_local" and qos["/pose"]["durability"] == "volatile"
+    assert all(q["reliability"] == "reliable" for q in qos.values())
+    stamps = [s for s, _, _ in messages["/pose"]]
+    header = [store.deserialize_cdr(raw, t).header.stamp for _, raw, t in messages["/pose"]]
+    assert stamps == [h.sec * 10**9 + h.nanosec for h in header]
+
+
+def test_fly_bag_refuses_an_existing_bag_and_bad_rates_in_one_line(tmp_path):
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "x").write_text("x")
+    (tmp_path / "file").write_text("x")
+    for args, text in (((tmp_path / "full",), "exists and is not empty"), ((tmp_path / "file",), "exists"),
+                       ((tmp_path / "new", "--rate", "0"), "--rate"), ((tmp_path / "new", "--rate", "nan"), "--rate"),
+                       ((tmp_path / "new", "--rate", "1e5"), "--rate"), (("/proc/rocket_sim/b",), "cannot")):
+        out = cli("fly", "--bag", *args)
+        assert out.returncode == 2 and text in out.stderr and "Traceback" not in out.stderr, (args, out.stderr)
+        assert len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "new").exists()
+
+
+def test_failed_log2bag_leaves_nothing_and_a_second_run_says_why(tmp_path):
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join(RAVEN.read_text().splitlines()[:6]) + "\n")
+    out = cli("log2bag", short, "-o", tmp_path / "bag")
+    assert out.returncode == 2 and "no launch" in out.stderr and "Traceback" not in out.stderr
+    assert not list(tmp_path.glob("bag*"))
+    assert cli("log2bag", RAVEN, "-o", tmp_path / "bag").returncode == 0
+    again = cli("log2bag", RAVEN, "-o", tmp_path / "bag")
+    assert again.returncode == 2 and "exists" in again.stderr and "Traceback" not in again.stderr
+    check_bag(tmp_path / "bag")
+
+
+def write_flushed(directory, n, flush_every, split_s=0.0):
+    """A recorder-like bag of n Float64 messages 10 ms apart, flushed to disk every ``flush_every``
+    messages; returns [(file size after each flush, messages on disk by then)]."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import Float64
+    bag = BagWriter(directory, max_duration_s=split_s, flush_interval_s=0)
+    bag.add_topic("/x", "std_msgs/msg/Float64", [qos_profile(reliability="best_effort")])
+    marks = []
+    for k in range(n):
+        bag.write_serialized("/x", "std_msgs/msg/Float64", serialize_message(Float64(data=float(k))), k * 10_000_000)
+        if (k + 1) % flush_every == 0:
+            bag.flush()
+            marks.append((len(bag.files), bag._fh.tell(), k + 1))
+    return bag, marks
+
+
+@pytest.mark.parametrize("cut", [0.0, 0.13, 0.41, 0.77, 0.999])
+def test_reindex_keeps_every_message_of_a_truncated_file_up_to_its_last_complete_chunk(tmp_path, cut):
+    from mcap.reader import make_reader
+    bag, _ = write_flushed(tmp_path / "b", 1000, 37)
+    bag.close()
+    path = tmp_path / "b" / "b_0.mcap"
+    with open(path, "rb") as fh:
+        chunks = make_reader(fh).get_summary().chunk_indexes
+    # The process dies: the file ends anywhere after its header, inside a chunk or between two.
+    at = max(8, int(cut * (chunks[-1].chunk_start_offset + chunks[-1].chunk_length)))
+    expected = max([c.message_end_time // 10_000_000 + 1 for c in chunks
+                    if c.chunk_start_offset + c.chunk_length <= at], default=0)
+    with open(path, "r+b") as fh:
+        fh.truncate(at)
+    assert bag_problem(tmp_path / "b") is not None
+    report = reindex(tmp_path / "b")
+    assert report.messages == expected and report.repaired == ["b_0.mcap"]
+    assert bag_problem(tmp_path / "b") is None
+    if expected:
+        messages, store = check_bag(tmp_path / "b")
+        values = [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/x"]]
+        assert values == [float(k) for k in range(expected)]
+
+
+def test_split_bag_damages_only_its_last_file_and_readers_repair_it(tmp_path):
+    bag, marks = write_flushed(tmp_path / "b", 1000, 25, split_s=2.0)
+    assert len(bag.files) == 5
+    bag._fh.close()
+    last = tmp_path / "b" / "b_4.mcap"
+    last.write_bytes(last.read_bytes()[:-7])
+    assert "b_4.mcap did not end" in bag_problem(tmp_path / "b")
+    before = {p.name: p.read_bytes() for p in (tmp_path / "b").glob("b_[0-3].mcap")}
+    warnings = []
+    assert open_bag(tmp_path / "b", warnings.append) == tmp_path / "b"
+    assert len(warnings) == 1 and "reindexed" in warnings[0]
+    assert {p.name: p.read_bytes() for p in (tmp_path / "b").glob("b_[0-3].mcap")} == before
+    messages, _ = check_bag(tmp_path / "b")
+    # Every message flushed before the damage is kept: all of the first four files, and the last
+    # file's complete chunks.
+    assert len(messages["/x"]) >= 975
+
+
+def test_reindex_command_and_readers_refuse_what_is_no_bag(tmp_path):
+    out = cli("bag", "reindex", tmp_path)
+    assert out.returncode == 2 and "no .mcap file" in out.stderr and "Traceback" not in out.stderr
+    from rocket_sim.io.errors import InputError
+    with pytest.raises(InputError, match="not a bag"):
+        open_bag(tmp_path / "missing")
+    junk = tmp_path / "junk"
+    junk.mkdir()
+    (junk / "junk_0.mcap").write_bytes(np.random.default_rng(1).bytes(5000))
+    out = cli("bag", "reindex", junk)
+    assert out.returncode == 0, out.stderr
+    assert "0 messages" in out.stdout
