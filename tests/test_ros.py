@@ -219,28 +219,84 @@ def test_offline_bag_reads_back_with_independent_readers(tmp_path):
     assert decoded == sum(len(v) for v in messages.values())
 
 
-def test_recorder_killed_mid_flight_leaves_a_readable_bag(tmp_path):
-    bag = tmp_path / "killed"
-    recorder = start("recorder", f"bag:={bag}")
-    sim = start("flight_sim", "real_time_factor:=2.0", "weather_timeout:=0.0", "wait_for_subscribers:=1")
-    try:
-        time.sleep(8.0)
-        recorder.send_signal(signal.SIGKILL)
-        recorder.wait(timeout=10)
-    finally:
-        stop(sim, recorder)
-    assert (bag / "metadata.yaml").exists()
-    from mcap.exceptions import EndOfFile
-    from mcap.records import Message
-    from mcap.stream_reader import StreamReader
-    count = 0
-    with open(next(bag.glob("*.mcap")), "rb") as fh:
+def wait_for_subscriber(executor, publisher, timeout=30):
+    assert spin_until(executor, lambda: publisher.get_subscription_count() > 0, timeout), "the recorder never subscribed"
+
+
+def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp_path):
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Float64
+    from rosbag2_rules import check_bag
+    from rocket_sim.io.bag import bag_problem, reindex
+    node, executor = ros
+    seed = int(np.random.SeedSequence().entropy % 2**32)
+    rng = np.random.default_rng(seed)
+    for run in range(5):
+        kill_after = rng.uniform(1.2, 4.0)
+        bag, topic = tmp_path / f"killed{run}", f"/kill_test{run}"
+        # A topic per run: a killed recorder stays in the graph until its lease runs out.
+        publisher = node.create_publisher(Float64, topic, QoSProfile(depth=1000))
+        # Every other run splits the bag each second, so the kill damages one file of several.
+        recorder = start("recorder", f"bag:={bag}", f"topics:=[{topic}]", f"max_bag_duration:={1.0 if run % 2 else 0.0}")
         try:
-            for record in StreamReader(fh).records:
-                count += isinstance(record, Message)
-        except EndOfFile:
-            pass  # the file ends inside the chunk being written when the process died
-    assert count > 100
+            wait_for_subscriber(executor, publisher)
+            published, k, t0 = [], 0, time.monotonic()
+            while time.monotonic() - t0 < kill_after:
+                publisher.publish(Float64(data=float(k)))
+                published.append((time.monotonic(), float(k)))
+                k += 1
+                time.sleep(0.002)
+            killed_at = time.monotonic()
+            recorder.send_signal(signal.SIGKILL)
+            recorder.wait(timeout=10)
+        finally:
+            stop(recorder)
+            node.destroy_publisher(publisher)
+        assert bag_problem(bag) is not None
+        reindex(bag)
+        messages, store = check_bag(bag)
+        kept = {store.deserialize_cdr(raw, t).data for _, raw, t in messages.get(topic, [])}
+        due = {value for wall, value in published if wall < killed_at - 1.0}
+        assert due <= kept, (f"seed {seed}, run {run}: killed {kill_after:.2f} s in, lost "
+                             f"{len(due - kept)} of {len(due)} messages published more than 1 s before")
+
+
+def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_path):
+    import yaml
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64, String
+    from rosbag2_rules import check_bag
+    node, executor = ros
+    sensor = node.create_publisher(Float64, "/qos_sensor", QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT))
+    latched = node.create_publisher(String, "/qos_latched", QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    latched.publish(String(data="before the recorder started"))
+    bag = tmp_path / "qos"
+    recorder = start("recorder", f"bag:={bag}", "topics:=[/qos_sensor, /qos_latched]")
+    try:
+        wait_for_subscriber(executor, sensor)
+        for k in range(50):
+            sensor.publish(Float64(data=float(k)))
+            time.sleep(0.01)
+        spin_until(executor, lambda: False, 0.5)
+        recorder.send_signal(signal.SIGTERM)
+        output, _ = recorder.communicate(timeout=20)
+    finally:
+        stop(recorder)
+        node.destroy_publisher(sensor)
+        node.destroy_publisher(latched)
+    assert recorder.returncode == 0 and "Traceback" not in output, output
+    messages, store = check_bag(bag)
+    assert [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/qos_latched"]] == ["before the recorder started"]
+    # Best effort promises nothing (the first samples go before the recorder has matched the writer):
+    # recorded at all, in order. A reliable-only recorder records none.
+    values = [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/qos_sensor"]]
+    assert values and values == sorted(values) and set(values) <= set(map(float, range(50)))
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    offered = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
+               for t in info["topics_with_message_count"]}
+    assert offered["/qos_sensor"]["reliability"] == "best_effort"
+    assert offered["/qos_latched"]["durability"] == "transient_local"
 
 
 def test_bad_parameter_exits_non_zero_with_a_clear_message():
