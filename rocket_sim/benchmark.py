@@ -120,8 +120,52 @@ def _batch_derivative(spec, sizes):
     return out
 
 
+LOSS_FACTORS = (10.0, 20.0, 50.0, 0.0)
+
+
+def _record(mode, factor, bag, env):
+    """Fly once at real-time factor ``factor`` (0: as fast as possible) with a recorder, through
+    ``rocket-sim launch`` or with the two nodes started by hand; returns (samples published, factor
+    reached, {topic: messages recorded})."""
+    import re
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from rosbags.rosbag2 import Reader
+
+    from rocket_sim.ros.launch import package_share
+
+    bin_dir = Path(sys.executable).parent
+    if mode == "launch":
+        out = subprocess.run([str(bin_dir / "rocket-sim"), "launch",
+                              str(package_share("rocket_sim") / "launch_configs" / "sim.launch.yaml"),
+                              f"bag:={bag}", f"real_time_factor:={factor}"], capture_output=True, text=True, env=env,
+                             timeout=900)
+        text = out.stdout + out.stderr
+    else:
+        recorder = subprocess.Popen([str(bin_dir / "recorder"), "--ros-args", "-p", f"bag:={bag}"], env=env,
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        sim = subprocess.run([str(bin_dir / "flight_sim"), "--ros-args", "-p", f"real_time_factor:={factor}",
+                              "-p", "weather_timeout:=0.0", "-p", "wait_for_subscribers:=1"],
+                             capture_output=True, text=True, env=env, timeout=900)
+        recorder.send_signal(signal.SIGINT)
+        text = sim.stdout + sim.stderr + recorder.communicate(timeout=60)[0]
+    line = re.search(r"published (\d+) samples of [\d.]+ s in [\d.]+ s \(([\d.]+|inf)x real time\)", text)
+    if not line:
+        raise RuntimeError(f"{mode} at {factor:g}x: flight_sim did not report what it published:\n{text[-3000:]}")
+    counts = {}
+    with Reader(bag) as reader:
+        for connection in reader.connections:
+            counts[connection.topic] = counts.get(connection.topic, 0) + connection.msgcount
+    return int(line.group(1)), float(line.group(2)), counts
+
+
 def run_ros(real_time=True):
-    """Bag export speed, and flight_sim's publish-period jitter at real-time factor 1 and 100 Hz."""
+    """Bag export speed; messages lost per topic at 10x, 20x, 50x and as fast as possible, through
+    ``rocket-sim launch`` and with the nodes started by hand; flight_sim's publish-period jitter at
+    real-time factor 1 and 100 Hz."""
     import re
     import subprocess
     import sys
@@ -129,6 +173,7 @@ def run_ros(real_time=True):
     from pathlib import Path
 
     from rocket_sim.ros.export import export_bag
+    from rocket_sim.ros.messages import TOPICS, absolute
 
     config = load_rocket(default_rocket_path())
     result = fly(config)
@@ -140,9 +185,23 @@ def run_ros(real_time=True):
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     print(f"bag of a full flight ({flight_time:.1f} s, 100 Hz, 8 topics) written without DDS in {wall:.2f} s: "
           f"{flight_time / wall:.1f}x real time")
+    env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS="SHM", ROS_DOMAIN_ID=str(os.getpid() % 80 + 10))
+    telemetry = [absolute(t) for key, t in TOPICS.items() if key != "events"]
+    print("messages lost per topic (recorder against flight_sim at 100 Hz; 7 telemetry topics and 8 events):")
+    for mode in ("launch", "by hand"):
+        for factor in LOSS_FACTORS:
+            with tempfile.TemporaryDirectory() as tmp:
+                published, reached, counts = _record(mode, factor, Path(tmp) / "bag", env)
+            lost = {topic: published - counts.get(topic, 0) for topic in telemetry}
+            events_lost = 8 - counts.get(absolute(TOPICS["events"]), 0)
+            asked = f"{factor:g}x" if factor else "max"
+            worst = max(lost, key=lost.get)
+            print(f"  {mode:<8} asked {asked:>4}, reached {reached:6.1f}x: {sum(lost.values())} of "
+                  f"{published * len(telemetry)} telemetry messages lost (worst {worst}: {lost[worst]}), "
+                  f"{events_lost} of 8 events lost")
+            sys.stdout.flush()
     if not real_time:
         return 0
-    env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS="SHM", ROS_DOMAIN_ID=str(os.getpid() % 80 + 10))
     exe = str(Path(sys.executable).parent / "flight_sim")
     out = subprocess.run([exe, "--ros-args", "-p", "real_time_factor:=1.0", "-p", "publish_rate:=100.0",
                           "-p", "weather_timeout:=0.0"], capture_output=True, text=True, env=env)

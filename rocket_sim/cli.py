@@ -133,7 +133,7 @@ def _bench(args):
     if args.montecarlo:
         return benchmark.run_montecarlo(args.montecarlo, args.workers, args.rtol)
     if args.ros:
-        return benchmark.run_ros()
+        return benchmark.run_ros(real_time=not args.no_jitter)
     return benchmark.run(repeats=args.repeats)
 
 
@@ -175,7 +175,9 @@ def build_parser():
     p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
     p.add_argument("--repeats", type=int, default=20)
     p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")
-    p.add_argument("--ros", action="store_true", help="instead: bag export speed and flight_sim jitter (3 min)")
+    p.add_argument("--ros", action="store_true", help="instead: bag export speed, messages lost at 10x, 20x, 50x "
+                                                       "and as fast as possible, flight_sim jitter (6 min)")
+    p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)

@@ -2,6 +2,7 @@
 bags read back with independent readers (rosbags, mcap_ros2)."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -73,22 +74,25 @@ def spin_until(executor, done, timeout):
 def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     node, executor = ros
     received = {"pose": [], "twist": [], "odom": [], "imu": [], "pressure": [], "navsat": [], "events": []}
-    subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), 1000),
-            node.create_subscription(TwistStamped, "/twist", lambda m: received["twist"].append(m), 1000),
-            node.create_subscription(Odometry, "/odom", lambda m: received["odom"].append(m), 1000),
-            node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), 1000),
-            node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), 1000),
-            node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), 1000),
-            node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 1000)]
+    # Deep enough for a whole flight: a test process slowed by load takes its messages late, not never.
+    depth = 20000
+    subs = [node.create_subscription(PoseStamped, "/pose", lambda m: received["pose"].append(m), depth),
+            node.create_subscription(TwistStamped, "/twist", lambda m: received["twist"].append(m), depth),
+            node.create_subscription(Odometry, "/odom", lambda m: received["odom"].append(m), depth),
+            node.create_subscription(Imu, "/imu/data", lambda m: received["imu"].append(m), depth),
+            node.create_subscription(FluidPressure, "/pressure", lambda m: received["pressure"].append(m), depth),
+            node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), depth),
+            node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 100)]
     weather = start("weather")
     sim = start("flight_sim", "real_time_factor:=20.0", "publish_rate:=50.0", "weather_timeout:=5.0",
                 "wait_for_subscribers:=1")
     try:
-        assert spin_until(executor, lambda: sim.poll() is not None, 90), "flight_sim did not finish"
-        spin_until(executor, lambda: False, 1.0)
+        assert spin_until(executor, lambda: sim.poll() is not None, 120), "flight_sim did not finish"
         log = sim.stdout.read()
         assert sim.returncode == 0, log
         assert "forecast from the weather node" in log
+        published = int(re.search(r"published (\d+) samples", log).group(1))
+        spin_until(executor, lambda: all(len(received[k]) == published for k in received if k != "events"), 60)
     finally:
         stop(sim, weather)
         for s in subs:
@@ -97,7 +101,8 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     expected = fly(config, load_atmosphere(default_forecast_path(), config.site)).summary()
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in received["pose"]])
     z = np.array([m.pose.position.z for m in received["pose"]])
-    assert len(t) >= 0.98 * expected["flight_time_s"] * 50
+    # A sample every 20 ms from liftoff and one at the landing.
+    assert len(t) == published == np.arange(0.0, expected["flight_time_s"], 0.02).size + 1
     assert np.median(np.diff(t)) == pytest.approx(0.02, rel=1e-6)
     assert np.all(np.diff(t) > 0)
     assert z.max() == pytest.approx(expected["apogee_m"], abs=1.0)
@@ -107,9 +112,9 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     assert names[0] == "liftoff" and names[-1] == "landed"
     assert names.index("tower_clear") < names.index("burnout") < names.index("apogee") < names.index("main")
     assert received["events"][names.index("apogee")].position.z == pytest.approx(expected["apogee_m"], abs=0.5)
-    # Every stream at the same rate (a single-threaded test subscriber may miss a handful of 8,000).
-    for key in ("imu", "twist", "odom", "pressure", "navsat"):
-        assert len(received[key]) >= 0.98 * len(received["pose"]), key
+    # Every stream whole: reliable delivery with a history as long as the flight.
+    for key in ("pose", "imu", "twist", "odom", "pressure", "navsat"):
+        assert len(received[key]) == published, key
     assert received["odom"][0].child_frame_id == "base_link" and received["twist"][0].header.frame_id == "map"
     assert received["pressure"][0].fluid_pressure == pytest.approx(101325.0, rel=1e-4)
 
@@ -375,19 +380,28 @@ def test_flight_sim_flies_on_request(ros):
 
 
 def test_launch_file_runs_the_graph_and_leaves_a_complete_bag(tmp_path):
+    from rosbag2_rules import check_bag
     bag = tmp_path / "launched"
     out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" / "sim.launch.yaml"),
                           f"bag:={bag}", "real_time_factor:=20.0", "publish_rate:=20.0"], capture_output=True, text=True,
                          timeout=180)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     assert f"[launch] bag: {bag.resolve()}" in out.stdout
-    types, messages, store = read_bag(bag)
-    for topic in ("/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
-                  "/forecast"):
-        assert topic in types, topic
-    names = [store.deserialize_cdr(raw, t).pose.position.z for _, raw, t in messages["/pose"]]
-    assert max(names) > 3000
-    assert len(messages["/pose"]) >= 0.95 * len(messages["/clock"])
+    # The recorder subscribed before flight_sim published (no timeout, nothing missed from t = 0).
+    assert "fewer than" not in out.stdout + out.stderr
+    messages, store = check_bag(bag)
+    names = [store.deserialize_cdr(raw, t).name for _, raw, t in messages["/flight_events"]]
+    result = fly(load_rocket(default_rocket_path()))
+    assert names == [e.name for e in sorted(result.bodies[result.main].events, key=lambda e: e.t)]
+    assert len(names) == 8
+    published = int(re.search(r"published (\d+) samples", out.stdout + out.stderr).group(1))
+    for topic in ("/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix"):
+        assert len(messages[topic]) == published, topic
+    first = store.deserialize_cdr(messages["/pose"][0][1], "geometry_msgs/msg/PoseStamped").header.stamp
+    assert (first.sec, first.nanosec) == (0, 0)
+    assert "/forecast" in messages
+    z = [store.deserialize_cdr(raw, t).pose.position.z for _, raw, t in messages["/pose"]]
+    assert max(z) > 3000
 
 
 def test_launch_refuses_an_unknown_argument(tmp_path):

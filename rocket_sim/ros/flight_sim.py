@@ -11,6 +11,7 @@ import time
 import numpy as np
 from rclpy.node import Node
 from rclpy.duration import Duration
+from rclpy.qos import ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
@@ -24,6 +25,7 @@ from rocket_sim.ros.params import NodeParameterError, declare, run_node
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
 
 ACK_TIMEOUT_S = 10.0
+SUBSCRIBER_TIMEOUT_S = 10.0
 
 class FlightSim(Node):
     def __init__(self):
@@ -87,16 +89,29 @@ class FlightSim(Node):
     def fly_and_publish(self):
         with self._busy:
             result = fly(self.config, self.atmosphere(), scenario=self.p["scenario"] or None)
-            wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
-            publishers = [*self.streams.values(), self.events]
-            while wanted and time.monotonic() < deadline and any(
-                    pub.get_subscription_count() < wanted for pub in publishers):
-                time.sleep(0.02)
+            self._wait_for_subscribers()
             s = result.summary()
             self.get_logger().info(f"flown: apogee {s['apogee_m']:.1f} m at {s['time_to_apogee_s']:.2f} s, "
                                    f"landing [{s['landing_east_m']:.1f}, {s['landing_north_m']:.1f}] m; publishing")
             self._publish(result)
             return result
+
+    def _reliable_subscribers(self, topic):
+        # Best-effort subscribers are promised nothing, and one is no recorder: a node with
+        # use_sim_time listens to /clock best effort before any recorder has subscribed.
+        return sum(e.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                   for e in self.get_subscriptions_info_by_topic(topic))
+
+    def _wait_for_subscribers(self):
+        wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + SUBSCRIBER_TIMEOUT_S
+        topics = [pub.topic_name for pub in [*self.streams.values(), self.events]]
+        missing = topics
+        while wanted and missing and time.monotonic() < deadline:
+            time.sleep(0.02)
+            missing = [t for t in topics if self._reliable_subscribers(t) < wanted]
+        if wanted and missing:
+            self.get_logger().warn(f"publishing although {', '.join(missing)} had fewer than {wanted} reliable "
+                                   f"subscribers after {SUBSCRIBER_TIMEOUT_S:g} s: their first messages may be lost")
 
     def _publish(self, result):
         p = self.p

@@ -32,13 +32,15 @@ LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, relia
 """Data a late subscriber must still get: the forecast, Monte Carlo results."""
 EVENTS_QOS = QoSProfile(depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 """Flight events: a ground station that joins after liftoff still learns of every event of the flight."""
-BACKLOG_S = 120.0
-"""Telemetry a publisher keeps until every reliable subscriber has it: a recorder that falls behind
-at 50x real time catches up instead of losing samples."""
+BACKLOG_S = 600.0
+"""Telemetry a publisher keeps until every reliable subscriber has it (a whole flight of up to ten
+minutes): a recorder that falls behind at 50x real time catches up instead of losing samples. The
+middleware allocates history as it fills, so the depth costs memory only when a subscriber lags."""
+MAX_DEPTH = 100_000
 
 
 def telemetry_qos(rate_hz):
-    return QoSProfile(depth=max(100, math.ceil(rate_hz * BACKLOG_S)), reliability=ReliabilityPolicy.RELIABLE,
+    return QoSProfile(depth=min(MAX_DEPTH, max(100, math.ceil(rate_hz * BACKLOG_S))), reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
 

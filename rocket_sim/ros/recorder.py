@@ -30,8 +30,9 @@ from rocket_sim.ros.params import NodeParameterError, declare, start_node
 
 DEFAULT_TOPICS = ["/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
                   "/forecast", "/landing_statistics", "/landing_points", "/landing_markers"]
-DEPTH = 20000
-"""Messages a subscription holds before the recorder takes them: a flight's burst at 50x fits."""
+DEPTH = 100_000
+"""Messages a subscription holds before the recorder takes them: a whole flight published as fast as
+possible fits (the middleware allocates them only as they arrive)."""
 IDLE_S = 0.5
 """On shutdown, the recorder stops once no message has arrived for this long."""
 
