@@ -30,3 +30,4 @@ launch:
     - {name: rocket, value: "$(var rocket)"}
     - {name: real_time_factor, value: "$(var real_time_factor)"}
     - {name: publish_rate, value: "$(var publish_rate)"}
+    - {name: require_weather, value: true}    # this graph starts weather: fly in its forecast or not at all

@@ -101,8 +101,10 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     expected = fly(config, load_atmosphere(default_forecast_path(), config.site)).summary()
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in received["pose"]])
     z = np.array([m.pose.position.z for m in received["pose"]])
-    # A sample every 20 ms from liftoff and one at the landing.
-    assert len(t) == published == np.arange(0.0, expected["flight_time_s"], 0.02).size + 1
+    # A sample every 20 ms: one second (the default pad_time) at rest before ignition, the flight, and
+    # one at the landing; ROS time 0 is the first pad sample.
+    assert len(t) == published == 50 + np.arange(0.0, expected["flight_time_s"], 0.02).size + 1
+    assert t[0] == 0.0 and t[50] == pytest.approx(1.0, abs=1e-9)
     assert np.median(np.diff(t)) == pytest.approx(0.02, rel=1e-6)
     assert np.all(np.diff(t) > 0)
     assert z.max() == pytest.approx(expected["apogee_m"], abs=1.0)
@@ -117,6 +119,14 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
         assert len(received[key]) == published, key
     assert received["odom"][0].child_frame_id == "base_link" and received["twist"][0].header.frame_id == "map"
     assert received["pressure"][0].fluid_pressure == pytest.approx(101325.0, rel=1e-4)
+    # On the pad the accelerometer reads +g up the roll axis (REP 145), the model's gravity at the site.
+    from rocket_sim.core.constants import gravity
+    for m in received["imu"][:50]:
+        a = m.linear_acceleration
+        assert (a.x, a.y, a.z) == pytest.approx((0.0, 0.0, gravity(config.site.altitude)), abs=1e-9)
+    assert received["imu"][50].linear_acceleration.z > 10.0  # ignition
+    liftoff = received["events"][0].header.stamp
+    assert names[0] == "liftoff" and liftoff.sec + liftoff.nanosec * 1e-9 == pytest.approx(1.0, abs=1e-9)
 
 
 def test_weather_service_profiles_have_shape_and_reproduce(ros):
@@ -304,12 +314,86 @@ def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_p
     assert offered["/qos_latched"]["durability"] == "transient_local"
 
 
-def test_bad_parameter_exits_non_zero_with_a_clear_message():
-    out = subprocess.run([str(BIN / "flight_sim"), "--ros-args", "-p", "publish_rate:=-1.0"], capture_output=True,
+BAD_PARAMETERS = [
+    ("flight_sim", "publish_rate:=-1.0", "'publish_rate' must be a finite number above 0"),
+    ("flight_sim", "publish_rate:=inf", "'publish_rate' must be a finite number"),
+    ("flight_sim", "publish_rate:=1e6", "at most 1000"),
+    ("flight_sim", "real_time_factor:=nan", "'real_time_factor' must be a finite number"),
+    ("flight_sim", "noise_seed:=-1", "'noise_seed' must be an integer of at least 0"),
+    ("flight_sim", "accel_bias:=[1.0, 2.0]", "'accel_bias' must be 3 finite numbers"),
+    ("flight_sim", "accel_noise:=-0.5", "'accel_noise' must be a finite number at least 0"),
+    ("flight_sim", "frame_id:=", "bad command-line arguments"),
+    ("flight_sim", "frame_id:=' '", "'frame_id' must not be empty"),
+    ("flight_sim", "use_sim_time:=true", "'use_sim_time': flight_sim publishes /clock"),
+    ("flight_sim", "scenario:=orbit", "'scenario' must be one of"),
+    ("flight_sim", "rocket:=/dev/null/x.yaml", "x.yaml"),
+    ("weather", "site_altitude:=nan", "'site_altitude' must be a finite number"),
+    ("weather", "max_profiles:=0", "'max_profiles' must be an integer from 1"),
+    ("montecarlo", "workers:=0", "'workers' must be an integer from 1"),
+    ("montecarlo", "rtol:=0.0", "'rtol' must be a finite number"),
+    ("recorder", "topics:=[]", "'topics' must name at least one topic"),
+    ("recorder", "bag:=/proc/rocket_sim/x", "'bag': cannot create bag directory"),
+    ("recorder", "max_bag_duration:=-1.0", "'max_bag_duration' must be a finite number at least 0"),
+    ("avionics_replay", "rate_factor:=-5.0", "'rate_factor' must be a finite number at least 0"),
+]
+
+
+@pytest.mark.parametrize("executable, parameter, message", BAD_PARAMETERS)
+def test_bad_parameter_exits_with_one_line_naming_it(executable, parameter, message):
+    extra = ["-p", f"log:={ROOT / 'bags' / 'ndrt_2020_raven'}"] if executable == "avionics_replay" else []
+    out = subprocess.run([str(BIN / executable), "--ros-args", "-p", parameter, *extra], capture_output=True,
                          text=True, timeout=60)
-    assert out.returncode == 2
-    assert "publish_rate must be positive" in out.stdout + out.stderr
-    assert "Traceback" not in out.stdout + out.stderr
+    text = out.stdout + out.stderr
+    assert out.returncode == 2, text
+    assert message in text and "Traceback" not in text, text
+    assert f"[{executable}]: cannot start" in text
+
+
+def test_required_weather_that_never_answers_is_an_error_not_still_air():
+    out = subprocess.run([str(BIN / "flight_sim"), "--ros-args", "-p", "require_weather:=true", "-p",
+                          "weather_timeout:=0.5", "-p", "real_time_factor:=0.0"], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 2 and "require_weather is set" in out.stdout + out.stderr
+    assert "published" not in out.stdout + out.stderr
+
+
+def test_parameters_of_a_running_flight_sim_are_applied_or_refused_with_a_reason(ros):
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    from std_srvs.srv import Trigger
+    node, executor = ros
+    events = []
+    sub = node.create_subscription(FlightEvent, "/flight_events", lambda m: events.append(m.name), 100)
+    sim = start("flight_sim", "autostart:=false", "weather_timeout:=0.0", "publish_rate:=10.0")
+    client = AsyncParameterClient(node, "flight_sim")
+    fly_client = node.create_client(Trigger, "/flight_sim/fly")
+    try:
+        assert client.wait_for_services(timeout_sec=20)
+
+        def set_one(name, value):
+            future = client.set_parameters([Parameter(name, value=value)])
+            assert spin_until(executor, future.done, 20)
+            return future.result().results[0]
+
+        assert set_one("real_time_factor", 0.0).successful
+        future = client.get_parameters(["real_time_factor"])
+        assert spin_until(executor, future.done, 20) and future.result().values[0].double_value == 0.0
+        for name, value, reason in (("real_time_factor", float("nan"), "must be a finite number"),
+                                    ("publish_rate", 50.0, "read-only"), ("rocket", "x.yaml", "read-only"),
+                                    ("use_sim_time", True, "publishes /clock itself"),
+                                    ("scenario", "orbit", "must be one of")):
+            refused = set_one(name, value)
+            assert not refused.successful and reason in refused.reason, (name, refused.reason)
+        # Applied at the next flight: as fast as possible, it lands in seconds (at the start's real
+        # time it would take three minutes).
+        assert fly_client.wait_for_service(timeout_sec=20)
+        future = fly_client.call_async(Trigger.Request())
+        assert spin_until(executor, future.done, 20) and future.result().success
+        assert spin_until(executor, lambda: "landed" in events, 60), events
+    finally:
+        node.destroy_client(fly_client)
+        node.destroy_subscription(sub)
+        stop(sim)
 
 
 def test_colcon_builds_both_packages(tmp_path):
@@ -387,8 +471,10 @@ def test_launch_file_runs_the_graph_and_leaves_a_complete_bag(tmp_path):
                          timeout=180)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     assert f"[launch] bag: {bag.resolve()}" in out.stdout
-    # The recorder subscribed before flight_sim published (no timeout, nothing missed from t = 0).
+    # The recorder subscribed before flight_sim published (no timeout, nothing missed from t = 0), and
+    # the graph that starts weather flies in its forecast, every time.
     assert "fewer than" not in out.stdout + out.stderr
+    assert "forecast from the weather node" in out.stdout + out.stderr
     messages, store = check_bag(bag)
     names = [store.deserialize_cdr(raw, t).name for _, raw, t in messages["/flight_events"]]
     result = fly(load_rocket(default_rocket_path()))

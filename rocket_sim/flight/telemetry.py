@@ -4,11 +4,14 @@ Between accepted steps the state is the cubic Hermite interpolant of the step (i
 derivatives), and every output is recomputed from the model at that state, so a 100 Hz stream is as
 accurate as the integration rather than a polyline through its steps. Under a parachute the rocket's
 attitude is not modelled: the body is taken to hang vertically (identity orientation, no rotation).
+Before ignition (``pad_time``) the rocket stands still on the pad in its launch attitude, and the
+accelerometer reads the reaction to gravity, R^T (0, 0, g): +g along the roll axis on a vertical tower.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
+from rocket_sim.core import quaternion as quat
 from rocket_sim.core.rkf45 import hermite
 from rocket_sim.core.rocket_model import RocketModel
 
@@ -59,13 +62,27 @@ def _segment_samples(segment, times, body):
                          specific, pressure)
 
 
-def sample(result, rate_hz, body=None):
-    """Samples of one body of a FlightResult every 1/rate_hz seconds from its first to its last time."""
+def _pad_samples(first, times, gravity):
+    r = quat.rotation_matrix(*first.quaternion.tolist())
+    at_rest = np.array(quat.rotate_inverse(r, 0.0, 0.0, gravity))
+    for t in times:
+        yield Sample(float(t), first.body, "pad", first.position.copy(), np.zeros(3), first.quaternion.copy(),
+                     np.zeros(3), at_rest.copy(), first.pressure)
+
+
+def sample(result, rate_hz, body=None, pad_time=0.0):
+    """Samples of one body of a FlightResult every 1/rate_hz seconds from its first to its last time,
+    preceded by ``pad_time`` seconds at rest on the pad (negative times, ignition at t = 0)."""
     if not rate_hz > 0:
         raise ValueError(f"telemetry rate must be positive, got {rate_hz}")
     name = body or result.main
     segments = result.bodies[name].segments
     t_start, t_end = segments[0].solution.t[0], segments[-1].solution.t[-1]
+    if pad_time > 0:
+        first = next(_segment_samples(segments[0], [t_start], name))
+        model = segments[0].model
+        g = model.gravity(float(first.position[2]) + model.atmosphere.site_altitude)
+        yield from _pad_samples(first, t_start - pad_time + np.arange(0.0, pad_time, 1.0 / rate_hz), g)
     times = np.arange(t_start, t_end, 1.0 / rate_hz)
     times = np.append(times, t_end) if times.size == 0 or times[-1] < t_end else times
     for i, seg in enumerate(segments):

@@ -10,23 +10,23 @@ from rclpy.node import Node
 from rocket_sim.io.logs import load_log
 from rocket_sim.ros.log_bag import AVIONICS_TYPES, REPLAY_QOS, bag_to_log, log_messages
 from rocket_sim.ros.messages import EVENTS_QOS, stamp
-from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim.ros.params import NodeParameterError, declare, integer, number, run_node
 
 
 class AvionicsReplay(Node):
+    NAME = "avionics_replay"
+
     def __init__(self):
-        super().__init__("avionics_replay")
+        super().__init__(self.NAME)
         p = declare(self, {
             "log": ("", "flight log file (Raven, CATS, AltOS, R-DAS with 'columns') or a bag directory"),
             "kind": ("", "log format: raven, cats, altos, rdas; empty: recognised from the header"),
             "columns": ("", "YAML column map for other CSV logs"),
-            "rate_factor": (1.0, "log seconds per wall second; 0: as fast as possible"),
-            "wait_for_subscribers": (0, "wait (up to 10 s) for this many /imu/data subscribers first"),
+            "rate_factor": (1.0, "log seconds per wall second; 0: as fast as possible", number(0.0, 1000.0)),
+            "wait_for_subscribers": (0, "wait (up to 10 s) for this many /imu/data subscribers first", integer(0, 1000)),
         })
         if not p["log"]:
             raise NodeParameterError("parameter 'log' must name a flight log or a bag directory")
-        if p["rate_factor"] < 0:
-            raise NodeParameterError(f"rate_factor must not be negative, got {p['rate_factor']}")
         path = Path(p["log"])
         self.log = bag_to_log(path) if path.is_dir() else load_log(path, p["kind"] or None, p["columns"] or None)
         for warning in self.log.warnings:

@@ -7,6 +7,7 @@ topic when one is published within ``weather_timeout``; otherwise the ``wind`` f
 import sys
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 from rclpy.node import Node
@@ -21,39 +22,54 @@ from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.ros.messages import (EVENTS_QOS, LATCHED, TELEMETRY_TYPES, TOPICS, event_message, geodetic, telemetry_qos,
                                      telemetry_streams)
-from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty, number, run_node, vector
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
 
 ACK_TIMEOUT_S = 10.0
+MAX_RATE_HZ = 1000.0
+MAX_REAL_TIME_FACTOR = 1000.0
+
+
+class WeatherMissing(ValueError):
+    """The weather node is required and did not answer."""
 SUBSCRIBER_TIMEOUT_S = 10.0
 
 class FlightSim(Node):
+    NAME = "flight_sim"
+
     def __init__(self):
-        super().__init__("flight_sim")
+        super().__init__(self.NAME)
         p = declare(self, {
             "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
-            "scenario": ("", "simple, dual_deploy, parachute_failure or two_stage; empty: the description's"),
+            "scenario": ("", "simple, dual_deploy, parachute_failure or two_stage; empty: the description's",
+                         lambda v: None if not v or v in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"),
             "wind": ("", "profile file used when no weather node answers; empty: still air"),
-            "publish_rate": (100.0, "telemetry rate, Hz (simulation time)"),
-            "real_time_factor": (1.0, "simulation seconds per wall second; 0: as fast as possible"),
-            "frame_id": ("map", "ENU world frame at the launch pad (REP 105)"),
-            "child_frame_id": ("base_link", "rocket body frame"),
-            "imu_frame_id": ("base_link", "frame of the accelerometer and gyro"),
-            "accel_noise": (0.0, "accelerometer white noise standard deviation, m/s^2"),
-            "accel_bias": ([0.0, 0.0, 0.0], "accelerometer bias, m/s^2, body axes"),
-            "gyro_noise": (0.0, "gyro white noise standard deviation, rad/s"),
-            "noise_seed": (0, "seed of the sensor noise"),
-            "weather_timeout": (2.0, "seconds to wait for the weather node's forecast; 0: do not wait"),
+            "publish_rate": (100.0, f"telemetry rate, Hz (simulation time), at most {MAX_RATE_HZ:g}",
+                             number(0.0, MAX_RATE_HZ, above=True)),
+            "real_time_factor": (1.0, "simulation seconds per wall second; 0: as fast as possible",
+                                 number(0.0, MAX_REAL_TIME_FACTOR)),
+            "frame_id": ("map", "ENU world frame at the launch pad (REP 105)", nonempty),
+            "child_frame_id": ("base_link", "rocket body frame", nonempty),
+            "imu_frame_id": ("base_link", "frame of the accelerometer and gyro", nonempty),
+            "accel_noise": (0.0, "accelerometer white noise standard deviation, m/s^2", number(0.0, 1000.0)),
+            "accel_bias": ([0.0, 0.0, 0.0], "accelerometer bias, m/s^2, body axes", vector(3)),
+            "gyro_noise": (0.0, "gyro white noise standard deviation, rad/s", number(0.0, 100.0)),
+            "noise_seed": (0, "seed of the sensor noise, >= 0", integer(0)),
+            "pad_time": (1.0, "seconds of telemetry at rest on the pad before ignition", number(0.0, 600.0)),
+            "weather_timeout": (2.0, "seconds to wait for the weather node's forecast; 0: do not wait",
+                                number(0.0, 600.0)),
+            "require_weather": (False, "fly only in the weather node's forecast: no forecast within "
+                                       "weather_timeout is an error, not a fallback"),
             "autostart": (True, "fly once at start"),
             "exit_when_done": (True, "shut the node down when the autostarted flight has landed"),
             "wait_for_subscribers": (0, "before publishing, wait (up to 10 s) until every topic has this many "
-                                        "subscribers (a recorder that must miss nothing)"),
-        })
-        if p["publish_rate"] <= 0 or p["real_time_factor"] < 0:
-            raise NodeParameterError("publish_rate must be positive and real_time_factor not negative "
-                                     f"(got {p['publish_rate']}, {p['real_time_factor']})")
-        if p["scenario"] and p["scenario"] not in SCENARIOS:
-            raise NodeParameterError(f"scenario '{p['scenario']}' is not one of {', '.join(SCENARIOS)}")
+                                        "reliable subscribers (a recorder that must miss nothing)", integer(0, 1000)),
+        }, dynamic=("scenario", "real_time_factor", "accel_noise", "accel_bias", "gyro_noise", "noise_seed",
+                    "pad_time", "weather_timeout", "wait_for_subscribers"),
+            refuse={"use_sim_time": "flight_sim publishes /clock itself and runs on the wall clock"})
+        if self.get_parameter("use_sim_time").value:
+            raise NodeParameterError("parameter 'use_sim_time': flight_sim publishes /clock itself and runs on "
+                                     "the wall clock")
         self.p = p
         self.config = load_rocket(p["rocket"] or default_rocket_path())
         qos = telemetry_qos(p["publish_rate"])
@@ -81,8 +97,11 @@ class FlightSim(Node):
                               pressure=np.array(f.pressure) if len(f.pressure) else None, source=f.source)
             self.get_logger().info(f"forecast from the weather node ({f.source})")
             return Atmosphere(site.altitude, profile)
+        if self.p["require_weather"]:
+            raise WeatherMissing(f"no forecast from the weather node within weather_timeout = {timeout:g} s "
+                                 "(require_weather is set): not flying in other weather")
         source = self.p["wind"] or self.config.weather
-        self.get_logger().info(f"no weather node within {timeout:g} s: using "
+        self.get_logger().warn(f"no weather node within {timeout:g} s: flying in "
                                f"{source or 'still air (standard atmosphere)'}")
         return load_atmosphere(source, site)
 
@@ -120,11 +139,14 @@ class FlightSim(Node):
         if p["accel_noise"] > 0 or p["gyro_noise"] > 0 or any(p["accel_bias"]):
             noise = (np.random.default_rng(p["noise_seed"]), p["accel_noise"], np.asarray(p["accel_bias"], float),
                      p["gyro_noise"])
-        samples = list(sample(result, p["publish_rate"]))
+        samples = list(sample(result, p["publish_rate"], pad_time=p["pad_time"]))
+        # ROS time 0 is the first pad sample: a ROS time is never negative.
+        origin = samples[0].t
         # Serialised once, before the clock starts: publishing is then a byte copy per message.
-        streams = telemetry_streams(samples, geodetic([s.position for s in samples], self.config.site), frames, noise)
-        times = [s.t for s in samples]
-        events = sorted(result.bodies[result.main].events, key=lambda e: e.t)
+        streams = telemetry_streams(samples, geodetic([s.position for s in samples], self.config.site), frames, noise,
+                                    origin)
+        times = [s.t - origin for s in samples]
+        events = [replace(e, t=e.t - origin) for e in sorted(result.bodies[result.main].events, key=lambda e: e.t)]
         rtf, k = p["real_time_factor"], 0
         start_wall, t0 = time.monotonic(), times[0]
         last = None

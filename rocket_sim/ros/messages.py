@@ -110,14 +110,15 @@ def _stamped(prefix, sec, nanosec):
     return {f"{prefix}.sec": sec, f"{prefix}.nanosec": nanosec}
 
 
-def telemetry_streams(samples, fixes, frames, imu_noise=None):
+def telemetry_streams(samples, fixes, frames, imu_noise=None, origin=0.0):
     """{topic key: [CDR bytes]} of telemetry Samples, one message per sample and topic.
 
     ``fixes``: (latitude, longitude, altitude) arrays of the samples; ``frames``: (map, base_link, imu
-    frame); ``imu_noise``: (rng, accel sd, accel bias (3,), gyro sd) or None.
+    frame); ``imu_noise``: (rng, accel sd, accel bias (3,), gyro sd) or None; ``origin``: the sample
+    time (s) stamped as ROS time 0 (the first pad sample, before ignition).
     """
     world, body, imu_frame = frames
-    t = np.array([s.t for s in samples])
+    t = np.array([s.t for s in samples]) - origin
     p, v = np.array([s.position for s in samples]).T, np.array([s.velocity for s in samples]).T
     q, w = np.array([s.quaternion for s in samples]).T, np.array([s.omega_body for s in samples]).T
     accel, gyro = np.array([s.specific_force_body for s in samples]).T, w

@@ -19,7 +19,7 @@ from visualization_msgs.msg import MarkerArray
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, statistics_message
-from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim_msgs.action import RunMonteCarlo
@@ -30,21 +30,20 @@ SERVICE_CHUNK = 1000
 
 
 class MonteCarlo(Node):
+    NAME = "montecarlo"
+
     def __init__(self):
-        super().__init__("montecarlo")
+        super().__init__(self.NAME)
         p = declare(self, {
             "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
-            "scenario": ("", "default scenario of a goal that names none; empty: the description's"),
-            "max_flights": (20000, "largest n a goal may ask for"),
-            "workers": (2, "worker processes"),
-            "rtol": (mc.MC_TOLERANCE, "integration tolerance of the flights (rtol = atol)"),
-            "frame_id": ("map", "frame of the landing points (ENU at the pad)"),
-            "weather_timeout": (10.0, "seconds to wait for the weather node's service"),
+            "scenario": ("", "default scenario of a goal that names none; empty: the description's",
+                         lambda v: None if not v or v in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"),
+            "max_flights": (20000, "largest n a goal may ask for", integer(1, 10_000_000)),
+            "workers": (2, "worker processes", integer(1, 256)),
+            "rtol": (mc.MC_TOLERANCE, "integration tolerance of the flights (rtol = atol)", number(1e-12, 0.1)),
+            "frame_id": ("map", "frame of the landing points (ENU at the pad)", nonempty),
+            "weather_timeout": (10.0, "seconds to wait for the weather node's service", number(0.0, 600.0)),
         })
-        if p["max_flights"] < 1 or p["workers"] < 1 or not p["rtol"] > 0:
-            raise NodeParameterError("max_flights and workers must be at least 1 and rtol positive")
-        if p["scenario"] and p["scenario"] not in SCENARIOS:
-            raise NodeParameterError(f"scenario '{p['scenario']}' is not one of {', '.join(SCENARIOS)}")
         self.p = p
         self.config = mc.with_tolerance(load_rocket(p["rocket"] or default_rocket_path()), p["rtol"])
         self.weather = self.create_client(SampleWindProfiles, "sample_wind_profiles")

@@ -1,18 +1,21 @@
 """Shared by the nodes: parameters declared with descriptions, and a main() that reports bad input as
 one clear log line and a non-zero exit instead of a traceback."""
+import math
 import sys
 import threading
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import ScenarioError
 from rocket_sim.io.errors import InputError
 from rocket_sim.stochastic.sampling import SigmaError
 
+RCLError = rclpy_implementation.RCLError
 BAD_INPUT = (InputError, ScenarioError, FlightError, SigmaError, ValueError)
 
 
@@ -20,23 +23,112 @@ class NodeParameterError(ValueError):
     """A parameter value the node cannot work with."""
 
 
-def declare(node, spec):
-    """Declare ``spec`` {name: (default, description)} on ``node``; returns {name: value}."""
-    values = {}
-    for name, (default, description) in spec.items():
-        # A whole number given for a real-valued parameter (real_time_factor:=10) is accepted.
-        floating = isinstance(default, float)
+def number(low=-math.inf, high=math.inf, above=False):
+    """Check: a finite number in [low, high] (``above``: strictly above ``low``)."""
+    def check(value):
+        if not math.isfinite(value) or value < low or value > high or (above and value == low):
+            side = "above" if above else "at least"
+            return f"must be a finite number {side} {low:g}" + (f" and at most {high:g}" if high < math.inf else "") + \
+                f", got {value!r}"
+        return None
+    return check
+
+
+def integer(low=0, high=None):
+    def check(value):
+        if low <= value and (high is None or value <= high):
+            return None
+        return f"must be an integer from {low} to {high}, got {value}" if high is not None else \
+            f"must be an integer of at least {low}, got {value}"
+    return check
+
+
+def nonempty(value):
+    return None if value.strip() else "must not be empty"
+
+
+def vector(n):
+    def check(value):
+        if len(value) != n or not all(math.isfinite(v) for v in value):
+            return f"must be {n} finite numbers, got {list(value)}"
+        return None
+    return check
+
+
+def _coerce(pname, default, value):
+    """``value`` as the type of ``default`` (a whole number for a real-valued parameter is accepted)."""
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise NodeParameterError(f"parameter '{pname}' must be a number, got {value!r}")
+        return float(value)
+    if isinstance(default, list) and default and isinstance(default[0], float):
+        if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                    for v in value):
+            return [float(v) for v in value]
+        raise NodeParameterError(f"parameter '{pname}' must be a list of numbers, got {value!r}")
+    if isinstance(default, list):
+        return list(value) if isinstance(value, (list, tuple)) else value
+    if not isinstance(value, type(default)) or (isinstance(value, bool) and not isinstance(default, bool)):
+        raise NodeParameterError(f"parameter '{pname}' must be of type {type(default).__name__}, got {value!r}")
+    return value
+
+
+def declare(node, spec, dynamic=(), refuse=None):
+    """Declare ``spec`` {name: (default, description[, check])} on ``node``; returns {name: value}.
+
+    ``check(value)`` returns what is wrong with a value, or None. Parameters named in ``dynamic`` may be
+    set on the running node: the value is checked and, if good, the returned dict holds it from then
+    on (the node applies it when it next uses it); every other parameter is read-only. ``refuse``
+    {name: reason} refuses changes to parameters rclpy declares itself (use_sim_time).
+    """
+    values, checks = {}, {}
+    for pname, (default, description, *check) in spec.items():
+        descriptor = ParameterDescriptor(description=description, read_only=pname not in dynamic,
+                                         dynamic_typing=isinstance(default, (float, list)))
         try:
-            node.declare_parameter(name, default, ParameterDescriptor(description=description, dynamic_typing=floating))
+            node.declare_parameter(pname, default, descriptor)
         except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-            raise NodeParameterError(f"parameter '{name}': {exc}") from None
-        value = node.get_parameter(name).value
-        if floating:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise NodeParameterError(f"parameter '{name}' must be a number, got {value!r}")
-            value = float(value)
-        values[name] = value
+            raise NodeParameterError(f"parameter '{pname}': {exc}") from None
+        value = _coerce(pname, default, node.get_parameter(pname).value)
+        checks[pname] = (default, check[0] if check else None)
+        problem = check[0](value) if check else None
+        if problem:
+            raise NodeParameterError(f"parameter '{pname}' {problem}")
+        values[pname] = value
+
+    def on_set(parameters):
+        changed = {}
+        for parameter in parameters:
+            if parameter.name in (refuse or {}):
+                return SetParametersResult(successful=False, reason=f"{parameter.name}: {refuse[parameter.name]}")
+            if parameter.name not in checks:
+                continue
+            default, check = checks[parameter.name]
+            try:
+                value = _coerce(parameter.name, default, parameter.value)
+            except NodeParameterError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            problem = check(value) if check else None
+            if problem:
+                return SetParametersResult(successful=False, reason=f"parameter '{parameter.name}' {problem}")
+            changed[parameter.name] = value
+        values.update(changed)
+        return SetParametersResult(successful=True, reason="applied at the next flight" if changed else "")
+
+    node.add_on_set_parameters_callback(on_set)
     return values
+
+
+def init(node_class, args=None, **options):
+    """rclpy.init with the process's arguments; False (one line on stderr) if rclpy refuses them, as it
+    does a malformed ``-p name:=value``."""
+    try:
+        rclpy.init(args=sys.argv if args is None else args, **options)
+    except RCLError as exc:
+        print(f"[ERROR] [{node_class.NAME}]: cannot start: bad command-line arguments "
+              f"({str(exc).splitlines()[0]})", file=sys.stderr)
+        return False
+    return True
 
 
 def start_node(node_class):
@@ -44,7 +136,7 @@ def start_node(node_class):
     try:
         return node_class()
     except BAD_INPUT as exc:
-        rclpy.logging.get_logger(node_class.__name__).error(f"cannot start: {exc}")
+        rclpy.logging.get_logger(node_class.NAME).error(f"cannot start: {exc}")
         rclpy.try_shutdown()
         return None
 
@@ -52,7 +144,8 @@ def start_node(node_class):
 def run_node(node_class, work=None, args=None):
     """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
     returning True shuts the node down. Exit status 0, or 2 on bad parameters or input."""
-    rclpy.init(args=sys.argv if args is None else args)
+    if not init(node_class, args):
+        return 2
     node = start_node(node_class)
     if node is None:
         return 2

@@ -26,7 +26,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.io.bag import BagWriter
 from rocket_sim.ros.messages import offered_qos
-from rocket_sim.ros.params import NodeParameterError, declare, start_node
+from rocket_sim.ros.params import NodeParameterError, declare, init, integer, number, start_node
 
 DEFAULT_TOPICS = ["/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
                   "/forecast", "/landing_statistics", "/landing_points", "/landing_markers"]
@@ -52,20 +52,21 @@ def request_qos(endpoints):
 
 
 class Recorder(Node):
+    NAME = "recorder"
+
     def __init__(self):
-        super().__init__("recorder")
+        super().__init__(self.NAME)
         p = declare(self, {
             "bag": ("", "bag directory to create; empty: bags/rocket_sim_<UTC time>"),
             "topics": (DEFAULT_TOPICS, "topics to record"),
-            "max_bag_duration": (0.0, "split the bag into files of at most this many seconds; 0: no split"),
-            "max_bag_size": (0, "split the bag into files of at most this many bytes; 0: no split"),
-            "drain_timeout": (8.0, "on shutdown, seconds at most to write the messages still arriving"),
+            "max_bag_duration": (0.0, "split the bag into files of at most this many seconds; 0: no split",
+                                 number(0.0)),
+            "max_bag_size": (0, "split the bag into files of at most this many bytes; 0: no split", integer(0)),
+            "drain_timeout": (8.0, "on shutdown, seconds at most to write the messages still arriving",
+                              number(0.0, 600.0)),
         })
         if not p["topics"] or not all(isinstance(t, str) and t for t in p["topics"]):
             raise NodeParameterError("parameter 'topics' must name at least one topic")
-        for name in ("max_bag_duration", "max_bag_size", "drain_timeout"):
-            if not 0 <= p[name] < float("inf"):
-                raise NodeParameterError(f"parameter '{name}' must be a finite number >= 0, got {p[name]}")
         directory = Path(p["bag"] or f"bags/rocket_sim_{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}")
         try:
             self.bag = BagWriter(directory, max_duration_s=p["max_bag_duration"], max_size_bytes=p["max_bag_size"])
@@ -130,7 +131,8 @@ def _executor():
 def main(args=None):
     # Signals are handled here, not by rclpy: its handler would shut the context down before the
     # messages already delivered are written.
-    rclpy.init(args=sys.argv if args is None else args, signal_handler_options=SignalHandlerOptions.NO)
+    if not init(Recorder, args, signal_handler_options=SignalHandlerOptions.NO):
+        return 2
     node = start_node(Recorder)
     if node is None:
         return 2

@@ -13,25 +13,25 @@ from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.profile import default_forecast_path, load_forecast
 from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.ros.messages import LATCHED, wind_profile_message
-from rocket_sim.ros.params import NodeParameterError, declare, run_node
+from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic.sampling import FlightDraw, forecast_wind, sample_wind, stochastic_wind, wind_grid
 from rocket_sim_msgs.msg import WindProfile
 from rocket_sim_msgs.srv import SampleWindProfiles
 
 
 class Weather(Node):
+    NAME = "weather"
+
     def __init__(self):
-        super().__init__("weather")
+        super().__init__(self.NAME)
         p = declare(self, {
             "forecast": ("", "forecast profile file (CSV, YAML, sounding); empty: the embedded default"),
             "wind_model": ("", "wind uncertainty model JSON; empty: the shipped placeholder"),
-            "site_altitude": (0.0, "launch site altitude above mean sea level, m"),
-            "frame_id": ("map", "frame of the wind components (ENU)"),
-            "max_profiles": (10000, "largest number of profiles one request may ask for"),
+            "site_altitude": (0.0, "launch site altitude above mean sea level, m", number(-500.0, 9000.0)),
+            "frame_id": ("map", "frame of the wind components (ENU)", nonempty),
+            "max_profiles": (10000, "largest number of profiles one request may ask for", integer(1, 1_000_000)),
             "wind_noise": (False, "add the model's white noise to sampled profiles"),
         })
-        if p["max_profiles"] < 1:
-            raise NodeParameterError(f"max_profiles must be at least 1, got {p['max_profiles']}")
         self.p = p
         self.site = LaunchSite(altitude=p["site_altitude"])
         forecast_path = p["forecast"] or default_forecast_path()
