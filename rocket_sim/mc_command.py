@@ -141,6 +141,7 @@ def format_mc_summary(s, value=None, name=None):
             f"holds {100 * emp.get('2sigma', math.nan):.1f} %",
             f"  apogee                          {s['apogee_mean_m']:.1f} ± {s['apogee_std_m']:.1f} m",
         ]
+        lines += [f"  note: {note}" for note in s.get("notes", [])]
         for key, label in (("p_inside_polygon", "P(inside polygon)"), ("p_outside_keep_out", "P(outside keep-out)")):
             if key in s:
                 p = s[key]

@@ -1,5 +1,6 @@
 """ROS 2 nodes over real DDS between processes (shared-memory transport, a domain of its own), and
 bags read back with independent readers (rosbags, mcap_ros2)."""
+import contextlib
 import json
 import os
 import re
@@ -21,6 +22,7 @@ os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
 
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
+from action_msgs.msg import GoalStatus  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
@@ -156,32 +158,35 @@ def test_weather_service_profiles_have_shape_and_reproduce(ros):
         stop(weather)
 
 
-def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
-    node, executor = ros
-    weather = start("weather")
-    mc = start("montecarlo", "max_flights:=100", "workers:=1")
+@contextlib.contextmanager
+def montecarlo_graph(node, *params):
+    """weather and montecarlo nodes, and an action client of the Monte Carlo server."""
+    processes = {"weather": start("weather"), "montecarlo": start("montecarlo", *params)}
     client = ActionClient(node, RunMonteCarlo, "/run_montecarlo")
     try:
         assert client.wait_for_server(timeout_sec=20)
+        yield client, processes
+    finally:
+        client.destroy()
+        stop(*processes.values())
 
-        def send(goal, feedback=None):
-            future = client.send_goal_async(goal, feedback_callback=feedback)
-            assert spin_until(executor, future.done, 20)
-            return future.result()
 
-        rejected = send(RunMonteCarlo.Goal(n=1000, seed=5))
-        assert not rejected.accepted
-        assert not send(RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"])).accepted
+def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
+    node, executor = ros
+    with montecarlo_graph(node, "max_flights:=100", "workers:=1") as (client, _):
+        # A refused goal tells the client why, in its result.
+        for goal, reason in ((RunMonteCarlo.Goal(n=1000, seed=5), "n must be between 1 and max_flights = 100"),
+                             (RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"]), "c_a")):
+            refused = run_goal(executor, client, goal).get_result_async()
+            assert spin_until(executor, refused.done, 20)
+            assert refused.result().status == GoalStatus.STATUS_ABORTED
+            assert not refused.result().result.success and reason in refused.result().result.message
         feedback = []
-        handle = send(RunMonteCarlo.Goal(n=12, seed=5), lambda f: feedback.append(f.feedback))
-        assert handle.accepted
+        handle = run_goal(executor, client, RunMonteCarlo.Goal(n=12, seed=5), lambda f: feedback.append(f.feedback))
         result_future = handle.get_result_async()
         assert spin_until(executor, result_future.done, 240)
         result = result_future.result().result
         assert result.success, result.message
-    finally:
-        client.destroy()
-        stop(mc, weather)
     assert feedback and feedback[-1].completed == 12 and feedback[-1].total == 12
     cli = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "montecarlo", "-n", "12", "--seed", "5",
                           "--forecast", str(default_forecast_path()), "--workers", "1", "--out", str(tmp_path), "--json"],
@@ -196,6 +201,58 @@ def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
     assert stats.ellipse_2sigma.semi_major == pytest.approx(expected["ellipse_2sigma"][0], abs=1e-3)
     assert stats.apogee_mean == pytest.approx(expected["apogee_mean_m"], abs=1e-3)
     assert len(result.landings.poses) == 12
+
+
+def run_goal(executor, client, goal, feedback=None):
+    future = client.send_goal_async(goal, feedback_callback=feedback)
+    assert spin_until(executor, future.done, 20) and future.result().accepted
+    return future.result()
+
+
+def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros):
+    node, executor = ros
+    feedback = []
+    with montecarlo_graph(node, "workers:=2") as (client, _):
+        handle = run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=3),
+                          lambda f: feedback.append((time.monotonic(), f.feedback)))
+        assert spin_until(executor, lambda: any(f.completed > 0 for _, f in feedback), 120), "no progress"
+        cancel = handle.cancel_goal_async()
+        asked = time.monotonic()
+        assert spin_until(executor, cancel.done, 10) and cancel.result().goals_canceling
+        result = handle.get_result_async()
+        assert spin_until(executor, result.done, 30)
+        ended = time.monotonic() - asked
+        assert result.result().status == GoalStatus.STATUS_CANCELED
+        stats = result.result().result.statistics
+        done = max(f.completed for _, f in feedback)
+        assert 0 < done <= stats.n < 20000 and "canceled after" in result.result().result.message
+        assert len(result.result().result.landings.poses) == stats.n - stats.n_failed
+        # The node serves the next goal at once: its workers are gone.
+        again = run_goal(executor, client, RunMonteCarlo.Goal(n=4, seed=3)).get_result_async()
+        assert spin_until(executor, again.done, 120) and again.result().result.success
+    assert ended < 5.0, f"the goal ended {ended:.1f} s after the cancel"
+    times = [t for t, _ in feedback]
+    assert max(np.diff(times)) < 1.5  # every 0.5 s (a loaded test process may take them late)
+    last = feedback[-1][1]
+    assert last.total == 20000 and last.elapsed_s > 0 and np.isfinite(last.eta_s) and last.eta_s > 0
+
+
+def test_montecarlo_goal_aborts_when_weather_dies_and_node_stops_on_sigterm_mid_goal(ros):
+    node, executor = ros
+    with montecarlo_graph(node, "weather_timeout:=2.0", "workers:=2") as (client, processes):
+        stop(processes["weather"])
+        handle = run_goal(executor, client, RunMonteCarlo.Goal(n=50, seed=1))
+        result = handle.get_result_async()
+        assert spin_until(executor, result.done, 30), "the goal never ended without weather"
+        assert result.result().status == GoalStatus.STATUS_ABORTED
+        assert "weather" in result.result().result.message
+        processes["weather"] = start("weather")
+        handle = run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=2))
+        spin_until(executor, lambda: False, 3.0)
+        mc = processes["montecarlo"]
+        mc.send_signal(signal.SIGTERM)
+        output, _ = mc.communicate(timeout=15)
+        assert mc.returncode == 0 and "Traceback" not in output, output
 
 
 def read_bag(path):

@@ -1,6 +1,7 @@
 """``avionics_replay``: publishes a recorded flight-computer log (or a bag) on the avionics topics,
 with /clock, at a chosen rate factor, so ground-station software can be run against a real flight."""
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -32,6 +33,7 @@ class AvionicsReplay(Node):
         for warning in self.log.warnings:
             self.get_logger().warn(warning)
         self.p = p
+        self.stopping = threading.Event()
         self.clock = self.create_publisher(Clock, "/clock", REPLAY_QOS)
         self.streams = {topic: self.create_publisher(kind, topic, EVENTS_QOS if topic == "/flight_events" else REPLAY_QOS)
                         for topic, kind in AVIONICS_TYPES.items()}
@@ -43,6 +45,8 @@ class AvionicsReplay(Node):
         messages = log_messages(self.log)
         rate, start, t0 = self.p["rate_factor"], time.monotonic(), messages[0][0]
         for t, topic, msg in messages:
+            if self.stopping.is_set():
+                return True
             if rate > 0:
                 delay = start + (t - t0) / rate - time.monotonic()
                 if delay > 0:

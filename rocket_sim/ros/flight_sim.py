@@ -79,7 +79,13 @@ class FlightSim(Node):
         self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
         self.create_service(Trigger, "~/fly", self._on_fly)
         self._busy = threading.Lock()
+        self.stopping = threading.Event()
         self.jitter = []
+
+    def wait_idle(self, timeout):
+        """Wait for a flight being published to stop (it does at the next sample once ``stopping``)."""
+        if self._busy.acquire(timeout=timeout):
+            self._busy.release()
 
     def _on_forecast(self, msg):
         self.forecast = msg
@@ -151,6 +157,8 @@ class FlightSim(Node):
         start_wall, t0 = time.monotonic(), times[0]
         last = None
         for i, t in enumerate(times):
+            if self.stopping.is_set():
+                return
             if rtf > 0:
                 delay = start_wall + (t - t0) / rtf - time.monotonic()
                 if delay > 0:

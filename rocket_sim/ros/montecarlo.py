@@ -1,18 +1,24 @@
 """``montecarlo``: runs Monte Carlo batches on request (action ``run_montecarlo``).
 
-The wind of every flight comes from the weather node's ``sample_wind_profiles`` service; the rest is
-the library's runner. Publishes feedback (flights completed), and when done ``landing_statistics``
-(latched), ``landing_points`` (PoseArray) and ``landing_markers`` (MarkerArray: points and ellipses).
-A goal out of bounds (n above max_flights, an unknown parameter, a negative or non-finite sigma) is
-rejected with its reason, and the node goes on serving.
+The wind of every flight comes from the weather node's ``sample_wind_profiles`` service (every call
+with a timeout); the rest is the library's runner. Feedback (completed, total, elapsed, ETA) at least
+every 0.5 s; when done ``landing_statistics`` (latched), ``landing_points`` (PoseArray) and
+``landing_markers`` (MarkerArray: points and ellipses). A goal out of bounds (n above max_flights, an
+unknown parameter, a negative or non-finite sigma) ends at once, aborted, with the reason in its
+result, and the node goes on serving. A cancel stops the workers within a second and the goal ends
+CANCELED with the statistics of the flights completed. SIGINT or SIGTERM stop a running goal the same
+way and shut the node down.
 """
+import math
 import sys
 import tempfile
+import threading
 import time
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
-from rclpy.action import ActionServer, GoalResponse
+from rclpy.action import ActionServer, CancelResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
@@ -27,6 +33,8 @@ from rocket_sim_msgs.msg import LandingStatistics
 from rocket_sim_msgs.srv import SampleWindProfiles
 
 SERVICE_CHUNK = 1000
+FEEDBACK_PERIOD_S = 0.5
+MIN_CHUNK = 50
 
 
 class MonteCarlo(Node):
@@ -50,14 +58,12 @@ class MonteCarlo(Node):
         self.statistics = self.create_publisher(LandingStatistics, "landing_statistics", LATCHED)
         self.points = self.create_publisher(PoseArray, "landing_points", LATCHED)
         self.markers = self.create_publisher(MarkerArray, "landing_markers", LATCHED)
-        ActionServer(self, RunMonteCarlo, "run_montecarlo", self._execute, goal_callback=self._check)
-
-    def _check(self, goal):
-        problem = self.problem(goal)
-        if problem:
-            self.get_logger().warn(f"goal rejected: {problem}")
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
+        self.stopping = threading.Event()
+        self._idle = threading.Event()
+        self._idle.set()
+        # Reentrant: a cancel request is served while a goal runs.
+        ActionServer(self, RunMonteCarlo, "run_montecarlo", self._execute,
+                     cancel_callback=lambda handle: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
 
     def problem(self, goal):
         if not 1 <= goal.n <= self.p["max_flights"]:
@@ -70,15 +76,25 @@ class MonteCarlo(Node):
             return str(exc)
         return None
 
-    def winds(self, seed, n):
-        if not self.weather.wait_for_service(timeout_sec=self.p["weather_timeout"]):
-            raise RuntimeError("the weather node's sample_wind_profiles service is not available")
+    def winds(self, seed, n, stop):
+        timeout = self.p["weather_timeout"]
+        if not self.weather.wait_for_service(timeout_sec=timeout):
+            raise RuntimeError(f"the weather node's sample_wind_profiles service is not available within {timeout:g} s")
         grid, winds = None, {}
         for first in range(0, n, SERVICE_CHUNK):
+            if stop():
+                raise mc.Cancelled
             request = SampleWindProfiles.Request(count=min(SERVICE_CHUNK, n - first), seed=seed, first_index=first,
                                                  lead_time_h=-1.0)
             future = self.weather.call_async(request)
+            deadline = time.monotonic() + timeout
             while not future.done():
+                if stop():
+                    future.cancel()
+                    raise mc.Cancelled
+                if time.monotonic() > deadline:
+                    future.cancel()
+                    raise RuntimeError(f"the weather node did not answer sample_wind_profiles within {timeout:g} s")
                 time.sleep(0.01)
             response = future.result()
             if not response.success:
@@ -88,22 +104,79 @@ class MonteCarlo(Node):
                 winds[first + k] = np.stack([profile.east, profile.north, profile.up], axis=1)
         return grid, winds
 
+    def wait_idle(self, timeout):
+        """Wait for a running goal to finish (it stops when the node shuts down)."""
+        self._idle.wait(timeout)
+
     def _execute(self, handle):
+        self._idle.clear()
+        try:
+            return self._run_goal(handle)
+        finally:
+            self._idle.set()
+
+    def _run_goal(self, handle):
         goal = handle.request
         result = RunMonteCarlo.Result()
+        problem = self.problem(goal)
+        if problem:
+            self.get_logger().warn(f"goal refused: {problem}")
+            handle.abort()
+            result.success, result.message = False, f"goal refused: {problem}"
+            return result
+        started, progress = time.monotonic(), [0, goal.n]
+
+        def stop():
+            return handle.is_cancel_requested or self.stopping.is_set()
+
+        def send_feedback():
+            done, total = progress
+            elapsed = time.monotonic() - started
+            eta = elapsed * (total - done) / done if done else math.nan
+            handle.publish_feedback(RunMonteCarlo.Feedback(completed=done, total=total, elapsed_s=elapsed, eta_s=eta))
+
+        ticking = threading.Event()
+
+        def tick():
+            while not ticking.wait(FEEDBACK_PERIOD_S):
+                send_feedback()
+
+        threading.Thread(target=tick, daemon=True).start()
         try:
             spec = mc.MonteCarloSpec(self.config, goal.n, goal.seed, parse_sigmas(list(goal.sigma)), None, None,
-                                     goal.scenario or self.p["scenario"] or None, winds=self.winds(goal.seed, goal.n))
+                                     goal.scenario or self.p["scenario"] or None,
+                                     winds=self.winds(goal.seed, goal.n, stop))
 
-            def feedback(done, total):
-                handle.publish_feedback(RunMonteCarlo.Feedback(completed=done, total=total))
+            def on_chunk(done, total):
+                progress[:] = [done, total]
+                send_feedback()
 
+            # Chunks of a tenth of a worker's share: progress to report, and little lost to a cancel.
+            chunk = min(mc.BATCH_SIZE, max(MIN_CHUNK, math.ceil(goal.n / (10 * self.p["workers"]))))
             with tempfile.TemporaryDirectory() as tmp:
-                run = mc.run(spec, tmp, workers=self.p["workers"], on_chunk=feedback)
+                run = mc.run(spec, tmp, chunk_size=chunk, workers=self.p["workers"], on_chunk=on_chunk,
+                             should_stop=stop)
                 points = np.vstack(list(mc.iter_landings(run.flights_csv)) or [np.zeros((0, 2))])
+        except mc.Cancelled:
+            run, points = None, np.zeros((0, 2))
         except (RuntimeError, ValueError) as exc:
             handle.abort()
             result.success, result.message = False, str(exc)
+            return result
+        finally:
+            ticking.set()
+        if run is None or run.summary["cancelled"]:
+            summary = run.summary if run else {"n": 0, "n_failed": 0, "n_parachute_failures": 0, "seed": goal.seed,
+                                               "scenario": goal.scenario}
+            result.statistics = statistics_message(summary, self.config.site, 0.0, self.p["frame_id"])
+            result.landings = landing_poses(points, 0.0, self.p["frame_id"])
+            result.success = False
+            result.message = f"canceled after {summary['n']} of {goal.n} flights"
+            if handle.is_cancel_requested:
+                handle.canceled()
+            else:
+                handle.abort()
+                result.message += " (the node is shutting down)"
             return result
         now = self.get_clock().now().nanoseconds * 1e-9
         stats = statistics_message(run.summary, self.config.site, now, self.p["frame_id"])
@@ -116,6 +189,9 @@ class MonteCarlo(Node):
                                                  self.p["frame_id"]))
         handle.succeed()
         result.success, result.message = True, f"{run.summary['n']} flights, {run.summary['n_failed']} failed"
+        notes = run.summary.get("notes", [])
+        if notes:
+            result.message += "; " + "; ".join(notes)
         return result
 
 

@@ -1,6 +1,7 @@
 """Shared by the nodes: parameters declared with descriptions, and a main() that reports bad input as
 one clear log line and a non-zero exit instead of a traceback."""
 import math
+import signal
 import sys
 import threading
 
@@ -9,6 +10,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import ScenarioError
@@ -16,6 +18,7 @@ from rocket_sim.io.errors import InputError
 from rocket_sim.stochastic.sampling import SigmaError
 
 RCLError = rclpy_implementation.RCLError
+SHUTDOWN_GRACE_S = 10.0
 BAD_INPUT = (InputError, ScenarioError, FlightError, SigmaError, ValueError)
 
 
@@ -143,12 +146,19 @@ def start_node(node_class):
 
 def run_node(node_class, work=None, args=None):
     """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
-    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input."""
-    if not init(node_class, args):
+    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
+
+    SIGINT and SIGTERM are handled here rather than by rclpy, whose handler shuts the context down
+    under running work: the node's ``stopping`` event (if it has one) is set, its ``wait_idle(timeout)``
+    lets running work end, and only then are the node and the context shut down."""
+    if not init(node_class, args, signal_handler_options=SignalHandlerOptions.NO):
         return 2
     node = start_node(node_class)
     if node is None:
         return 2
+    done = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: done.set())
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     status = [0]
@@ -156,19 +166,24 @@ def run_node(node_class, work=None, args=None):
     def run_work():
         try:
             if work(node):
-                executor.shutdown(timeout_sec=0)
+                done.set()
         except BAD_INPUT as exc:
             node.get_logger().error(f"{exc}")
             status[0] = 2
-            executor.shutdown(timeout_sec=0)
+            done.set()
 
     if work is not None:
         threading.Thread(target=run_work, daemon=True).start()
     try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not done.is_set():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
         pass
     finally:
+        if hasattr(node, "stopping"):
+            node.stopping.set()
+        getattr(node, "wait_idle", lambda timeout: None)(SHUTDOWN_GRACE_S)
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return status[0]

@@ -8,7 +8,8 @@ pass over the written file, so memory does not grow with the number of flights.
 """
 import csv
 import math
-from concurrent.futures import ProcessPoolExecutor
+import multiprocessing
+import signal
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -115,8 +116,31 @@ def _chunks(n, size, workers):
     return [range(a, b) for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
-def _results(spec, chunks, workers, scheduler):
-    """Chunk outcomes in chunk order, from wherever they were computed."""
+class Cancelled(Exception):
+    """The run was asked to stop."""
+
+
+def _run_chunk(args):
+    return run_chunk(*args)
+
+
+def _worker_init():
+    """A worker ends on the pool's SIGTERM even when forked from a ROS node (whose handlers it
+    inherits), leaves Ctrl-C to its parent, and dies with the process that started it (Linux), so
+    none outlives a killed node."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _results(spec, chunks, workers, scheduler, should_stop=None):
+    """Chunk outcomes in chunk order, from wherever they were computed. With ``should_stop`` the
+    chunks run in worker processes, polled every 0.2 s: when it returns True the workers are
+    terminated at once and Cancelled is raised."""
     if scheduler is not None:
         from dask.distributed import Client
         with Client(scheduler) as client:
@@ -124,12 +148,26 @@ def _results(spec, chunks, workers, scheduler):
             for future in futures:
                 yield future.result()
         return
-    if workers <= 1 or len(chunks) == 1:
+    if should_stop is None and (workers <= 1 or len(chunks) == 1):
         for chunk in chunks:
             yield run_chunk(spec, chunk)
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        yield from pool.map(run_chunk, [spec] * len(chunks), chunks)
+    pool = multiprocessing.Pool(max(1, min(workers, len(chunks))), initializer=_worker_init)
+    try:
+        outcomes = pool.imap(_run_chunk, [(spec, chunk) for chunk in chunks])
+        for _ in chunks:
+            while True:
+                if should_stop is not None and should_stop():
+                    raise Cancelled
+                try:
+                    out = outcomes.next(timeout=0.2)
+                    break
+                except multiprocessing.TimeoutError:
+                    continue
+            yield out
+    finally:
+        pool.terminate()
+        pool.join()
 
 
 @dataclass
@@ -139,8 +177,12 @@ class MonteCarloResult:
 
 
 def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
-        on_chunk=None):
-    """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult."""
+        on_chunk=None, should_stop=None):
+    """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult.
+
+    ``on_chunk(completed, total)`` is called as chunks arrive. ``should_stop()`` is polled while they
+    are flown; when it returns True the workers are stopped within a fraction of a second and the
+    result holds the flights completed so far, with ``summary["cancelled"]`` True."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "flights.csv"
@@ -154,14 +196,18 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     with open(tmp, "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(FIELDS)
-        for out in _results(spec, chunks, workers, scheduler):
-            acc.add(out)
-            columns = [out[name] for name in FIELDS]
-            writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
-            if bar:
-                bar.update(len(out["index"]))
-            if on_chunk:
-                on_chunk(acc.n, spec.n)
+        cancelled = False
+        try:
+            for out in _results(spec, chunks, workers, scheduler, should_stop):
+                acc.add(out)
+                columns = [out[name] for name in FIELDS]
+                writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
+                if bar:
+                    bar.update(len(out["index"]))
+                if on_chunk:
+                    on_chunk(acc.n, spec.n)
+        except Cancelled:
+            cancelled = True
     if bar:
         bar.close()
     tmp.replace(path)
@@ -174,7 +220,8 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
             inside += [(d2 <= 1.0).sum(), (d2 <= 4.0).sum()]
         fraction = {"1sigma": inside[0] / acc.n_landed, "2sigma": inside[1] / acc.n_landed}
     summary = acc.summary(fraction)
-    summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas))
+    summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), n_requested=spec.n,
+                   cancelled=cancelled)
     return MonteCarloResult(summary, path)
 
 

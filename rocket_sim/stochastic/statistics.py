@@ -33,8 +33,39 @@ def ellipse_outline(mean, cov, k, points=73):
 
 
 def mahalanobis_squared(points, mean, cov):
-    diff = np.asarray(points) - np.asarray(mean)
-    return np.einsum("ni,ij,nj->n", diff, np.linalg.inv(cov), diff)
+    """Squared Mahalanobis distances of (n, 2) points. A direction without variance (all landings on
+    a line, or at one point) holds only the points on it: distance 0 along it, infinite off it."""
+    values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
+    projected = (np.asarray(points, dtype=float) - np.asarray(mean, dtype=float)) @ vectors
+    d2 = np.zeros(projected.shape[0])
+    for k, spread in enumerate(_spreads(values)):
+        if spread:
+            d2 += projected[:, k] ** 2 / values[k]
+        else:
+            d2[np.abs(projected[:, k]) > MIN_SD_M] = math.inf
+    return d2
+
+
+MIN_SD_M = 1e-6
+"""A landing spread below a micrometre is integration round-off, not dispersion."""
+
+
+def _spreads(values):
+    """Which eigenvalues of a covariance are a real spread (above round-off, absolute and relative)."""
+    largest = max(float(values[-1]), 0.0)
+    return [bool(v > MIN_SD_M**2 and v > 1e-12 * largest) for v in values]
+
+
+def covariance_note(cov, n_landed):
+    """What a reader must know about a degenerate covariance, or None."""
+    if n_landed == 1:
+        return "one landing: no spread to estimate (zero covariance, zero-area ellipses)"
+    spreads = _spreads(np.linalg.eigvalsh(np.asarray(cov, dtype=float)))
+    if not any(spreads):
+        return "all landings at one point: zero covariance, zero-area ellipses"
+    if not all(spreads):
+        return "all landings on one line: rank-1 covariance, the ellipses are line segments"
+    return None
 
 
 def wilson_interval(hits, n, z=Z95):
@@ -100,11 +131,11 @@ class LandingAccumulator:
         m = self.n_landed
         result = {"n": self.n, "n_failed": self.n_failed, "n_landed": m,
                   "n_parachute_failures": self.n_parachute_failed}
-        if m < 2:
+        if m < 1:
             return result
         mean, cov = self.mean_cov()
         a_mean = self.apogee[0] / m
-        a_std = math.sqrt(max(self.apogee[1] / m - a_mean**2, 0.0) * m / (m - 1))
+        a_std = math.sqrt(max(self.apogee[1] / m - a_mean**2, 0.0) * m / (m - 1)) if m > 1 else 0.0
         result.update({
             "landing_mean_east_m": float(mean[0]), "landing_mean_north_m": float(mean[1]),
             "landing_cov": cov.tolist(),
@@ -113,6 +144,9 @@ class LandingAccumulator:
             "apogee_mean_m": a_mean, "apogee_std_m": a_std,
             "apogee_min_m": float(self.apogee_minmax[0]), "apogee_max_m": float(self.apogee_minmax[1]),
         })
+        note = covariance_note(cov, m)
+        if note:
+            result["notes"] = [note]
         if inside_fraction is not None:
             result["ellipse_content_empirical"] = inside_fraction
         if self.polygon is not None:
