@@ -8,10 +8,33 @@
   <maintainer email="rocket-sim@example.org">rocket_sim developers</maintainer>
   <license>MIT</license>
 
+  <!-- Built before this package by colcon: the interfaces the nodes use. -->
+  <depend>rocket_sim_msgs</depend>
+
+  <!-- ROS packages the nodes import (tests/test_manifests.py checks this list against the imports). -->
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>action_msgs</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+
+  <!-- Python libraries, by rosdep key. fluids has no rosdep key: `pip install fluids==1.3.1`
+       (README, "On a ROS 2 Jazzy install"). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pymap3d</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-mcap</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -22,19 +22,28 @@ def tree(source, target):
     return entries
 
 
+def package_files(folder):
+    """Every file below ``PACKAGE/folder``, relative to the package, at any depth (a glob such as
+    ``data/*/*`` misses data/flights/<flight>/*, which an editable install hides)."""
+    root = Path(PACKAGE)
+    return sorted(str(Path(d, f).relative_to(root)) for d, _, files in os.walk(root / folder) for f in files
+                  if "__pycache__" not in d)
+
+
 setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["tests"]),
-    package_data={PACKAGE: ["data/*/*"]},
+    package_data={PACKAGE: package_files("data")},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         *tree("launch_configs", "launch_configs"),
     ],
     python_requires=">=3.10",
+    # rclpy and the message packages come from ROS (apt, or the ros-jazzy-* wheels of requirements.txt).
     install_requires=["numpy>=1.26", "scipy>=1.11", "pyyaml>=6", "fluids>=1.0.25", "matplotlib>=3.7", "tqdm>=4.66",
-                      "pymap3d>=3.0"],
+                      "pymap3d>=3.0", "mcap>=1.1", "rosbags>=0.10"],
     extras_require={"dask": ["dask[distributed]>=2024.1"]},
     zip_safe=False,
     maintainer="rocket_sim developers",

@@ -13,6 +13,9 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>builtin_interfaces</depend>
+  <!-- Required by rosidl for interface packages with actions (action_msgs) and services (service_msgs). -->
+  <depend>action_msgs</depend>
+  <depend>service_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
 

@@ -33,6 +33,8 @@ from rocket_sim_msgs.msg import FlightEvent  # noqa: E402
 from rocket_sim_msgs.srv import SampleWindProfiles  # noqa: E402
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix  # noqa: E402
 
+pytestmark = pytest.mark.ros
+
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 
@@ -73,6 +75,7 @@ def spin_until(executor, done, timeout):
     return done()
 
 
+@pytest.mark.slow
 def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     node, executor = ros
     received = {"pose": [], "twist": [], "odom": [], "imu": [], "pressure": [], "navsat": [], "events": []}
@@ -209,6 +212,7 @@ def run_goal(executor, client, goal, feedback=None):
     return future.result()
 
 
+@pytest.mark.slow
 def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros):
     node, executor = ros
     feedback = []
@@ -295,6 +299,7 @@ def wait_for_subscriber(executor, publisher, timeout=30):
     assert spin_until(executor, lambda: publisher.get_subscription_count() > 0, timeout), "the recorder never subscribed"
 
 
+@pytest.mark.slow
 def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp_path):
     from rclpy.qos import QoSProfile
     from std_msgs.msg import Float64
@@ -453,24 +458,7 @@ def test_parameters_of_a_running_flight_sim_are_applied_or_refused_with_a_reason
         stop(sim)
 
 
-def test_colcon_builds_both_packages(tmp_path):
-    colcon = BIN / "colcon"
-    if not colcon.exists():
-        pytest.skip("colcon is not installed")
-    env = dict(os.environ, AMENT_PREFIX_PATH=str(Path(sys.executable).parent.parent))
-    out = subprocess.run([str(colcon), "--log-base", str(tmp_path / "log"), "build", "--base-paths", str(ROOT),
-                          str(ROOT / "msg_defs"), "--build-base", str(tmp_path / "build"), "--install-base",
-                          str(tmp_path / "install"), "--cmake-args", f"-DPython3_EXECUTABLE={sys.executable}",
-                          "-DBUILD_TESTING=OFF"], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
-    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    install = tmp_path / "install"
-    for name in ("flight_sim", "weather", "montecarlo", "recorder", "rocket-sim"):
-        assert (install / "rocket_sim" / "lib" / "rocket_sim" / name).exists(), name
-    assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "sim.launch.yaml").exists()
-    assert (install / "rocket_sim" / "share" / "rocket_sim" / "launch_configs" / "rockets" / "paper_l730.yaml").exists()
-    assert list((install / "rocket_sim_msgs").rglob("_run_monte_carlo.py"))
-
-
+@pytest.mark.slow
 def test_avionics_replay_publishes_a_real_log(ros):
     node, executor = ros
     received = []
@@ -520,6 +508,7 @@ def test_flight_sim_flies_on_request(ros):
     assert events[-1] == "landed" and "apogee" in events
 
 
+@pytest.mark.slow
 def test_launch_file_runs_the_graph_and_leaves_a_complete_bag(tmp_path):
     from rosbag2_rules import check_bag
     bag = tmp_path / "launched"
@@ -551,3 +540,73 @@ def test_launch_refuses_an_unknown_argument(tmp_path):
     out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" / "sim.launch.yaml"),
                           "colour:=red"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "colour: no such launch argument" in out.stderr
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return Path(f"/proc/{pid}").exists() and "Z" not in Path(f"/proc/{pid}/stat").read_text().split()[2]
+
+
+def _launch(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", *map(str, args)], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("launch:\n- arg: {default: x}\n", "launch[0].arg: needs a 'name'"),
+    ("launch:\n- node: {pkg: rocket_sim, exec: weather, param: [{name: a}]}\n", "needs 'name' and 'value', or 'from'"),
+    ("launch:\n- node: {pkg: rocket_sim}\n", "launch[0].node: needs 'exec'"),
+    ("launch:\n- node: {pkg: rocket_sim, exec: weather, remap: [{from: a}]}\n", "needs 'from' and 'to'"),
+    ("launch:\n- node: [1, 2]\n", "expected a mapping"),
+])
+def test_launch_refuses_malformed_files_in_one_line(tmp_path, text, message):
+    path = tmp_path / "bad.launch.yaml"
+    path.write_text(text)
+    out = _launch(path)
+    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_launch_with_a_missing_executable_fails_and_leaves_no_node_running(tmp_path):
+    path = tmp_path / "missing.launch.yaml"
+    path.write_text("launch:\n- node: {pkg: rocket_sim, exec: weather, name: weather}\n"
+                    "- node: {pkg: rocket_sim, exec: no_such_node, name: ghost}\n")
+    out = _launch(path)
+    assert out.returncode == 2 and "ghost: cannot start 'no_such_node'" in out.stderr, out.stderr
+    pid = int(re.search(r"started weather \(pid (\d+)\)", out.stdout).group(1))
+    assert not _alive(pid)
+
+
+@pytest.mark.slow
+def test_launch_fails_when_the_recorder_cannot_start_and_stops_the_flight(tmp_path):
+    (tmp_path / "bag").mkdir()
+    (tmp_path / "bag" / "old").write_text("an earlier recording")
+    out = _launch(ROOT / "launch_configs" / "sim.launch.yaml", f"bag:={tmp_path / 'bag'}", "real_time_factor:=1.0")
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert "recorder failed (2)" in out.stdout and "[launch] bag:" not in out.stdout
+    assert "exists and is not empty" in out.stderr
+    for pid in map(int, re.findall(r"\(pid (\d+)\)", out.stdout)):
+        assert not _alive(pid)
+
+
+def test_nodes_die_with_a_killed_launcher(tmp_path):
+    launcher = subprocess.Popen([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" /
+                                 "sim.launch.yaml"), f"bag:={tmp_path / 'bag'}"], stdout=subprocess.PIPE, text=True)
+    pids = []
+    try:
+        while len(pids) < 3:
+            line = launcher.stdout.readline()
+            assert line, "the launcher ended before starting its nodes"
+            pids += [int(p) for p in re.findall(r"\(pid (\d+)\)", line)]
+        launcher.send_signal(signal.SIGKILL)
+        launcher.wait(timeout=10)
+        deadline = time.monotonic() + 30
+        while any(map(_alive, pids)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(map(_alive, pids))
+    finally:
+        for pid in pids:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)

@@ -4,9 +4,12 @@
 The subset of the YAML launch format the project's files use: ``arg`` (name, default), ``node`` (pkg,
 exec, name, namespace, param as name/value or ``from`` a parameter file, remap from/to, on_exit:
 shutdown), and the substitutions ``$(var NAME)`` and ``$(find-pkg-share PKG)``. Anything else is
-refused with the file and the entry named. Ctrl-C, SIGTERM or the exit of an ``on_exit: shutdown`` node
-stops every node with SIGINT (then SIGTERM, then SIGKILL after a grace period each).
+refused with the file and the entry named. Ctrl-C, SIGTERM, the exit of an ``on_exit: shutdown`` node
+or the failure of any node (a non-zero exit) stops every node with SIGINT (then SIGTERM, then SIGKILL
+after a grace period each); a failure is the launch's exit status. Every node dies with the launcher
+(Linux), so none outlives it even if it is killed.
 """
+import ctypes
 import os
 import re
 import shutil
@@ -60,14 +63,18 @@ def parse(path, overrides):
         if not isinstance(entry, dict) or len(entry) != 1:
             raise InputError(path, f"launch[{k}]", "expected one of 'arg' or 'node'")
         (kind, body), = entry.items()
+        if not isinstance(body, dict):
+            raise InputError(path, f"launch[{k}].{kind}", "expected a mapping")
         if kind == "arg":
+            if not isinstance(body.get("name"), str) or not body["name"]:
+                raise InputError(path, f"launch[{k}].arg", "needs a 'name'")
             name = body["name"]
             args[name] = overrides.pop(name, body.get("default", ""))
         elif kind == "node":
             unknown = set(body) - NODE_KEYS
             if unknown:
                 raise InputError(path, f"launch[{k}].node.{sorted(unknown)[0]}", "not supported by rocket-sim launch")
-            nodes.append(_node(body, args, path))
+            nodes.append(_node(body, args, path, f"launch[{k}].node"))
         else:
             raise InputError(path, f"launch[{k}].{kind}", "not supported by rocket-sim launch (arg and node are)")
     if overrides:
@@ -80,7 +87,16 @@ def _executable(name):
     return str(beside) if beside.exists() else shutil.which(name) or name
 
 
-def _node(body, args, path):
+def _node(body, args, path, where):
+    for key in ("pkg", "exec"):
+        if not isinstance(body.get(key), str) or not body[key]:
+            raise InputError(path, where, f"needs '{key}'")
+    for k, remap in enumerate(body.get("remap", []) or []):
+        if not isinstance(remap, dict) or not {"from", "to"} <= set(remap):
+            raise InputError(path, f"{where}.remap[{k}]", "needs 'from' and 'to'")
+    for k, param in enumerate(body.get("param", []) or []):
+        if not isinstance(param, dict) or not ("from" in param or {"name", "value"} <= set(param)):
+            raise InputError(path, f"{where}.param[{k}]", "needs 'name' and 'value', or 'from'")
     name = substitute(body.get("name", body["exec"]), args, path)
     argv = [_executable(body["exec"]), "--ros-args", "-r", f"__node:={name}"]
     if body.get("namespace"):
@@ -99,12 +115,27 @@ def _node(body, args, path):
     return name, argv, body.get("on_exit") == "shutdown"
 
 
+def _die_with_parent():
+    """In a child before exec: SIGTERM when the launcher dies (Linux), so no node outlives it."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _stop(processes):
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [p for p in processes if p.poll() is None]
+        for p in alive:
+            p.send_signal(sig)
+        deadline = time.monotonic() + GRACE_S
+        while any(p.poll() is None for p in alive) and time.monotonic() < deadline:
+            time.sleep(0.05)
+
+
 def run(path, overrides):
     nodes = parse(path, dict(overrides))
     processes = []
-    for name, argv, _ in nodes:
-        processes.append(subprocess.Popen(argv))
-        print(f"[launch] started {name} (pid {processes[-1].pid})", flush=True)
     stopping = False
 
     def stop(*_):
@@ -114,27 +145,33 @@ def run(path, overrides):
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
     status = 0
-    while not stopping:
-        for (name, _, shutdown), proc in zip(nodes, processes):
-            code = proc.poll()
-            if code is not None and shutdown:
-                print(f"[launch] {name} exited ({code}): shutting down", flush=True)
-                status, stopping = code, True
-        if all(p.poll() is not None for p in processes):
-            break
-        time.sleep(0.1)
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        alive = [p for p in processes if p.poll() is None]
-        for p in alive:
-            p.send_signal(sig)
-        deadline = time.monotonic() + GRACE_S
-        while any(p.poll() is None for p in alive) and time.monotonic() < deadline:
-            time.sleep(0.05)
-    for _, argv, _ in nodes:
+    try:
+        for name, argv, _ in nodes:
+            try:
+                processes.append(subprocess.Popen(argv, preexec_fn=_die_with_parent))
+            except OSError as exc:
+                raise InputError(path, name, f"cannot start '{argv[0]}' ({exc.strerror})") from None
+            print(f"[launch] started {name} (pid {processes[-1].pid})", flush=True)
+        while not stopping:
+            for (name, _, shutdown), proc in zip(nodes, processes):
+                code = proc.poll()
+                if code is not None and (shutdown or code != 0):
+                    reason = "failed" if code != 0 else "exited"
+                    print(f"[launch] {name} {reason} ({code}): shutting down", flush=True)
+                    status, stopping = (status or code), True
+            if all(p.poll() is not None for p in processes):
+                break
+            time.sleep(0.1)
+    finally:
+        _stop(processes)
+    for (name, argv, _), proc in zip(nodes, processes):
         if "recorder" in Path(argv[0]).name:
             bag = next((a.split(":=", 1)[1] for a in argv if a.startswith("bag:=")), None)
-            if bag:
+            if bag and proc.returncode == 0:
                 print(f"[launch] bag: {Path(bag).resolve()}", flush=True)
+            elif bag:
+                print(f"[launch] {name} failed: no bag", flush=True)
+                status = status or proc.returncode or 1
     return status
 
 
