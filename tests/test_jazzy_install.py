@@ -137,7 +137,8 @@ def test_ros2_action_send_goal_equals_rocket_sim_montecarlo(ros2, tmp_path):
     finally:
         stop_group(graph)
     assert out.returncode == 0 and "SUCCEEDED" in out.stdout, out.stdout[-3000:] + out.stderr[-3000:]
-    result = yaml.safe_load(out.stdout.split("Result:", 1)[1].split("Goal finished", 1)[0])
+    # ros2cli indents only the first line of the result.
+    result = yaml.safe_load(out.stdout.split("Result:", 1)[1].split("Goal finished", 1)[0].strip())
     stats = result["statistics"]
     from rocket_sim.io.profile import default_forecast_path
     cli = subprocess.run([shutil.which("rocket-sim", path=str(VENV / "bin")), "montecarlo", "-n", "20", "--seed", "3",
