@@ -49,6 +49,8 @@ def _fly(args):
         raise InputError("--rate", "", f"must be above 0 and at most {MAX_RATE_HZ:g} Hz, got {args.rate}")
     if args.bag and Path(args.bag).exists() and (not Path(args.bag).is_dir() or any(Path(args.bag).iterdir())):
         raise InputError(args.bag, "", "the bag directory exists and is not empty")
+    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise InputError(args.out, "", "--out names a file; it must be a directory (made if absent)")
     config = load_rocket(args.config or default_rocket_path())
     atmosphere = load_atmosphere(args.wind or config.weather, config.site)
     result = fly(config, atmosphere, scenario=args.scenario)

@@ -30,6 +30,24 @@ def _grid(text):
     return np.arange(start, stop + step / 2, step)
 
 
+def bounded(kind, low, high):
+    """An argparse type: a finite ``kind`` (int or float) in [low, high]."""
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, "
+                                             f"got '{text}'") from None
+        if not (math.isfinite(value) and low <= value <= high):
+            raise argparse.ArgumentTypeError(f"must be from {low:{'d' if kind is int else 'g'}} to "
+                                             f"{high:{'d' if kind is int else 'g'}}, got {text}")
+        return value
+    return parse
+
+
+MAX_FLIGHTS = 10_000_000
+
+
 def basis_count(text):
     value = int(text)
     if value < 2:
@@ -96,6 +114,8 @@ def montecarlo(args):
         try:
             levels = [float(v) for v in values.split(",") if v.strip()]
         except ValueError:
+            levels = []
+        if not name or not levels:
             raise SigmaError(f"--sweep: expected name=v1,v2,..., got '{args.sweep}'") from None
         runs = [(v, replace(spec, sigmas=parse_sigmas({name: v}, spec.sigmas))) for v in levels]
     reports = []
@@ -197,8 +217,8 @@ def wind_sample(args):
 def add_parsers(sub):
     p = sub.add_parser("montecarlo", help="landing dispersion: stochastic parameters and wind, many flights")
     p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
-    p.add_argument("-n", type=int, default=500, help="number of flights (default 500)")
-    p.add_argument("--seed", type=int, default=1,
+    p.add_argument("-n", type=bounded(int, 1, MAX_FLIGHTS), default=500, help="number of flights (default 500)")
+    p.add_argument("--seed", type=bounded(int, 0, 2**32 - 1), default=1,
                    help="random seed: flight i of seed S is the same in any run (default 1)")
     p.add_argument("--forecast", metavar="PROFILE", help="forecast profile (default: the description's weather)")
     p.add_argument("--wind-model", metavar="MODEL", help="wind uncertainty model JSON (default: the placeholder)")
@@ -209,10 +229,10 @@ def add_parsers(sub):
     p.add_argument("--scenario", help="simple, dual_deploy, parachute_failure or two_stage")
     p.add_argument("--polygon", metavar="E,N;E,N;...", help="area (m from the pad): P(landing inside)")
     p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")
-    p.add_argument("--rtol", type=float, default=mc.MC_TOLERANCE,
+    p.add_argument("--rtol", type=bounded(float, 1e-12, 0.1), default=mc.MC_TOLERANCE,
                    help=f"integration tolerance, rtol = atol (default {mc.MC_TOLERANCE:g})")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--batch-size", type=int, default=mc.BATCH_SIZE,
+    p.add_argument("--workers", type=bounded(int, 1, 256), default=2, help="worker processes (default 2)")
+    p.add_argument("--batch-size", type=bounded(int, 1, 1_000_000), default=mc.BATCH_SIZE,
                    help=f"flights per batch, at most n / workers (default {mc.BATCH_SIZE})")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler to run the batches on")
     p.add_argument("--rerun", type=int, metavar="INDEX", help="fly one flight of the run alone and compare")

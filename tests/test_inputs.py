@@ -2,6 +2,7 @@
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -195,3 +196,59 @@ def test_output_files_appear_only_when_complete(tmp_path):
             raise RuntimeError("interrupted")
     assert path.read_text() == "old\n" and not (tmp_path / "out.csv.part").exists()
     assert write_text(path, "new\n").read_text() == "new\n"
+
+
+ROCKET = Path(__file__).resolve().parent.parent / "launch_configs" / "rockets" / "paper_l730.yaml"
+BOMB = "".join(f"l{k}: &l{k} [{', '.join([f'*l{k - 1}'] * 9) if k else 'lol'}]\n" for k in range(9))
+
+
+def _hostile_files(tmp):
+    """Files a careless or hostile user hands the tools."""
+    text = ROCKET.read_text().replace("../motors/", f"{ROCKET.parent.parent / 'motors'}/")
+    (tmp / "bomb.yaml").write_text(text + BOMB.replace("l0: &l0 [lol]", "l0: &l0 [lol, lol]"))
+    (tmp / "nonutf.yaml").write_bytes(b"name: \xff\xfe\n")
+    (tmp / "duplicate.yaml").write_text(text + "name: again\n")
+    (tmp / "tiny.yaml").write_text(text.replace("diameter: 0.076", "diameter: 1.0e-300"))
+    (tmp / "huge.yaml").write_text(text.replace("diameter: 0.076", "diameter: 1.0e+300"))
+    (tmp / "fins.yaml").write_text(text.replace("aerodynamics:", "aerodynamics:\n  n_fin_points: 100000000", 1))
+    (tmp / "empty").mkdir()
+    (tmp / "random.bin").write_bytes(np.random.default_rng(0).bytes(3000))
+    (tmp / "file").write_text("x")
+
+
+HOSTILE = [
+    (["fly", "/dev/zero"], "not a regular file"),
+    (["fly", "--wind", "/dev/urandom"], "not a regular file"),
+    (["log2bag", "/dev/zero", "-o", "{tmp}/b"], "not a regular file"),
+    (["compare", "/dev/zero", "--sim", str(ROCKET)], "not a regular file"),
+    (["fly", "{tmp}/bomb.yaml"], "expands to more than"),
+    (["fly", "{tmp}/nonutf.yaml"], "not UTF-8 text"),
+    (["fly", "{tmp}/duplicate.yaml"], "duplicate key 'name'"),
+    (["fly", "{tmp}/tiny.yaml"], "diameter: must be positive"),
+    (["fly", "{tmp}/huge.yaml"], "diameter: must be at most"),
+    (["fly", "{tmp}/fins.yaml"], "n_fin_points"),
+    (["fly", "--out", "{tmp}/file"], "--out names a file"),
+    (["montecarlo", "-n", "5", "--rtol", "0"], "--rtol"),
+    (["montecarlo", "-n", "5", "--rtol", "1e-300"], "--rtol"),
+    (["montecarlo", "-n", "5", "--seed", "-1"], "--seed"),
+    (["montecarlo", "-n", "5", "--workers", "0"], "--workers"),
+    (["montecarlo", "-n", "5", "--batch-size", "0"], "--batch-size"),
+    (["montecarlo", "-n", "5", "--sweep", "c_a="], "--sweep"),
+    (["compare", "{tmp}/empty", "--sim", str(ROCKET)], "not a bag"),
+    (["compare", "{tmp}/random.bin", "--sim", str(ROCKET)], "unrecognised log format"),
+    (["bag", "reindex", "{tmp}/empty"], "no .mcap file"),
+]
+
+
+@pytest.mark.parametrize("argv, message", HOSTILE, ids=[" ".join(a).replace("{tmp}/", "") for a, _ in HOSTILE])
+def test_hostile_input_is_refused_in_one_line_with_nothing_written(tmp_path, argv, message):
+    import subprocess
+    import sys
+    _hostile_files(tmp_path)
+    before = set(tmp_path.rglob("*"))
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", *[a.format(tmp=tmp_path) for a in argv]],
+                         capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 2, out.stdout[-2000:] + out.stderr[-2000:]
+    assert message in out.stderr and "Traceback" not in out.stderr, out.stderr
+    assert len([line for line in out.stderr.splitlines() if "error" in line]) == 1, out.stderr
+    assert set(tmp_path.rglob("*")) == before  # nothing half-written

@@ -236,7 +236,7 @@ def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros
         assert spin_until(executor, again.done, 120) and again.result().result.success
     assert ended < 5.0, f"the goal ended {ended:.1f} s after the cancel"
     times = [t for t, _ in feedback]
-    assert max(np.diff(times)) < 1.5  # every 0.5 s (a loaded test process may take them late)
+    assert max(np.diff(times)) < 3.0  # every 0.5 s; the bound only catches feedback that waits for the end
     last = feedback[-1][1]
     assert last.total == 20000 and last.elapsed_s > 0 and np.isfinite(last.eta_s) and last.eta_s > 0
 

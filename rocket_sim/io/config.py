@@ -40,6 +40,13 @@ def default_rocket_path():
     return Path(str(resources.files("rocket_sim") / "data" / "rockets" / "paper_l730.yaml"))
 
 
+MAX_MAGNITUDE = 1e7
+"""No scalar of a rocket description exceeds this in SI units (masses in kg, lengths in m, ...)."""
+MIN_POSITIVE = 1e-9
+"""A positive quantity below this (a diameter of 1e-300 m) is a typo, and would underflow areas."""
+MAX_FIN_POINTS = 1000
+
+
 class Section:
     """A mapping read from the file, with the dotted key it sits at, for messages.
 
@@ -80,8 +87,10 @@ class Section:
         value = float(value)
         if not math.isfinite(value):
             raise self.error(name, "must be finite")
-        if positive and value <= 0:
-            raise self.error(name, f"must be positive, got {value:g}")
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.error(name, f"must be at most {MAX_MAGNITUDE:g} in magnitude (SI units), got {value:g}")
+        if positive and value < MIN_POSITIVE:
+            raise self.error(name, f"must be positive (at least {MIN_POSITIVE:g} in SI units), got {value:g}")
         if minimum is not None and value < minimum:
             raise self.error(name, f"must be at least {minimum:g}, got {value:g}")
         return value
@@ -241,8 +250,8 @@ def _aerodynamics(sec):
         slope = sec.number("c_r_alpha_f")
         tables["c_r"] = Table({"alpha_f": [-math.pi / 2, math.pi / 2]}, [-slope * math.pi / 2, slope * math.pi / 2])
     n_fin = sec.raw("n_fin_points", 4)
-    if not isinstance(n_fin, int) or isinstance(n_fin, bool) or n_fin < 1:
-        raise sec.error("n_fin_points", f"expected a positive whole number, got {n_fin!r}")
+    if not isinstance(n_fin, int) or isinstance(n_fin, bool) or not 1 <= n_fin <= MAX_FIN_POINTS:
+        raise sec.error("n_fin_points", f"expected a whole number from 1 to {MAX_FIN_POINTS}, got {n_fin!r}")
     sec.finish()
     if tables["c_r"] is None:
         tables["c_r"] = Table.constant(0.0)

@@ -6,16 +6,13 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.core.tables import Table, TableError
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_input
 
 
 def load_drag_curve(path):
     """(C_A power on, C_A power off or None) Tables over Mach."""
     path = Path(path)
-    try:
-        rows = list(csv.DictReader(line for line in path.read_text().splitlines() if line.strip()))
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read drag curve ({exc.strerror})") from None
+    rows = list(csv.DictReader(line for line in read_input(path, "drag curve").splitlines() if line.strip()))
     if not rows:
         raise InputError(path, "", "empty drag curve")
     header = set(rows[0])

@@ -3,16 +3,13 @@ maker' followed by 'time thrust' lines; ';' starts a comment."""
 from pathlib import Path
 
 from rocket_sim.core.motor import Motor
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_input
 
 
 def load_eng(path):
     """Read a RASP file into a Motor (lengths in m, masses in kg)."""
     path = Path(path)
-    try:
-        text = path.read_text(errors="replace")
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read motor file ({exc.strerror})") from exc
+    text = read_input(path, "motor file", errors="replace")
     header, times, thrusts = None, [], []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].strip()

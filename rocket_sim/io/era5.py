@@ -13,7 +13,7 @@ import numpy as np
 from scipy.io import netcdf_file
 
 from rocket_sim.core.atmosphere import Profile
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, check_input_file
 
 G0 = 9.80665
 EARTH_RADIUS_GEOPOTENTIAL = 6356766.0
@@ -35,7 +35,7 @@ def _weights(axis, value, name, path):
 
 def load_era5_profile(path, latitude, longitude, time):
     """Profile at (latitude, longitude) in degrees and ``time`` (aware datetime) from an ERA5 file."""
-    path = Path(path)
+    path = check_input_file(path, "ERA5 file")
     try:
         nc = netcdf_file(path, "r", mmap=False)
     except (OSError, TypeError, ValueError) as exc:

@@ -1,5 +1,6 @@
 """The one error type of bad input files: it names the file, the key or line, and the problem; and the
 YAML reader every YAML input goes through, so all report unreadable and malformed files alike."""
+import re
 from pathlib import Path
 
 import yaml
@@ -13,20 +14,90 @@ class InputError(ValueError):
         super().__init__(f"{self.path}: {where}: {problem}" if where else f"{self.path}: {problem}")
 
 
+MAX_INPUT_BYTES = 200 * 1024 * 1024
+"""The largest input file read (flight logs of hours at kHz rates are tens of MB)."""
+MAX_YAML_NODES = 1_000_000
+"""Scalars a YAML document may expand to: a rocket description has hundreds; an alias bomb billions."""
+
+
+def check_input_file(path, what):
+    """InputError unless ``path`` is a regular, readable file of at most MAX_INPUT_BYTES (a device such
+    as /dev/zero or a named pipe would be read forever)."""
+    path = Path(path)
+    try:
+        if not path.is_file():
+            problem = "No such file or directory" if not path.exists() else "not a regular file"
+            raise InputError(path, "", f"cannot read {what} ({problem})")
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
+    if size > MAX_INPUT_BYTES:
+        raise InputError(path, "", f"{what} is {size / 2**20:.0f} MiB, more than the {MAX_INPUT_BYTES / 2**20:.0f} MiB "
+                                   "an input may have")
+    return path
+
+
+def read_input(path, what, errors="strict"):
+    """The text of input file ``path`` (UTF-8), checked by check_input_file; ``errors="replace"`` for
+    logs whose comments may hold other encodings."""
+    path = check_input_file(path, what)
+    try:
+        return path.read_bytes().decode("utf-8", errors=errors)
+    except OSError as exc:
+        raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"byte {exc.start}", f"{what} is not UTF-8 text") from None
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML as people write it: duplicate keys refused (the second one would silently win), every
+    number of the YAML 1.2 core schema a number (``1.0e308``, ``368e-2``; PyYAML's YAML 1.1 reads them
+    as strings)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key '{key}'", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
+    list("-+0123456789."))
+
+
+def _expanded_size(data, budget):
+    """Scalars ``data`` holds with aliases expanded, counting no further than ``budget``."""
+    count, stack = 0, [data]
+    while stack and count <= budget:
+        item = stack.pop()
+        count += 1
+        if isinstance(item, dict):
+            stack.extend(item.keys())
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return count
+
+
 def parse_yaml(path, text):
     """The YAML document ``text`` read from ``path``; InputError naming the line if it is malformed."""
     try:
-        return yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else ""
         raise InputError(path, where, f"malformed YAML ({getattr(exc, 'problem', None) or exc})") from None
+    if _expanded_size(data, MAX_YAML_NODES) > MAX_YAML_NODES:
+        raise InputError(path, "", f"the YAML expands to more than {MAX_YAML_NODES:,} values (aliases nested "
+                                   "too deep)")
+    return data
 
 
 def read_yaml(path, what):
     """The YAML document in file ``path``, a ``what`` (for the message if it cannot be read)."""
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
-    return parse_yaml(path, text)
+    return parse_yaml(path, read_input(path, what))

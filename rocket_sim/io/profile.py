@@ -15,7 +15,7 @@ import numpy as np
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.io.era5 import load_era5_profile
 from rocket_sim.io import soundings
-from rocket_sim.io.errors import InputError, parse_yaml
+from rocket_sim.io.errors import InputError, read_input, parse_yaml
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
@@ -43,10 +43,7 @@ def _read_columns(path, text):
 def load_profile(path, site_altitude=0.0):
     """Read a profile file into a Profile (altitudes above mean sea level)."""
     path = Path(path)
-    try:
-        text = path.read_text(errors="replace")
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read profile ({exc.strerror})") from None
+    text = read_input(path, "profile", errors="replace")
     if soundings.is_sharppy(text):
         return soundings.parse_sharppy(path, text)
     if soundings.is_wyoming(text):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_profile
 from rocket_sim.stochastic.wind_model import WindModel
@@ -27,10 +27,7 @@ def parse_pair(text):
 
 def read_pair_list(path):
     path = Path(path)
-    try:
-        rows = list(csv.DictReader(path.read_text().splitlines()))
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read pair list ({exc.strerror})") from None
+    rows = list(csv.DictReader(read_input(path, "pair list").splitlines()))
     pairs = []
     for number, row in enumerate(rows, start=2):
         if not row.get("forecast") or not row.get("measured"):
@@ -72,9 +69,7 @@ def save_wind_model(model, path):
 def load_wind_model(path):
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read wind model ({exc.strerror})") from None
+        data = json.loads(read_input(path, "wind model"))
     except json.JSONDecodeError as exc:
         raise InputError(path, f"line {exc.lineno}", f"malformed JSON ({exc.msg})") from None
     if not isinstance(data, dict) or data.get("format") != "rocket_sim wind model 1":

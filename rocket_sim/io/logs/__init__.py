@@ -1,7 +1,7 @@
 """Flight-computer logs read into one FlightLog form."""
 from pathlib import Path
 
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.logs.columns import ALTOS, CATS, RDAS, load_column_map, load_mapped
 from rocket_sim.io.logs.flight_log import FlightLog, detect_launch
 from rocket_sim.io.logs.raven import load_raven
@@ -16,10 +16,10 @@ def load_log(path, kind=None, columns=None):
     if columns is not None:
         return load_mapped(path, load_column_map(columns))
     if kind is None:
-        try:
-            first = path.read_text(errors="replace").splitlines()[0]
-        except (OSError, IndexError):
-            raise InputError(path, "", "cannot read the log's header") from None
+        lines = read_input(path, "log", errors="replace").splitlines()
+        if not lines:
+            raise InputError(path, "", "the log is empty")
+        first = lines[0]
         if "Axial Accel (Gs)" in first:
             kind = "raven"
         elif first.startswith("ts,id,Ax"):

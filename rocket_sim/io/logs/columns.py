@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocket_sim.io.errors import InputError, read_yaml
+from rocket_sim.io.errors import InputError, read_input, read_yaml
 from rocket_sim.io.logs.flight_log import G0, FlightLog
 
 UNITS = {
@@ -31,10 +31,7 @@ AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def _read_csv(path):
-    try:
-        text = Path(path).read_text(errors="replace")
-    except OSError as exc:
-        raise InputError(path, "", f"cannot read log ({exc.strerror})") from None
+    text = read_input(path, "log", errors="replace")
     rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#"))]
     if len(rows) < 2:
         raise InputError(path, "", "no data rows")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, check_input_file
 from rocket_sim.io.logs.flight_log import G0, FlightLog
 
 FEET = 0.3048
@@ -15,9 +15,9 @@ ALTITUDE, ALTITUDE_TIME = "Altitude (Ft-AGL)", "Time (s)"
 
 
 def load_raven(path):
-    path = Path(path)
+    path = check_input_file(path, "Raven log")
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", errors="replace") as fh:
             rows = list(csv.reader(fh))
     except OSError as exc:
         raise InputError(path, "", f"cannot read Raven log ({exc.strerror})") from None
