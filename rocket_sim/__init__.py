@@ -16,7 +16,9 @@ A flight in a few lines::
     result = fly(config)
     print(result.summary())
 """
-from rocket_sim.flight.scenarios import SCENARIOS, fly
-from rocket_sim.io.config import default_rocket_path, load_rocket
+__version__ = "0.1.0"
 
-__all__ = ["SCENARIOS", "default_rocket_path", "fly", "load_rocket"]
+from rocket_sim.flight.scenarios import SCENARIOS, fly  # noqa: E402
+from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
+
+__all__ = ["__version__", "SCENARIOS", "default_rocket_path", "fly", "load_rocket"]

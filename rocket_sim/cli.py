@@ -15,6 +15,7 @@ from rocket_sim.io.results import summary_json, write_csv, write_summary
 from rocket_sim.bag_command import add_parsers as add_bag_parsers
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
+from rocket_sim.stochastic.montecarlo import SchedulerError
 from rocket_sim.stochastic.sampling import SigmaError
 
 SUMMARY_ROWS = (
@@ -190,7 +191,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (InputError, ScenarioError, FlightError, SigmaError) as exc:
+    except (InputError, ScenarioError, FlightError, SigmaError, SchedulerError) as exc:
         print(f"rocket-sim: error: {exc}", file=sys.stderr)
         return 2
 

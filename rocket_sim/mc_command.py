@@ -2,6 +2,7 @@
 import argparse
 import json
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -9,8 +10,9 @@ import numpy as np
 
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.io.errors import InputError
-from rocket_sim.io.files import write_text
+from rocket_sim import __version__
+from rocket_sim.io.errors import InputError, read_input
+from rocket_sim.io.files import sha256, write_text
 from rocket_sim.io.profile import load_forecast
 from rocket_sim.io.wind_pairs import (default_wind_model_path, differences, load_wind_model, parse_pair,
                                      read_pair_list, save_wind_model)
@@ -66,13 +68,58 @@ def _points(text, width, what):
 
 
 def build_spec(args):
-    config = mc.with_tolerance(load_rocket(args.config or default_rocket_path()), args.rtol)
-    if args.n < 1:
-        raise SigmaError(f"-n must be at least 1, got {args.n}")
-    forecast = load_forecast(args.forecast or config.weather, config.site)
-    wind_model = None if args.no_wind_model else load_wind_model(args.wind_model or default_wind_model_path())
-    return mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or []), forecast, wind_model,
+    """(MonteCarloSpec, inputs): the run, and what it read (paths, SHA-256 of every file, settings)
+    for summary.json, so that a run can be reproduced and --rerun checked against it."""
+    config_path = Path(args.config or default_rocket_path())
+    config = mc.with_tolerance(load_rocket(config_path), args.rtol)
+    forecast_path = args.forecast or config.weather
+    forecast = load_forecast(forecast_path, config.site)
+    model_path = None if args.no_wind_model else Path(args.wind_model or default_wind_model_path())
+    wind_model = None if model_path is None else load_wind_model(model_path)
+    spec = mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or []), forecast, wind_model,
                              args.scenario, args.wind_noise)
+    # Said once the inputs are known to be good, on stderr (stdout may be --json).
+    if forecast is None:
+        print("rocket-sim: note: no forecast (--forecast, or the description's launch.weather): still air, "
+              "standard atmosphere", file=sys.stderr)
+    if model_path is None:
+        print("rocket-sim: note: --no-wind-model: every flight flies the forecast as it is", file=sys.stderr)
+    elif not args.wind_model:
+        print("rocket-sim: note: the shipped placeholder wind uncertainty model (not learned from your site: "
+              "rocket-sim wind fit makes one)", file=sys.stderr)
+    inputs = {"rocket_sim": __version__, "config": str(config_path.resolve()), "config_sha256": sha256(config_path),
+              "forecast": str(Path(forecast_path).resolve()) if forecast_path else None,
+              "forecast_sha256": sha256(forecast_path) if forecast_path else None,
+              "wind_model": str(model_path.resolve()) if model_path else None,
+              "wind_model_sha256": sha256(model_path) if model_path else None,
+              "n": spec.n, "seed": spec.seed, "rtol": args.rtol, "sigmas": dict(spec.sigmas),
+              "scenario": spec.scenario_name, "wind_noise": bool(args.wind_noise)}
+    return spec, inputs
+
+
+RERUN_KEYS = ("config_sha256", "forecast_sha256", "wind_model_sha256", "seed", "rtol", "sigmas", "scenario",
+              "wind_noise")
+"""What must match for flight i of a run to be the same flight (not n: a flight comes from (seed, i))."""
+
+
+def _check_rerun_inputs(inputs, out):
+    path = out / "summary.json"
+    if not path.exists():
+        return
+    try:
+        recorded = json.loads(read_input(path, "run summary")).get("inputs")
+    except (ValueError, AttributeError):
+        raise InputError(path, "", "not a summary.json of rocket-sim montecarlo") from None
+    if not recorded:
+        raise InputError(path, "inputs", "the run did not record its inputs (written by an older rocket-sim): "
+                                         "run it again to rerun its flights")
+    differ = [k for k in RERUN_KEYS if recorded.get(k) != inputs[k]]
+    if differ:
+        names = {"config_sha256": "config", "forecast_sha256": "forecast", "wind_model_sha256": "wind_model"}
+        said = "; ".join(f"{names.get(k, k)}: run {recorded.get(names.get(k, k), recorded.get(k))!r}, "
+                         f"now {inputs.get(names.get(k, k), inputs.get(k))!r}" for k in differ)
+        raise InputError(path, "inputs", f"--rerun with other inputs than the run's ({said}): give the run's "
+                                         "options to compare the same flight")
 
 
 def _outputs(spec, result, out):
@@ -95,18 +142,19 @@ def _outputs(spec, result, out):
         nominal = fly(spec.config, mc._forecast_atmosphere(spec), scenario=spec.scenario)
         paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))
     except Exception as exc:  # a nominal flight that fails must not lose the run's outputs
-        print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})")
+        print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})", file=sys.stderr)
     paths.append(write_geojson(out / "landing.geojson", points, mean, cov, spec.config.site))
     paths.append(write_kml(out / "landing.kml", points, mean, cov, spec.config.site))
     return paths, landed[:, 2:]
 
 
 def montecarlo(args):
-    spec = build_spec(args)
+    spec, inputs = build_spec(args)
     polygon = _points(args.polygon, 2, "--polygon") if args.polygon else None
     keep_out = _points(args.keep_out, 3, "--keep-out")[0] if args.keep_out else None
     out = Path(args.out)
     if args.rerun is not None:
+        _check_rerun_inputs(inputs, out)
         return _rerun(spec, args.rerun, out)
     runs = [(None, spec)]
     if args.sweep:
@@ -124,7 +172,8 @@ def montecarlo(args):
         result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
                         polygon=polygon, keep_out=keep_out, progress=not args.json)
         written, apogees = _outputs(s, result, where)
-        write_text(where / "summary.json", json.dumps(result.summary, indent=2))
+        write_text(where / "summary.json", json.dumps(
+            {**result.summary, "inputs": {**inputs, "sigmas": dict(s.sigmas)}}, indent=2))
         reports.append((value, result, written, apogees))
     if args.sweep:
         from rocket_sim.io.plots import plot_apogees, plot_sweep
@@ -164,8 +213,12 @@ def format_mc_summary(s, value=None, name=None):
         lines += [f"  note: {note}" for note in s.get("notes", [])]
         for key, label in (("p_inside_polygon", "P(inside polygon)"), ("p_outside_keep_out", "P(outside keep-out)")):
             if key in s:
-                p = s[key]
-                lines.append(f"  {label:<31} {p['p']:.4f} (95 % CI {p['ci95'][0]:.4f}-{p['ci95'][1]:.4f})")
+                p, a = s[key], s[key]["over_all_flights"]
+                lines.append(f"  {label:<31} {p['p']:.4f} (95 % CI {p['ci95'][0]:.4f}-{p['ci95'][1]:.4f}) of "
+                             f"{s['n_landed']} landed")
+                if a["outcome_unknown"]:
+                    lines.append(f"  {'':<31} {a['lower']:.4f}-{a['upper']:.4f} of all {a['n']} flights "
+                                 f"({a['outcome_unknown']} failed: outcome unknown)")
     return "\n".join(lines)
 
 
@@ -190,11 +243,22 @@ def wind_fit(args):
     if len(pairs) < 2:
         raise InputError("wind fit", "", f"at least two forecast/measured pairs are needed, got {len(pairs)}")
     heights = args.grid
-    d = differences(pairs, heights, args.site_altitude, args.lead_time)
-    if len(next(iter(d.values()))) < 2:
-        raise InputError("wind fit", "", f"fewer than two pairs have lead time {args.lead_time} h")
-    model = fit(d, heights, n_basis=args.basis, lead_time_h=args.lead_time or 0.0,
-                description=f"fitted by rocket-sim wind fit from {len(pairs)} pairs")
+    # A model is for one lead time (Section 4.2.2): forecast errors grow with it, and pooling lead
+    # times would give a model right for none of them.
+    leads = sorted({lead for _, _, lead in pairs if lead is not None})
+    lead_time = args.lead_time
+    if lead_time is None and len(leads) > 1:
+        raise InputError("wind fit", "lead_time_h", f"the pairs have {len(leads)} lead times "
+                         f"({', '.join(f'{v:g}' for v in leads)} h): choose one with --lead-time")
+    if lead_time is None and leads:
+        lead_time = leads[0]
+    d = differences(pairs, heights, args.site_altitude, lead_time)
+    used = len(next(iter(d.values())))
+    if used < 2:
+        raise InputError("wind fit", "", f"fewer than two pairs have lead time {lead_time} h")
+    model = fit(d, heights, n_basis=args.basis, lead_time_h=lead_time or 0.0,
+                description=f"fitted by rocket-sim wind fit from {used} pairs at lead time {lead_time or 0:g} h")
+    print(f"{used} of {len(pairs)} pairs used (lead time {lead_time or 0:g} h)")
     save_wind_model(model, args.output)
     for name, c in model.components.items():
         print(f"{name}: {c.iterations} EM iterations ({'converged' if c.converged else 'not converged'}), "

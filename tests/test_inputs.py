@@ -224,7 +224,7 @@ HOSTILE = [
     (["fly", "{tmp}/bomb.yaml"], "expands to more than"),
     (["fly", "{tmp}/nonutf.yaml"], "not UTF-8 text"),
     (["fly", "{tmp}/duplicate.yaml"], "duplicate key 'name'"),
-    (["fly", "{tmp}/tiny.yaml"], "diameter: must be positive"),
+    (["fly", "{tmp}/tiny.yaml"], "diameter: is too small to be real"),
     (["fly", "{tmp}/huge.yaml"], "diameter: must be at most"),
     (["fly", "{tmp}/fins.yaml"], "n_fin_points"),
     (["fly", "--out", "{tmp}/file"], "--out names a file"),
@@ -237,6 +237,7 @@ HOSTILE = [
     (["compare", "{tmp}/empty", "--sim", str(ROCKET)], "not a bag"),
     (["compare", "{tmp}/random.bin", "--sim", str(ROCKET)], "unrecognised log format"),
     (["bag", "reindex", "{tmp}/empty"], "no .mcap file"),
+    (["montecarlo", "-n", "4", "--scheduler", "tcp://127.0.0.1:1", "--out", "{tmp}/mc"], "no Dask scheduler answered"),
 ]
 
 

@@ -164,6 +164,58 @@ def test_statistics_of_a_run_hold_their_gaussian_content(spec, tmp_path):
     assert s["p_outside_keep_out"]["p"] == pytest.approx(np.mean(np.hypot(pts[:, 0] - 50, pts[:, 1] + 20) > 30))
 
 
+def test_failed_flights_bound_area_probabilities_instead_of_vanishing():
+    from rocket_sim.stochastic.statistics import LandingAccumulator
+    # 60 landed inside a keep-out circle, 20 outside, 20 failed (no landing).
+    east = np.r_[np.zeros(60), np.full(20, 100.0), np.full(20, np.nan)]
+    acc = LandingAccumulator(keep_out=(0.0, 0.0, 50.0))
+    acc.add({"status": np.r_[np.zeros(80), np.ones(20)], "failed": np.zeros(100), "landing_east_m": east,
+             "landing_north_m": np.zeros(100), "apogee_m": np.ones(100)})
+    p = acc.summary()["p_outside_keep_out"]
+    assert p["p"] == pytest.approx(20 / 80)  # over the landed flights
+    over = p["over_all_flights"]
+    # Over all flights the share outside lies between none and all of the failed ones outside.
+    assert (over["lower"], over["upper"], over["n"], over["outcome_unknown"]) == pytest.approx((0.2, 0.4, 100, 20))
+    assert over["ci95"][0] < 0.2 and over["ci95"][1] > 0.4
+
+
+@pytest.mark.parametrize("points, note, axes", [
+    ([[5.0, 7.0]] * 10, "at one point", (0.0, 0.0)),
+    ([[k, 2.0 * k] for k in range(10)], "on one line", (None, 0.0)),
+    ([[5.0, 7.0]], "one landing", (0.0, 0.0)),
+])
+def test_degenerate_landings_give_statistics_and_a_note(points, note, axes):
+    from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
+    pts = np.array(points, dtype=float)
+    acc = LandingAccumulator()
+    acc.add({"status": np.zeros(len(pts)), "failed": np.zeros(len(pts)), "landing_east_m": pts[:, 0],
+             "landing_north_m": pts[:, 1], "apogee_m": np.full(len(pts), 1000.0)})
+    s = acc.summary()
+    assert any(note in n for n in s["notes"])
+    assert [s["landing_mean_east_m"], s["landing_mean_north_m"]] == pytest.approx(pts.mean(axis=0))
+    assert s["apogee_mean_m"] == 1000.0 and s["apogee_std_m"] == 0.0
+    major, minor, _ = s["ellipse_1sigma"]
+    assert minor == pytest.approx(axes[1], abs=1e-9) and (axes[0] is None or major == pytest.approx(0.0, abs=1e-9))
+    # Points on the degenerate set are inside every ellipse, points off it outside all of them.
+    d2 = mahalanobis_squared(np.vstack([pts, pts[-1] + [3.0, -1.0]]), [s["landing_mean_east_m"],
+                                                                      s["landing_mean_north_m"]], s["landing_cov"])
+    assert np.all(np.isfinite(d2[:-1])) and d2[-1] == np.inf
+
+
+def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
+    out = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--json", cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    recorded = json.loads((tmp_path / "o" / "summary.json").read_text())["inputs"]
+    assert recorded["seed"] == 9 and recorded["n"] == 4 and len(recorded["config_sha256"]) == 64
+    assert recorded["wind_model"] and recorded["rtol"] == 1e-4 and recorded["rocket_sim"]
+    assert "placeholder wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
+    again = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2", cwd=ROOT)
+    assert again.returncode == 0, again.stderr
+    other = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2",
+                    "--no-wind-model", cwd=ROOT)
+    assert other.returncode == 2 and "other inputs than the run's" in other.stderr and "wind_model" in other.stderr
+
+
 def run_cli(*args, cwd):
     return subprocess.run([sys.executable, "-m", "rocket_sim.cli", *args], capture_output=True, text=True, cwd=cwd,
                           timeout=600)

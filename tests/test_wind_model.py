@@ -146,3 +146,43 @@ def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
                               str(tmp_path / "x.json"), option, value], capture_output=True, text=True)
         assert bad.returncode == 2 and f"{option}: {message}" in bad.stderr and "Traceback" not in bad.stderr
         assert not (tmp_path / "x.json").exists()
+
+
+def test_wind_fit_refuses_mixed_lead_times_unless_one_is_chosen(tmp_path):
+    import subprocess
+    import sys
+    d, _ = synthetic(8, seed=3)
+    rows = ["forecast,measured,lead_time_h"]
+    for i, diff in enumerate(d):
+        forecast = np.stack([HEIGHTS, 3 + HEIGHTS / 1000, np.full(HEIGHTS.size, 2.0)], axis=1)
+        measured = forecast.copy()
+        measured[:, 1] += diff
+        for name, table in (("f", forecast), ("m", measured)):
+            np.savetxt(tmp_path / f"{name}{i}.csv", table, delimiter=",", header="altitude,wind_east,wind_north",
+                       comments="")
+        rows.append(f"f{i}.csv,m{i}.csv,{1 if i < 5 else 4}")
+    (tmp_path / "pairs.csv").write_text("\n".join(rows) + "\n")
+    base = [sys.executable, "-m", "rocket_sim.cli", "wind", "fit", "--pair-list", str(tmp_path / "pairs.csv"),
+            "--grid", "0:5000:250", "--basis", "4", "-o"]
+    mixed = subprocess.run([*base, str(tmp_path / "a.json")], capture_output=True, text=True)
+    assert mixed.returncode == 2 and "2 lead times (1, 4 h): choose one with --lead-time" in mixed.stderr
+    assert not (tmp_path / "a.json").exists()
+    one = subprocess.run([*base, str(tmp_path / "b.json"), "--lead-time", "1"], capture_output=True, text=True)
+    assert one.returncode == 0, one.stderr
+    assert "5 of 8 pairs used (lead time 1 h)" in one.stdout
+    model = load_wind_model(tmp_path / "b.json")
+    assert model.lead_time_h == 1.0 and model.n_profiles == 5
+
+
+@pytest.mark.parametrize("n_profiles", [5, 200])
+def test_em_is_called_converged_only_on_a_likelihood_that_never_fell(n_profiles):
+    d, _ = synthetic(n_profiles, seed=11)
+    centres = np.linspace(0.0, 5000.0, 12)
+    fitted = fit_component(d, basis_matrix(HEIGHTS, centres, centres[1] - centres[0]))
+    steps = np.diff(fitted.log_likelihood)
+    if fitted.converged:
+        assert np.all(steps >= -1e-12 * np.abs(fitted.log_likelihood[:-1]))
+    else:  # not converged: the likelihood fell at the last step, or EM ran out of iterations
+        assert steps[-1] < -1e-12 * abs(fitted.log_likelihood[-2]) or fitted.iterations == 2000
+    if n_profiles == 200:
+        assert fitted.converged  # plenty of profiles: EM climbs to its maximum

@@ -89,8 +89,10 @@ class Section:
             raise self.error(name, "must be finite")
         if abs(value) > MAX_MAGNITUDE:
             raise self.error(name, f"must be at most {MAX_MAGNITUDE:g} in magnitude (SI units), got {value:g}")
+        if positive and value <= 0:
+            raise self.error(name, f"must be positive, got {value:g}")
         if positive and value < MIN_POSITIVE:
-            raise self.error(name, f"must be positive (at least {MIN_POSITIVE:g} in SI units), got {value:g}")
+            raise self.error(name, f"is too small to be real: at least {MIN_POSITIVE:g} in SI units, got {value:g}")
         if minimum is not None and value < minimum:
             raise self.error(name, f"must be at least {minimum:g}, got {value:g}")
         return value

@@ -24,3 +24,13 @@ def write_text(path, text):
     with atomic_open(path) as fh:
         fh.write(text)
     return Path(path)
+
+
+def sha256(path):
+    """Hex SHA-256 of a file's bytes: what a run records to say which input it read."""
+    import hashlib
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

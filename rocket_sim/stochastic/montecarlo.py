@@ -116,6 +116,13 @@ def _chunks(n, size, workers):
     return [range(a, b) for a, b in zip(bounds, bounds[1:]) if b > a]
 
 
+SCHEDULER_TIMEOUT_S = 5.0
+
+
+class SchedulerError(ValueError):
+    """The Dask scheduler named cannot be reached."""
+
+
 class Cancelled(Exception):
     """The run was asked to stop."""
 
@@ -143,7 +150,12 @@ def _results(spec, chunks, workers, scheduler, should_stop=None):
     terminated at once and Cancelled is raised."""
     if scheduler is not None:
         from dask.distributed import Client
-        with Client(scheduler) as client:
+        try:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except (OSError, TimeoutError) as exc:
+            raise SchedulerError(f"--scheduler {scheduler}: no Dask scheduler answered within "
+                                 f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})") from None
+        with client:
             futures = client.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
             for future in futures:
                 yield future.result()
@@ -184,6 +196,7 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     are flown; when it returns True the workers are stopped within a fraction of a second and the
     result holds the flights completed so far, with ``summary["cancelled"]`` True."""
     out_dir = Path(out_dir)
+    made = not out_dir.exists()
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "flights.csv"
     tmp = path.with_name(path.name + ".part")
@@ -193,23 +206,30 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=False)
-    with open(tmp, "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(FIELDS)
-        cancelled = False
-        try:
-            for out in _results(spec, chunks, workers, scheduler, should_stop):
-                acc.add(out)
-                columns = [out[name] for name in FIELDS]
-                writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
-                if bar:
-                    bar.update(len(out["index"]))
-                if on_chunk:
-                    on_chunk(acc.n, spec.n)
-        except Cancelled:
-            cancelled = True
-    if bar:
-        bar.close()
+    try:
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(FIELDS)
+            cancelled = False
+            try:
+                for out in _results(spec, chunks, workers, scheduler, should_stop):
+                    acc.add(out)
+                    columns = [out[name] for name in FIELDS]
+                    writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
+                    if bar:
+                        bar.update(len(out["index"]))
+                    if on_chunk:
+                        on_chunk(acc.n, spec.n)
+            except Cancelled:
+                cancelled = True
+        if bar:
+            bar.close()
+    except BaseException:
+        # A run that did not end leaves no file that looks like its result.
+        tmp.unlink(missing_ok=True)
+        if made and not any(out_dir.iterdir()):
+            out_dir.rmdir()
+        raise
     tmp.replace(path)
     fraction = None
     if acc.n_landed >= 3:

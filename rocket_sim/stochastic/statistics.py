@@ -150,9 +150,17 @@ class LandingAccumulator:
         if inside_fraction is not None:
             result["ellipse_content_empirical"] = inside_fraction
         if self.polygon is not None:
-            p, lo, hi = wilson_interval(self.in_polygon, m)
-            result["p_inside_polygon"] = {"p": p, "ci95": [lo, hi]}
+            result["p_inside_polygon"] = self._probability(self.in_polygon)
         if self.keep_out is not None:
-            p, lo, hi = wilson_interval(self.outside_keep_out, m)
-            result["p_outside_keep_out"] = {"p": p, "ci95": [lo, hi]}
+            result["p_outside_keep_out"] = self._probability(self.outside_keep_out)
         return result
+
+    def _probability(self, hits):
+        """P of an event over the landed flights, and over all flights with the failed ones (whose
+        landing is unknown) counted as neither: the true share lies between ``lower`` (none of them
+        hit) and ``upper`` (all of them did), each with its 95 % interval."""
+        p, lo, hi = wilson_interval(hits, self.n_landed)
+        low, low_lo, _ = wilson_interval(hits, self.n)
+        up, _, up_hi = wilson_interval(hits + self.n_failed, self.n)
+        return {"p": p, "ci95": [lo, hi], "over_all_flights": {
+            "lower": low, "upper": up, "ci95": [low_lo, up_hi], "n": self.n, "outcome_unknown": self.n_failed}}

@@ -70,7 +70,13 @@ def fit_component(d, phi, tol=1e-8, max_iter=2000):
         sigma = (second - np.outer(mu, mean_w) - np.outer(mean_w, mu)) / n + np.outer(mu, mu)   # (57)
         sigma = 0.5 * (sigma + sigma.T) + MIN_NOISE_VARIANCE * np.eye(j)
         history.append(log_likelihood(d, phi, mu, sigma, beta))
-        if abs(history[-1] - history[-2]) <= tol * abs(history[-1]):
+        change = history[-1] - history[-2]
+        roundoff = 1e-12 * abs(history[-2])
+        if change < -roundoff:
+            # EM never lowers the likelihood: a fall is a numerical breakdown (too many basis
+            # functions for the profiles), not convergence.
+            break
+        if change <= tol * abs(history[-1]):
             converged = True
             break
     return ComponentFit(mu, sigma, float(beta), history, iteration, converged)
