@@ -112,19 +112,25 @@ def test_wyoming_text_list_parses(tmp_path):
     assert profile.temperature[0] == pytest.approx(14.8 + 273.15)
 
 
-def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
-    import subprocess
-    import sys
-    d, _ = synthetic(60, seed=2)
-    pairs = []
+def write_pairs(folder, n, seed):
+    """n forecast/measured profile files whose east differences are the synthetic truth; [(f, m) names]."""
+    d, _ = synthetic(n, seed=seed)
+    names = []
     for i, diff in enumerate(d):
         forecast = np.stack([HEIGHTS, 3 + HEIGHTS / 1000, np.full(HEIGHTS.size, 2.0)], axis=1)
         measured = forecast.copy()
         measured[:, 1] += diff
         for name, table in (("f", forecast), ("m", measured)):
-            np.savetxt(tmp_path / f"{name}{i}.csv", table, delimiter=",", header="altitude,wind_east,wind_north",
+            np.savetxt(folder / f"{name}{i}.csv", table, delimiter=",", header="altitude,wind_east,wind_north",
                        comments="")
-        pairs.append(f"{tmp_path / f'f{i}.csv'},{tmp_path / f'm{i}.csv'}")
+        names.append((f"f{i}.csv", f"m{i}.csv"))
+    return names
+
+
+def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
+    import subprocess
+    import sys
+    pairs = [f"{tmp_path / f},{tmp_path / m}" for f, m in write_pairs(tmp_path, 60, seed=2)]
     out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "fit", *pairs, "-o", str(tmp_path / "m.json"),
                           "--grid", "0:5000:125", "--basis", "8", "--lead-time", "2"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
@@ -151,16 +157,8 @@ def test_wind_fit_command_learns_from_profile_pairs(tmp_path):
 def test_wind_fit_refuses_mixed_lead_times_unless_one_is_chosen(tmp_path):
     import subprocess
     import sys
-    d, _ = synthetic(8, seed=3)
-    rows = ["forecast,measured,lead_time_h"]
-    for i, diff in enumerate(d):
-        forecast = np.stack([HEIGHTS, 3 + HEIGHTS / 1000, np.full(HEIGHTS.size, 2.0)], axis=1)
-        measured = forecast.copy()
-        measured[:, 1] += diff
-        for name, table in (("f", forecast), ("m", measured)):
-            np.savetxt(tmp_path / f"{name}{i}.csv", table, delimiter=",", header="altitude,wind_east,wind_north",
-                       comments="")
-        rows.append(f"f{i}.csv,m{i}.csv,{1 if i < 5 else 4}")
+    rows = ["forecast,measured,lead_time_h"] + [f"{f},{m},{1 if i < 5 else 4}"
+                                                 for i, (f, m) in enumerate(write_pairs(tmp_path, 8, seed=3))]
     (tmp_path / "pairs.csv").write_text("\n".join(rows) + "\n")
     base = [sys.executable, "-m", "rocket_sim.cli", "wind", "fit", "--pair-list", str(tmp_path / "pairs.csv"),
             "--grid", "0:5000:250", "--basis", "4", "-o"]
