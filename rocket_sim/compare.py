@@ -110,7 +110,12 @@ def _peak_lag(a, b, dt, max_lag):
     return lags[window][np.argmax(corr[window])]
 
 
-def _lag(t, a, b, max_lag=0.5):
+STILL_MPS2 = 1e-3
+"""A lateral signal that moves less than this in its window is taken as no oscillation."""
+MAX_LAG_S = 0.5
+
+
+def _lag(t, a, b, max_lag=MAX_LAG_S):
     """Lag (s) of b behind a by cross-correlation on a common uniform grid."""
     return float(-_peak_lag(a - a.mean(), b - b.mean(), np.median(np.diff(t)), max_lag))
 
@@ -147,12 +152,24 @@ def compare(measured, simulated, window=None, lateral_axis=0):
     lat_s = np.interp(t + launch - shift, simulated.accel_time, simulated.specific_force[:, lateral_axis])
     figures["weathercock_window_s"] = [float(start), float(length)]
     if np.all(np.isfinite(lat_m)) and np.all(np.isfinite(lat_s)):
+        notes, still = [], []
         for label, y in (("measured", lat_m), ("simulated", lat_s)):
+            if np.ptp(y) < STILL_MPS2:
+                # A flat signal has no frequency or damping: a fit to it would only return its start.
+                still.append(label)
+                notes.append(f"no {label} lateral oscillation (peak to peak below {STILL_MPS2:g} m/s²)")
+                continue
             osc = fit_oscillation(t, y)
             figures[f"lateral_amplitude_{label}_mps2"] = osc.amplitude
             figures[f"lateral_frequency_{label}_hz"] = osc.frequency_hz
             figures[f"lateral_damping_ratio_{label}"] = osc.damping_ratio
-        figures["lateral_lag_s"] = _lag(t, lat_s, lat_m)
+        lag = None if still else _lag(t, lat_s, lat_m, MAX_LAG_S)
+        if lag is not None and abs(lag) < MAX_LAG_S - 1.0 / GRID_HZ:
+            figures["lateral_lag_s"] = lag
+        elif not still:
+            notes.append(f"lateral lag not found within ±{MAX_LAG_S:g} s (the correlation peaks at the limit)")
+        if notes:
+            figures["lateral_note"] = "; ".join(notes)
     else:
         figures["lateral_note"] = "a lateral accelerometer axis is missing: no weathercocking figures"
     return figures

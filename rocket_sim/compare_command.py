@@ -79,8 +79,9 @@ def markdown_report(figures, measured_name, simulated_name):
             ("lateral damping ratio", "lateral_damping_ratio_measured", "lateral_damping_ratio_simulated")]
     lines = [f"# {measured_name} against {simulated_name}", "", "| | measured | simulated |", "|---|---|---|"]
     for label, m, s in rows:
-        if m in figures:
-            lines.append(f"| {label} | {figures[m]:.3f} | {figures[s]:.3f} |")
+        if m in figures or s in figures:
+            cells = [f"{figures[k]:.3f}" if k in figures else "none" for k in (m, s)]
+            lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     lines += ["", f"- time shift applied to the simulation: {figures['time_shift_s']:.4f} s",
               f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m",
               f"- axial gain (measured / simulated): {figures['axial_gain']:.4f}"]

@@ -153,3 +153,39 @@ def test_damped_sinusoid_fit_recovers_its_parameters():
     assert osc.amplitude == pytest.approx(amplitude, rel=0.02)
     assert osc.damping_ratio == pytest.approx(zeta, rel=0.02)
     assert osc.frequency_hz == pytest.approx(f_natural * math.sqrt(1 - zeta**2), rel=0.02)
+
+
+SHIPPED = [DATA / "ndrt_2020" / "raven_flight_data.csv", DATA / "hedy_2025" / "cats_imu.csv",
+           DATA.parent.parent.parent / "bags" / "ndrt_2020_raven", DATA.parent.parent.parent / "bags" / "hedy_2025_cats"]
+
+
+@pytest.mark.parametrize("source", SHIPPED, ids=lambda p: p.name)
+def test_compare_runs_on_every_shipped_log_and_bag(source):
+    import json
+    import subprocess
+    import sys
+    if source.is_dir():
+        pytest.importorskip("rosbags")
+    rocket = DATA.parent.parent.parent / "launch_configs" / "rockets" / "ndrt_2020.yaml"
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "compare", str(source), "--sim", str(rocket),
+                          "--json"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    figures = json.loads(out.stdout)  # stdout is JSON alone: warnings go to stderr
+    assert figures["apogee_measured_m"] > 1000 and figures["altitude_rms_error_m"] >= 0
+
+
+def test_pressure_only_log_gets_its_altitude_from_the_standard_atmosphere():
+    from rocket_sim.core.atmosphere import standard_atmosphere
+    from rocket_sim.io.logs.flight_log import FlightLog
+    z = np.array([100.0, 400.0, 1500.0, 900.0])
+    log = FlightLog("baro", baro_time=np.arange(4.0), pressure=standard_atmosphere(z)[1])
+    np.testing.assert_allclose(log.altitude, z - z[0], atol=0.05)
+    assert any("derived from pressure" in w for w in log.warnings)
+
+
+def test_a_still_simulated_lateral_axis_is_no_oscillation_not_a_fitted_one(simulated):
+    # In still air, off a vertical tower, nothing pushes the rocket sideways: no lateral signal.
+    still = log_from_result(fly(load_rocket(default_rocket_path())))
+    figures = compare(simulated, still)
+    assert "lateral_frequency_simulated_hz" not in figures and "lateral_lag_s" not in figures
+    assert "no simulated lateral oscillation" in figures["lateral_note"]

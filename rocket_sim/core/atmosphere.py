@@ -34,6 +34,13 @@ def standard_atmosphere(altitude_msl):
     return tuple(np.interp(z, _STANDARD_GRID, col) for col in _standard_columns())
 
 
+def pressure_altitude(pressure):
+    """Altitude (m MSL) at which the 1976 standard atmosphere has ``pressure`` (Pa): what a barometric
+    altimeter reports."""
+    p = _standard_columns()[1]
+    return np.interp(-np.asarray(pressure, dtype=float), -p, _STANDARD_GRID)
+
+
 @dataclass
 class Profile:
     """Atmospheric profile against altitude above mean sea level.

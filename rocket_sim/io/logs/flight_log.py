@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rocket_sim.core.atmosphere import pressure_altitude
+
 G0 = 9.80665
 
 
@@ -27,6 +29,14 @@ class FlightLog:
     """m above the launch site."""
     events: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+
+    def __post_init__(self):
+        if self.altitude is None and self.pressure is not None and len(self.pressure):
+            # A barometer without an altitude column (CATS): altitude above the first sample, as an
+            # altimeter would give it.
+            z = pressure_altitude(self.pressure)
+            self.altitude = z - z[0]
+            self.warnings.append("altitude derived from pressure (1976 standard atmosphere), 0 at the first sample")
 
     @property
     def launch_time(self):
