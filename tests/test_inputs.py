@@ -214,7 +214,12 @@ def _hostile_files(tmp):
     (tmp / "empty").mkdir()
     (tmp / "random.bin").write_bytes(np.random.default_rng(0).bytes(3000))
     (tmp / "file").write_text("x")
-
+    profiles = {"zero_pressure": ("height,wind_east,wind_north,pressure", "0,1,1,0.0", "5000,1,1,0.0"),
+                "direction": ("height,wind_speed,wind_direction_deg", "0,5,400", "5000,5,400"),
+                "cold": ("height,wind_east,wind_north,temperature", "0,1,1,-5", "5000,1,1,-5"),
+                "gale": ("height,wind_speed,wind_direction_deg", "0,1e308,90", "5000,1e308,90")}
+    for name, rows in profiles.items():
+        (tmp / f"{name}.csv").write_text("\n".join(rows) + "\n")
 
 HOSTILE = [
     (["fly", "/dev/zero"], "not a regular file"),
@@ -237,6 +242,10 @@ HOSTILE = [
     (["compare", "{tmp}/empty", "--sim", str(ROCKET)], "not a bag"),
     (["compare", "{tmp}/random.bin", "--sim", str(ROCKET)], "unrecognised log format"),
     (["bag", "reindex", "{tmp}/empty"], "no .mcap file"),
+    (["fly", "--wind", "{tmp}/zero_pressure.csv"], "pressure: value 0 (row 1) is outside"),
+    (["fly", "--wind", "{tmp}/direction.csv"], "wind_direction_deg: value 400"),
+    (["fly", "--wind", "{tmp}/cold.csv"], "temperature: value -5"),
+    (["fly", "--wind", "{tmp}/gale.csv"], "wind_speed: value 1e+308"),
     (["montecarlo", "-n", "4", "--scheduler", "tcp://127.0.0.1:1", "--out", "{tmp}/mc"], "no Dask scheduler answered"),
 ]
 

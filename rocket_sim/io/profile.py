@@ -19,6 +19,12 @@ from rocket_sim.io.errors import InputError, read_input, parse_yaml
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
+BOUNDS = {"altitude": (-500.0, 100_000.0), "height": (-500.0, 100_000.0), "wind_east": (-150.0, 150.0),
+          "wind_north": (-150.0, 150.0), "wind_up": (-50.0, 50.0), "wind_speed": (0.0, 150.0),
+          "wind_direction_deg": (0.0, 360.0), "temperature": (150.0, 350.0), "pressure": (1.0, 120_000.0),
+          "density": (1e-6, 2.0)}
+"""What the atmosphere up to 100 km holds (the strongest jet streams blow about 100 m/s): a value outside is a
+unit or column mistake, refused before anything flies in it."""
 
 
 def _read_columns(path, text):
@@ -60,6 +66,10 @@ def load_profile(path, site_altitude=0.0):
             raise InputError(path, name, "contains a value that is not a number") from None
         if values.ndim != 1 or not np.all(np.isfinite(values)):
             raise InputError(path, name, "contains NaN, infinite or missing values")
+        low, high = BOUNDS[name]
+        bad = np.flatnonzero((values < low) | (values > high))
+        if bad.size:
+            raise InputError(path, name, f"value {values[bad[0]]:g} (row {bad[0] + 1}) is outside {low:g}..{high:g}")
         return values
 
     if ("altitude" in columns) == ("height" in columns):

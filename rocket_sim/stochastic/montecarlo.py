@@ -10,6 +10,7 @@ import csv
 import math
 import multiprocessing
 import signal
+import threading
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -127,14 +128,21 @@ class Cancelled(Exception):
     """The run was asked to stop."""
 
 
-def _run_chunk(args):
-    return run_chunk(*args)
+_WORKER_SPEC = None
+"""The run a pool worker flies chunks of: sent once per worker, so a task is only a range of indices
+(tasks carrying the spec could fill the task pipe, and then terminating the pool hangs)."""
 
 
-def _worker_init():
-    """A worker ends on the pool's SIGTERM even when forked from a ROS node (whose handlers it
-    inherits), leaves Ctrl-C to its parent, and dies with the process that started it (Linux), so
-    none outlives a killed node."""
+def _run_chunk(chunk):
+    return run_chunk(_WORKER_SPEC, chunk)
+
+
+def _worker_init(spec):
+    """A worker keeps the run, ends on the pool's SIGTERM even when forked from a ROS node (whose
+    handlers it would inherit), leaves Ctrl-C to its parent, and dies with the process that started it
+    (Linux), so none outlives a killed node."""
+    global _WORKER_SPEC
+    _WORKER_SPEC = spec
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -164,9 +172,16 @@ def _results(spec, chunks, workers, scheduler, should_stop=None):
         for chunk in chunks:
             yield run_chunk(spec, chunk)
         return
-    pool = multiprocessing.Pool(max(1, min(workers, len(chunks))), initializer=_worker_init)
+    # Forking a process that runs other threads (a ROS node's executor and DDS) copies locks they may
+    # hold, and a worker can hang before it starts; such a process starts its workers from a clean
+    # fork server instead.
+    method = "forkserver" if threading.active_count() > 1 else "fork"
+    context = multiprocessing.get_context(method)
+    if method == "forkserver":
+        context.set_forkserver_preload([__name__])
+    pool = context.Pool(max(1, min(workers, len(chunks))), initializer=_worker_init, initargs=(spec,))
     try:
-        outcomes = pool.imap(_run_chunk, [(spec, chunk) for chunk in chunks])
+        outcomes = pool.imap(_run_chunk, chunks)
         for _ in chunks:
             while True:
                 if should_stop is not None and should_stop():
