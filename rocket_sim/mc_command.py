@@ -17,7 +17,7 @@ from rocket_sim.io.profile import load_forecast
 from rocket_sim.io.wind_pairs import (default_wind_model_path, differences, load_wind_model, parse_pair,
                                      read_pair_list, save_wind_model)
 from rocket_sim.stochastic import montecarlo as mc
-from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
+from rocket_sim.stochastic.sampling import DRAWS, SigmaError, parse_sigmas
 from rocket_sim.stochastic.wind_model import fit
 
 
@@ -77,7 +77,7 @@ def build_spec(args):
     model_path = None if args.no_wind_model else Path(args.wind_model or default_wind_model_path())
     wind_model = None if model_path is None else load_wind_model(model_path)
     spec = mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or []), forecast, wind_model,
-                             args.scenario, args.wind_noise)
+                             args.scenario, args.wind_noise, draws=args.draws)
     # Said once the inputs are known to be good, on stderr (stdout may be --json).
     if forecast is None:
         print("rocket-sim: note: no forecast (--forecast, or the description's launch.weather): still air, "
@@ -93,12 +93,12 @@ def build_spec(args):
               "wind_model": str(model_path.resolve()) if model_path else None,
               "wind_model_sha256": sha256(model_path) if model_path else None,
               "n": spec.n, "seed": spec.seed, "rtol": args.rtol, "sigmas": dict(spec.sigmas),
-              "scenario": spec.scenario_name, "wind_noise": bool(args.wind_noise)}
+              "scenario": spec.scenario_name, "wind_noise": bool(args.wind_noise), "draws": spec.draws}
     return spec, inputs
 
 
 RERUN_KEYS = ("config_sha256", "forecast_sha256", "wind_model_sha256", "seed", "rtol", "sigmas", "scenario",
-              "wind_noise")
+              "wind_noise", "draws")
 """What must match for flight i of a run to be the same flight (not n: a flight comes from (seed, i))."""
 
 
@@ -290,6 +290,9 @@ def add_parsers(sub):
     p.add_argument("--wind-noise", action="store_true", help="add the model's white noise to sampled profiles")
     p.add_argument("--sigma", action="append", metavar="NAME=VALUE", help="override a sigma (Table 7 defaults)")
     p.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per sigma value (Section 5.4)")
+    p.add_argument("--draws", choices=DRAWS, default="truncated",
+                   help="scale coefficients: N(1, sigma^2) truncated to positive values (default), or the "
+                        "paper's Gaussian as printed")
     p.add_argument("--scenario", help="simple, dual_deploy, parachute_failure or two_stage")
     p.add_argument("--polygon", metavar="E,N;E,N;...", help="area (m from the pad): P(landing inside)")
     p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")

@@ -283,3 +283,22 @@ def test_a_flight_past_the_altitude_limit_fails_in_both_engines(spec, tmp_path):
         mc.rerun(replace(spec, config=low), 0)
     summary = mc.run(replace(spec, config=low, n=5), tmp_path, workers=1).summary
     assert summary["n"] == 5 and summary["n_failed"] == 5
+
+
+def test_scale_coefficients_stay_positive_with_the_truncated_normal_of_closed_form():
+    from scipy.stats import truncnorm
+    sigmas = parse_sigmas(["c_n=0.4", "c_a=0.2"])
+    truncated = np.array([draw_flight(7, i, sigmas).values["c_n"] for i in range(20000)])
+    gaussian = np.array([draw_flight(7, i, sigmas, draws="gaussian").values["c_n"] for i in range(20000)])
+    assert truncated.min() > 0 and (gaussian <= 0).mean() == pytest.approx(0.0062, abs=0.002)  # Phi(-2.5)
+    law = truncnorm(-1 / 0.4, np.inf, loc=1.0, scale=0.4)
+    assert truncated.mean() == pytest.approx(law.mean(), abs=0.01) and truncated.std() == pytest.approx(law.std(), rel=0.02)
+    assert np.quantile(truncated, 0.01) == pytest.approx(law.ppf(0.01), abs=0.02)
+    # The same uniforms: above xi = 0.5 (z > -1.25) the quantile map moves a draw by at most
+    # sigma Phi(-1/sigma) (1 - Phi(-1.25)) / phi(-1.25) = 0.0121.
+    both = gaussian > 0.5
+    assert np.max(np.abs(truncated[both] - gaussian[both])) < 0.0122
+    c_a = [(draw_flight(7, i, sigmas).values["c_a"], draw_flight(7, i, sigmas, draws="gaussian").values["c_a"])
+           for i in range(200)]
+    # sigma 0.2: Phi(-5) = 2.9e-7 of probability moved; a draw moves by 1e-5 at most in these 200.
+    assert max(abs(a - b) for a, b in c_a) < 1e-4

@@ -47,6 +47,8 @@ class MonteCarloSpec:
     wind_noise: bool = False
     winds: tuple = None
     """(grid m MSL, {index: (G, 3) wind}): flights' winds supplied from outside (the weather node)."""
+    draws: str = "truncated"
+    """How scale coefficients are drawn (rocket_sim.stochastic.sampling.DRAWS)."""
 
     @property
     def scenario_name(self):
@@ -54,7 +56,7 @@ class MonteCarloSpec:
 
     def draw(self, index):
         draw = draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
-                           None if self.winds else self.wind_model, self.wind_noise)
+                           None if self.winds else self.wind_model, self.wind_noise, self.draws)
         if self.winds:
             grid, winds = self.winds
             draw.profile_wind = (grid, winds[index])

@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.special import ndtr, ndtri
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.core.rocket import MASS_COLUMNS
@@ -79,12 +80,36 @@ class FlightDraw:
     profile_wind: tuple = None
 
 
-def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, wind_noise=False):
+DRAWS = ("truncated", "gaussian")
+"""How a "scale" coefficient is drawn. ``truncated`` (the default): N(1, sigma^2) truncated to xi > 0,
+because every scaled quantity (C_A, C_N, X_cp, C_D, C_R, mass, inertia, thrust) is positive and a
+negative draw (0.6 % of draws at sigma = 0.4) flies a rocket that cannot exist: a negative C_N is
+unstable, a negative C_D falls faster than free fall. ``gaussian``: the paper's N(1, sigma^2) as printed.
+Offsets (eta and the tower angles) are Gaussian in both."""
+
+
+def truncated_scale(z, sigma):
+    """xi = 1 + sigma z' with z' the standard normal z carried, quantile for quantile, onto the normal
+    truncated to z' > -1/sigma: the same uniform as the Gaussian draw, so sweeps keep common random
+    numbers; at sigma = 0.2 only Phi(-5) = 2.9e-7 of the probability moves, and typical draws by about
+    1e-6."""
+    if sigma == 0:
+        return 1.0
+    low = ndtr(-1.0 / sigma)
+    return 1.0 + sigma * float(ndtri(low + ndtr(z) * (1.0 - low)))
+
+
+def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, wind_noise=False, draws="truncated"):
+    if draws not in DRAWS:
+        raise SigmaError(f"draws must be one of {', '.join(DRAWS)}, got '{draws}'")
     rng = np.random.default_rng([seed, index])
     normals = rng.standard_normal(len(PARAMETERS))
     values = {}
     for (name, (kind, _, _)), z in zip(PARAMETERS.items(), normals):
-        values[name] = (1.0 if kind == "scale" else 0.0) + sigmas[name] * z
+        if kind == "scale":
+            values[name] = truncated_scale(z, sigmas[name]) if draws == "truncated" else 1.0 + sigmas[name] * z
+        else:
+            values[name] = sigmas[name] * z
     u = rng.random()
     failed = failure_probability >= 1.0 or (failure_probability > 0 and u < failure_probability)
     wind = sample_wind(seed, index, wind_model, wind_noise) if wind_model is not None else None
