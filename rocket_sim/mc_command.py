@@ -133,11 +133,11 @@ def _outputs(spec, result, out):
     mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
     cov = np.array(summary["landing_cov"])
     landed = np.vstack(list(mc.iter_landings(result.flights_csv, columns=(
-        "landing_east_m", "landing_north_m", "apogee_east_m", "apogee_north_m", "apogee_m"))))
+        "landing_east_m", "landing_north_m", "apogee_east_m", "apogee_north_m", "apogee_m", "failed"))))
     points = landed[:, :2]
     title = f"{spec.config.rocket.name}: {summary['n_landed']} flights, seed {spec.seed}"
-    paths.append(plot_landing(points, mean, cov, out / "landing.png", title))
-    paths.append(plot_apogees([(title, landed[:, 2:])], out / "apogee.png", max_points=1000))
+    paths.append(plot_landing(points, mean, cov, out / "landing.png", title, chute_failed=landed[:, 5] > 0))
+    paths.append(plot_apogees([(title, landed[:, 2:5])], out / "apogee.png", max_points=1000))
     try:
         nominal = fly(spec.config, mc._forecast_atmosphere(spec), scenario=spec.scenario)
         paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))
@@ -145,7 +145,7 @@ def _outputs(spec, result, out):
         print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})", file=sys.stderr)
     paths.append(write_geojson(out / "landing.geojson", points, mean, cov, spec.config.site))
     paths.append(write_kml(out / "landing.kml", points, mean, cov, spec.config.site))
-    return paths, landed[:, 2:]
+    return paths, landed[:, 2:5]
 
 
 def montecarlo(args):
@@ -211,6 +211,12 @@ def format_mc_summary(s, value=None, name=None):
             f"  apogee                          {s['apogee_mean_m']:.1f} ± {s['apogee_std_m']:.1f} m",
         ]
         lines += [f"  note: {note}" for note in s.get("notes", [])]
+        for outcome, o in s.get("by_outcome", {}).items():
+            if "ellipse_2sigma" in o:
+                e = o["ellipse_2sigma"]
+                lines.append(f"  {outcome.replace('_', ' '):<31} {o['n']} flights, mean "
+                             f"[{o['landing_mean_east_m']:.1f}, {o['landing_mean_north_m']:.1f}] m, 2σ ellipse "
+                             f"{e[0]:.1f} x {e[1]:.1f} m")
         for key, label in (("p_inside_polygon", "P(inside polygon)"), ("p_outside_keep_out", "P(outside keep-out)")):
             if key in s:
                 p, a = s[key], s[key]["over_all_flights"]

@@ -302,3 +302,22 @@ def test_scale_coefficients_stay_positive_with_the_truncated_normal_of_closed_fo
            for i in range(200)]
     # sigma 0.2: Phi(-5) = 2.9e-7 of probability moved; a draw moves by 1e-5 at most in these 200.
     assert max(abs(a - b) for a, b in c_a) < 1e-4
+
+
+def test_a_mixture_of_outcomes_gets_statistics_per_outcome():
+    from rocket_sim.stochastic.statistics import LandingAccumulator
+    rng = np.random.default_rng(3)
+    nominal = rng.normal([500.0, 300.0], 30.0, (300, 2))
+    ballistic = rng.normal([60.0, 40.0], 10.0, (100, 2))
+    points = np.vstack([nominal, ballistic])
+    acc = LandingAccumulator()
+    acc.add({"status": np.zeros(400), "failed": np.r_[np.zeros(300), np.ones(100)], "landing_east_m": points[:, 0],
+             "landing_north_m": points[:, 1], "apogee_m": np.full(400, 3000.0)})
+    s = acc.summary()
+    by = s["by_outcome"]
+    assert by["nominal"]["n"] == 300 and by["parachute_failed"]["n"] == 100
+    assert [by["nominal"]["landing_mean_east_m"], by["nominal"]["landing_mean_north_m"]] == pytest.approx(
+        nominal.mean(axis=0))
+    assert by["parachute_failed"]["ellipse_1sigma"][0] == pytest.approx(10.0, rel=0.2)
+    # The pooled ellipse is stretched between the clusters; each outcome's is its own cluster's.
+    assert s["ellipse_1sigma"][0] > 5 * by["nominal"]["ellipse_1sigma"][0]

@@ -143,11 +143,17 @@ def _ellipses(ax, mean, cov, label="", color="C1"):
         ax.plot(outline[:, 0], outline[:, 1], style, color=color, label=f"{label}{k:.0f}σ ellipse")
 
 
-def plot_landing(points, mean, cov, path, title="", max_points=5000):
-    """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16)."""
+def plot_landing(points, mean, cov, path, title="", max_points=5000, chute_failed=None):
+    """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16); with
+    ``chute_failed`` ((n,) bool) the flights whose parachutes failed are drawn in their own colour."""
     fig, ax = plt.subplots(figsize=(7, 7))
-    shown = points[:: max(1, len(points) // max_points)]
-    ax.scatter(shown[:, 0], shown[:, 1], s=4, alpha=0.5, label=f"landing points ({len(points)})")
+    step = max(1, len(points) // max_points)
+    failed = np.zeros(len(points), bool) if chute_failed is None else np.asarray(chute_failed, bool)
+    for rows, label, colour in ((~failed, "nominal", "tab:blue"), (failed, "parachute failed", "tab:red")):
+        if rows.any():
+            shown = points[rows][::step]
+            ax.scatter(shown[:, 0], shown[:, 1], s=4, alpha=0.5, color=colour,
+                       label=f"landing points, {label} ({int(rows.sum())})")
     _ellipses(ax, mean, cov)
     ax.plot([0], [0], "kx", ms=10, label="launch pad")
     ax.plot([mean[0]], [mean[1]], "r+", ms=12, label="mean landing point")

@@ -82,11 +82,20 @@ def inside_polygon(points, polygon):
     return PolygonPath(np.asarray(polygon, dtype=float)).contains_points(np.asarray(points, dtype=float))
 
 
+OUTCOMES = ("nominal", "parachute_failed")
+"""Landed flights by outcome; flights that did not land at all are counted in ``n_failed``."""
+ADDED = ("status", "failed", "landing_east_m", "landing_north_m", "apogee_m")
+
+
 class LandingAccumulator:
     """Streaming sums over chunks of flights, so that statistics need no list of all flights."""
 
-    def __init__(self, polygon=None, keep_out=None):
+    def __init__(self, polygon=None, keep_out=None, by_outcome=True):
         self.polygon, self.keep_out = polygon, keep_out
+        # A run whose parachutes fail now and then lands in two clusters: one ellipse between them
+        # describes neither, so each outcome gets statistics of its own.
+        self.outcomes = {name: LandingAccumulator(polygon, keep_out, by_outcome=False) for name in OUTCOMES} \
+            if by_outcome else None
         self.n = self.n_failed = self.n_parachute_failed = 0
         self.sum = np.zeros(2)
         self.outer = np.zeros((2, 2))
@@ -96,6 +105,12 @@ class LandingAccumulator:
         self._shift = None
 
     def add(self, outcome):
+        if self.outcomes is not None:
+            landed = outcome["status"] == 0
+            chute_failed = np.nan_to_num(outcome["failed"]) > 0
+            for name, rows in (("nominal", landed & ~chute_failed), ("parachute_failed", landed & chute_failed)):
+                if rows.any():
+                    self.outcomes[name].add({key: outcome[key][rows] for key in ADDED})
         ok = outcome["status"] == 0
         self.n += ok.size
         self.n_failed += int((~ok).sum())
@@ -144,6 +159,8 @@ class LandingAccumulator:
             "apogee_mean_m": a_mean, "apogee_std_m": a_std,
             "apogee_min_m": float(self.apogee_minmax[0]), "apogee_max_m": float(self.apogee_minmax[1]),
         })
+        if self.outcomes is not None and self.n_parachute_failed:
+            result["by_outcome"] = {name: acc.summary() for name, acc in self.outcomes.items() if acc.n}
         note = covariance_note(cov, m)
         if note:
             result["notes"] = [note]
