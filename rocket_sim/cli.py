@@ -7,6 +7,7 @@ from pathlib import Path
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
+from rocket_sim.flight.telemetry import MAX_RATE_HZ
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
@@ -40,9 +41,6 @@ def format_summary(result):
             lines.append(f"  {label:<36} {fmt.format(s[key]):>10} {unit}")
         lines.append(f"  {'Landing position [E, N]':<36} [{s['landing_east_m']:.1f}, {s['landing_north_m']:.1f}] m")
     return "\n".join(lines)
-
-
-MAX_RATE_HZ = 1000.0
 
 
 def _fly(args):

@@ -16,6 +16,9 @@ from rocket_sim.core.rkf45 import hermite
 from rocket_sim.core.rocket_model import RocketModel
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
+MAX_RATE_HZ = 1000.0
+"""The highest telemetry rate offered (flight_sim's publish_rate, fly --bag --rate): faster than avionics
+log, and a full flight at it is already 170,000 samples per topic."""
 
 
 @dataclass

@@ -17,7 +17,7 @@ from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.flight.scenarios import SCENARIOS, fly
-from rocket_sim.flight.telemetry import sample
+from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.ros.messages import (EVENTS_QOS, LATCHED, TELEMETRY_TYPES, TOPICS, event_message, geodetic, telemetry_qos,
@@ -26,7 +26,6 @@ from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
 
 ACK_TIMEOUT_S = 10.0
-MAX_RATE_HZ = 1000.0
 MAX_REAL_TIME_FACTOR = 1000.0
 
 

@@ -144,6 +144,21 @@ def start_node(node_class):
         return None
 
 
+def start(node_class, args=None):
+    """(node, stop event), or (None, None) after one logged line if rclpy or the node refuses the
+    arguments. SIGINT and SIGTERM set the event instead of rclpy shutting the context down, so the
+    caller decides what must finish before the node goes."""
+    if not init(node_class, args, signal_handler_options=SignalHandlerOptions.NO):
+        return None, None
+    node = start_node(node_class)
+    if node is None:
+        return None, None
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    return node, stop
+
+
 def run_node(node_class, work=None, args=None):
     """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
     returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
@@ -151,14 +166,9 @@ def run_node(node_class, work=None, args=None):
     SIGINT and SIGTERM are handled here rather than by rclpy, whose handler shuts the context down
     under running work: the node's ``stopping`` event (if it has one) is set, its ``wait_idle(timeout)``
     lets running work end, and only then are the node and the context shut down."""
-    if not init(node_class, args, signal_handler_options=SignalHandlerOptions.NO):
-        return 2
-    node = start_node(node_class)
+    node, done = start(node_class, args)
     if node is None:
         return 2
-    done = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: done.set())
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     status = [0]

@@ -12,7 +12,6 @@ Split by ``max_bag_duration`` (s) or ``max_bag_size`` (bytes); the open chunk re
 ``rocket-sim bag reindex`` (or any reader of this project) repairs the bag.
 """
 import importlib
-import signal
 import sys
 import threading
 import time
@@ -22,11 +21,10 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.io.bag import BagWriter
 from rocket_sim.ros.messages import offered_qos
-from rocket_sim.ros.params import NodeParameterError, declare, init, integer, number, start_node
+from rocket_sim.ros.params import NodeParameterError, declare, integer, number, start
 
 DEFAULT_TOPICS = ["/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
                   "/forecast", "/landing_statistics", "/landing_points", "/landing_markers"]
@@ -131,14 +129,9 @@ def _executor():
 def main(args=None):
     # Signals are handled here, not by rclpy: its handler would shut the context down before the
     # messages already delivered are written.
-    if not init(Recorder, args, signal_handler_options=SignalHandlerOptions.NO):
-        return 2
-    node = start_node(Recorder)
+    node, stopping = start(Recorder, args)
     if node is None:
         return 2
-    stopping = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stopping.set())
     executor = _executor()
     executor.add_node(node)
     try:
