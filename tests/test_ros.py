@@ -317,6 +317,13 @@ def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp
         recorder = start("recorder", f"bag:={bag}", f"topics:=[{topic}]", f"max_bag_duration:={1.0 if run % 2 else 0.0}")
         try:
             wait_for_subscriber(executor, publisher)
+            # Matched is not yet delivering under load: publish until the recorder's first chunk is on
+            # disk, so what is measured is the crash, not discovery. Those messages are not counted.
+            k, deadline = 0, time.monotonic() + 60
+            while not any(p.stat().st_size > 4096 for p in bag.glob("*.mcap")) and time.monotonic() < deadline:
+                publisher.publish(Float64(data=float(-1 - k)))
+                k += 1
+                time.sleep(0.002)
             published, k, t0 = [], 0, time.monotonic()
             while time.monotonic() - t0 < kill_after:
                 publisher.publish(Float64(data=float(k)))
@@ -332,7 +339,7 @@ def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp
         assert bag_problem(bag) is not None
         reindex(bag)
         messages, store = check_bag(bag)
-        kept = {store.deserialize_cdr(raw, t).data for _, raw, t in messages.get(topic, [])}
+        kept = {v for _, raw, t in messages.get(topic, []) if (v := store.deserialize_cdr(raw, t).data) >= 0}
         due = {value for wall, value in published if wall < killed_at - 1.0}
         assert due <= kept, (f"seed {seed}, run {run}: killed {kill_after:.2f} s in, lost "
                              f"{len(due - kept)} of {len(due)} messages published more than 1 s before")
