@@ -5,6 +5,8 @@ import sys
 import time
 from pathlib import Path
 
+from rocket_sim.bag_command import add_parsers as add_bag_parsers
+from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ
@@ -13,8 +15,6 @@ from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
-from rocket_sim.bag_command import add_parsers as add_bag_parsers
-from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
 from rocket_sim.stochastic.montecarlo import SchedulerError
 from rocket_sim.stochastic.sampling import SigmaError
@@ -85,7 +85,8 @@ def _demo(args):
     status = _fly(args)
     if status or args.no_ros:
         return status
-    from rocket_sim.ros.launch import main as launch, package_share
+    from rocket_sim.ros.launch import main as launch
+    from rocket_sim.ros.launch import package_share
     bag = Path("bags") / time.strftime("demo_%Y%m%dT%H%M%S")
     print(f"\nROS 2 graph (weather, recorder, flight_sim) at {args.real_time_factor:g}x real time, recording {bag}")
     return launch([str(package_share("rocket_sim") / "launch_configs" / "sim.launch.yaml"), f"bag:={bag}",

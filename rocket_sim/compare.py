@@ -2,9 +2,11 @@
 
 Both sides are FlightLogs: a flight computer's log, a bag, or a simulated flight's telemetry. They are
 aligned at launch (the rise of the axial specific force), refined by cross-correlating the axial
-specific force over the boost; then apogee, time to apogee, maximum acceleration, burnout, altitude
-RMS error and, in the weathercocking window after tower clearance, the lateral acceleration's amplitude,
-frequency and damping ratio (a fitted damped sinusoid) and its lag against the other side.
+specific force over the boost, or, when a side has no accelerometer, where both first climb through
+the same altitude. Then Table 8's rows (tower clearance velocity, maximum velocity, apogee, time to
+apogee, total flight time, landing positions and their difference), maximum acceleration, burnout,
+altitude RMS error and, in the weathercocking window after tower clearance, the lateral acceleration's
+amplitude, frequency and damping ratio (a fitted damped sinusoid) and its lag against the other side.
 """
 import math
 from dataclasses import dataclass
@@ -12,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import median_filter
 from scipy.optimize import curve_fit
-from scipy.signal import correlate
+from scipy.signal import correlate, savgol_filter
 
 from rocket_sim.flight.telemetry import sample
 from rocket_sim.io.logs.flight_log import G0, FlightLog
@@ -25,20 +27,122 @@ def log_from_result(result, rate_hz=200.0):
     """The simulated flight's telemetry as a FlightLog (accelerometer, gyro, altitude, pressure)."""
     samples = list(sample(result, rate_hz))
     t = np.array([s.t for s in samples])
+    landed = next((e for e in result.bodies[result.main].events if e.name == "landed"), None)
     log = FlightLog("simulation", accel_time=t, specific_force=np.array([s.specific_force_body for s in samples]),
                     gyro_time=t, angular_rate=np.array([s.omega_body for s in samples]), baro_time=t,
-                    pressure=np.array([s.pressure for s in samples]), altitude=np.array([s.position[2] for s in samples]))
+                    pressure=np.array([s.pressure for s in samples]), altitude=np.array([s.position[2] for s in samples]),
+                    velocity_time=t, velocity=np.array([np.linalg.norm(s.velocity) for s in samples]),
+                    landing=None if landed is None else (float(landed.position[0]), float(landed.position[1])))
     log.events = sorted(result.bodies[result.main].events, key=lambda e: e.t)
     return log
+
+
+MEDIAN_WINDOW_S = 0.05
+"""Running median taken before a maximum: keeps the boost's peak, not single-sample spikes of a sensor."""
+
+
+def _median_size(t):
+    return max(1, int(round(MEDIAN_WINDOW_S / float(np.median(np.diff(t)))))) | 1
+
+
+def max_acceleration(log, launch=None):
+    """Maximum axial specific force (m/s^2) from launch to the end of the boost window, after a
+    0.05 s running median: the one definition used by compare and validate."""
+    t0 = log.launch_time if launch is None else launch
+    boost = (log.accel_time >= t0) & (log.accel_time <= t0 + BOOST_WINDOW_S)
+    if boost.sum() < 2:
+        return math.nan
+    return float(np.max(median_filter(log.specific_force[boost, 2], size=_median_size(log.accel_time[boost]))))
+
+
+def speed_history(log, launch):
+    """(t s, speed m/s, source) of a log from launch to apogee: the unit's own velocity when it
+    records one; else the axial specific force less g integrated from rest (the near-vertical boost
+    and coast, as R-DAS and Raven units compute it); else the smoothed rate of climb of the altitude."""
+    t_apogee = log.apogee()[0] if log.altitude is not None else math.inf
+    if log.velocity is not None:
+        keep = (log.velocity_time >= launch) & (log.velocity_time <= t_apogee)
+        return log.velocity_time[keep], np.abs(log.velocity[keep]), "recorded velocity"
+    if log.has_axial:
+        keep = (log.accel_time >= launch) & (log.accel_time <= t_apogee) & np.isfinite(log.specific_force[:, 2])
+        t, a = log.accel_time[keep], log.specific_force[keep, 2] - G0
+        v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])
+        return t, v, "integrated accelerometer"
+    keep = (log.baro_time >= launch) & (log.baro_time <= t_apogee)
+    t, z = log.baro_time[keep], log.altitude[keep]
+    window = min(z.size - (1 - z.size % 2), max(5, int(round(0.5 / float(np.median(np.diff(t))))) | 1))
+    if window < 5:
+        return t, np.full(t.size, math.nan), "altitude"
+    return t, savgol_filter(z, window, 2, deriv=1, delta=float(np.median(np.diff(t)))), "altitude rate"
+
+
+def tower_clear_speed(t, v, rail_length):
+    """Speed (m/s) where the distance travelled since launch first reaches ``rail_length`` m."""
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    k = np.flatnonzero(s >= rail_length)
+    if not k.size or not k[0]:
+        return math.nan
+    i = k[0]
+    return float(np.interp(rail_length, s[i - 1:i + 1], v[i - 1:i + 1]))
+
+
+LANDED_M = 5.0
+
+
+def landing_time(log):
+    """Time (s) the body came down: the simulation's landed event; for a log, where the descent of
+    the last 2 s before the altitude first comes within LANDED_M (or three times the pad's noise) of
+    the pad's level, extended in a straight line, meets that level; NaN when the log ends in the air."""
+    landed = next((e.t for e in log.events if e.name == "landed"), None)
+    if landed is not None:
+        return float(landed)
+    t_apogee, _ = log.apogee()
+    launch = log.launch_time
+    pad = log.altitude[log.baro_time < launch]
+    level = float(np.median(pad)) if pad.size else 0.0
+    limit = max(LANDED_M, 3.0 * float(np.std(pad))) if pad.size > 2 else LANDED_M
+    down = np.flatnonzero((log.baro_time > t_apogee) & (log.altitude - level <= limit))
+    if not down.size:
+        return math.nan
+    k = down[0]
+    last = (log.baro_time >= log.baro_time[k] - 2.0) & (log.baro_time <= log.baro_time[k])
+    if last.sum() < 3:
+        return float(log.baro_time[k])
+    rate, z0 = np.polyfit(log.baro_time[last], log.altitude[last], 1)
+    if rate >= 0:
+        return float(log.baro_time[k])
+    return float((level - z0) / rate)
+
+
+def altitude_crossing(log, height):
+    """Time (s) the altitude first reaches ``height`` m, interpolated between samples."""
+    k = np.flatnonzero(log.altitude >= height)
+    if not k.size:
+        return math.nan
+    i = k[0]
+    if i == 0:
+        return float(log.baro_time[0])
+    return float(np.interp(height, log.altitude[i - 1:i + 1], log.baro_time[i - 1:i + 1]))
 
 
 def _on_grid(t, values, grid):
     return np.interp(grid, t, values, left=np.nan, right=np.nan)
 
 
+ALIGN_HEIGHT_M = 50.0
+
+
 def align(reference, other, max_lag=0.5):
     """Time shift (s) to add to ``other``'s times so that its boost lines up with ``reference``'s:
-    launch detection, refined by cross-correlating the axial specific force."""
+    launch detection, refined by cross-correlating the axial specific force; or, when either has no
+    accelerometer, the times both climb through ALIGN_HEIGHT_M (a quarter of the lower apogee if
+    that is less): the barometric launch time itself is late by the sensor's noise."""
+    if not (reference.has_axial and other.has_axial):
+        height = min(ALIGN_HEIGHT_M, 0.25 * min(reference.apogee()[1], other.apogee()[1]))
+        shift = altitude_crossing(reference, height) - altitude_crossing(other, height)
+        if not math.isfinite(shift):
+            raise ValueError(f"cannot align on altitude: a side never climbs to {height:.1f} m")
+        return shift
     t_ref, t_oth = reference.launch_time, other.launch_time
     grid = np.arange(-0.5, BOOST_WINDOW_S, 1.0 / GRID_HZ)
     a = _on_grid(reference.accel_time - t_ref, reference.specific_force[:, 2], grid)
@@ -49,10 +153,10 @@ def align(reference, other, max_lag=0.5):
     return (t_ref - t_oth) + _peak_lag(a, b, 1.0 / GRID_HZ, max_lag)
 
 
-def burnout_time(log):
+def burnout_time(log, launch=None):
     """Time after launch at which the axial specific force, past its peak, first falls below zero
     (searched before apogee, so that a parachute's opening shock is not taken for the boost)."""
-    t0 = log.launch_time
+    t0 = log.launch_time if launch is None else launch
     end = log.apogee()[0] if log.altitude is not None else t0 + 60.0
     boost = (log.accel_time >= t0) & (log.accel_time <= end)
     t, a = log.accel_time[boost] - t0, median_filter(log.specific_force[boost, 2], size=9)
@@ -120,24 +224,63 @@ def _lag(t, a, b, max_lag=MAX_LAG_S):
     return float(-_peak_lag(a - a.mean(), b - b.mean(), np.median(np.diff(t)), max_lag))
 
 
-def compare(measured, simulated, window=None, lateral_axis=0):
+def _launch(log, other, shift_to_log):
+    """A side's launch time; a side without an accelerometer takes the other's, shifted."""
+    return log.launch_time if log.has_axial or not other.has_axial else shift_to_log(other.launch_time)
+
+
+def _flight_figures(log, launch, tmap, rail_length):
+    """Table 8's rows of one side, times relative to ``launch`` on the measured time base."""
+    t_apogee, apogee = log.apogee()
+    t, v, source = speed_history(log, launch)
+    figures = {"apogee": apogee, "time_to_apogee": tmap(t_apogee) - tmap(launch),
+               "max_velocity": float(np.nanmax(v)) if v.size else math.nan,
+               "tower_clear_velocity": tower_clear_speed(t, v, rail_length) if rail_length else math.nan,
+               "flight_time": landing_time(log) - launch}
+    if log.has_axial:
+        figures["max_acceleration"] = max_acceleration(log, launch)
+        figures["burnout"] = burnout_time(log, launch)
+    clear = next((e for e in log.events if e.name == "tower_clear"), None)
+    if clear is not None:
+        figures["tower_clear_velocity"] = float(np.linalg.norm(clear.velocity))
+    return figures, source
+
+
+def rail_length_of(log):
+    """Distance (m) the simulated body travelled to tower clearance, from its event."""
+    clear = next((e for e in log.events if e.name == "tower_clear"), None)
+    return float(np.linalg.norm(clear.position)) if clear is not None else None
+
+
+def compare(measured, simulated, window=None, lateral_axis=0, rail_length=None):
     """Figures of measured against simulated (both FlightLogs). ``window`` = (start, length) s after
-    launch for the weathercocking analysis; by default from the simulation's tower clearance, 2 s."""
+    launch for the weathercocking analysis; by default from the simulation's tower clearance, 2 s.
+    ``rail_length`` (m) for the measured tower clearance velocity, by default the simulated rocket's."""
     shift = align(measured, simulated)
-    launch = measured.launch_time
     t_sim = lambda t: t + shift  # noqa: E731  simulation time -> measured time
-    figures = {"time_shift_s": shift}
-    for label, log, tmap in (("measured", measured, lambda t: t), ("simulated", simulated, t_sim)):
-        t_apogee, apogee = log.apogee()
-        figures[f"apogee_{label}_m"] = apogee
-        figures[f"time_to_apogee_{label}_s"] = tmap(t_apogee) - launch
-        boost = (log.accel_time >= log.launch_time) & (log.accel_time <= log.launch_time + BOOST_WINDOW_S)
-        figures[f"max_acceleration_{label}_mps2"] = float(np.max(median_filter(log.specific_force[boost, 2], size=9)))
-        figures[f"burnout_{label}_s"] = burnout_time(log)
+    launch = _launch(measured, simulated, t_sim)
+    launch_sim = _launch(simulated, measured, lambda t: t - shift)
+    rail_length = rail_length or rail_length_of(simulated) or rail_length_of(measured)
+    figures = {"time_shift_s": shift, "launch_s": launch,
+               "alignment": "axial specific force" if measured.has_axial and simulated.has_axial else "altitude"}
+    units = {"apogee": "m", "time_to_apogee": "s", "max_velocity": "mps", "tower_clear_velocity": "mps",
+             "flight_time": "s", "max_acceleration": "mps2", "burnout": "s"}
+    for label, log, tmap, t0 in (("measured", measured, lambda t: t, launch), ("simulated", simulated, t_sim, launch_sim)):
+        side, source = _flight_figures(log, t0, tmap, rail_length)
+        figures.update({f"{name}_{label}_{units[name]}": v for name, v in side.items() if math.isfinite(v)})
+        figures[f"velocity_source_{label}"] = source
+    for label, log in (("measured", measured), ("simulated", simulated)):
+        if log.landing is not None:
+            figures[f"landing_{label}_m"] = [float(v) for v in log.landing]
+    if measured.landing is not None and simulated.landing is not None:
+        figures["landing_difference_m"] = float(math.dist(measured.landing, simulated.landing))
     grid = np.arange(0.0, min(measured.baro_time[-1] - launch, t_sim(simulated.baro_time[-1]) - launch), 0.05)
     z_m = np.interp(grid + launch, measured.baro_time, measured.altitude)
     z_s = np.interp(grid + launch - shift, simulated.baro_time, simulated.altitude)
     figures["altitude_rms_error_m"] = float(np.sqrt(np.mean((z_m - z_s) ** 2)))
+    if not (measured.has_axial and simulated.has_axial):
+        figures["lateral_note"] = "a side has no accelerometer: no acceleration or weathercocking figures"
+        return figures
     # Gain of the measured axial specific force against the simulated one over the boost.
     boost = np.arange(0.0, BOOST_WINDOW_S, 1.0 / GRID_HZ)
     a_m = np.interp(boost + launch, measured.accel_time, measured.specific_force[:, 2])
@@ -175,4 +318,4 @@ def compare(measured, simulated, window=None, lateral_axis=0):
     return figures
 
 
-__all__ = ["G0", "compare", "fit_oscillation", "log_from_result"]
+__all__ = ["G0", "compare", "fit_oscillation", "log_from_result", "max_acceleration"]

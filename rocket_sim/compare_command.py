@@ -28,12 +28,15 @@ def _load_side(path, kind=None, columns=None, wind=None):
 
 def plot_comparison(measured, simulated, figures, out):
     from rocket_sim.io.plots import plt
-    shift, launch = figures["time_shift_s"], measured.launch_time
+    shift, launch = figures["time_shift_s"], figures["launch_s"]
     paths = []
     fig, axes = plt.subplots(2, 1, figsize=(8, 8))
     axes[0].plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
     axes[0].plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
     axes[0].set_ylabel("altitude above the pad (m)")
+    if not (measured.has_axial and simulated.has_axial):
+        axes[1].set_visible(False)
+        axes = axes[:1]
     boost = (measured.accel_time - launch > -0.5) & (measured.accel_time - launch < 8)
     axes[1].plot(measured.accel_time[boost] - launch, measured.specific_force[boost, 2], lw=0.6, color="k", label="measured")
     sboost = (simulated.accel_time + shift - launch > -0.5) & (simulated.accel_time + shift - launch < 8)
@@ -47,6 +50,8 @@ def plot_comparison(measured, simulated, figures, out):
     paths.append(out / "altitude_and_axial.png")
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
+    if "weathercock_window_s" not in figures:
+        return paths
     start, length = figures["weathercock_window_s"]
     fig, ax = plt.subplots(figsize=(8, 4))
     for label, log, offset in (("measured", measured, 0.0), ("simulated", simulated, shift)):
@@ -70,21 +75,37 @@ def plot_comparison(measured, simulated, figures, out):
 
 
 def markdown_report(figures, measured_name, simulated_name):
-    rows = [("apogee (m)", "apogee_measured_m", "apogee_simulated_m"),
+    rows = [("launch tower clearance velocity (m/s)", "tower_clear_velocity_measured_mps",
+             "tower_clear_velocity_simulated_mps"),
+            ("maximum velocity (m/s)", "max_velocity_measured_mps", "max_velocity_simulated_mps"),
+            ("apogee (m)", "apogee_measured_m", "apogee_simulated_m"),
             ("time to apogee (s)", "time_to_apogee_measured_s", "time_to_apogee_simulated_s"),
+            ("total flight time (s)", "flight_time_measured_s", "flight_time_simulated_s"),
+            ("landing position [E, N] (m)", "landing_measured_m", "landing_simulated_m"),
             ("maximum acceleration (m/s²)", "max_acceleration_measured_mps2", "max_acceleration_simulated_mps2"),
             ("burnout after launch (s)", "burnout_measured_s", "burnout_simulated_s"),
             ("lateral amplitude (m/s²)", "lateral_amplitude_measured_mps2", "lateral_amplitude_simulated_mps2"),
             ("lateral frequency (Hz)", "lateral_frequency_measured_hz", "lateral_frequency_simulated_hz"),
             ("lateral damping ratio", "lateral_damping_ratio_measured", "lateral_damping_ratio_simulated")]
     lines = [f"# {measured_name} against {simulated_name}", "", "| | measured | simulated |", "|---|---|---|"]
+    def cell(key):
+        value = figures.get(key)
+        if value is None:
+            return "none"
+        return f"[{value[0]:.0f}, {value[1]:.0f}]" if isinstance(value, list) else f"{value:.3f}"
+
     for label, m, s in rows:
         if m in figures or s in figures:
-            cells = [f"{figures[k]:.3f}" if k in figures else "none" for k in (m, s)]
-            lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
-    lines += ["", f"- time shift applied to the simulation: {figures['time_shift_s']:.4f} s",
-              f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m",
-              f"- axial gain (measured / simulated): {figures['axial_gain']:.4f}"]
+            lines.append(f"| {label} | {cell(m)} | {cell(s)} |")
+    if "landing_difference_m" in figures:
+        lines.append(f"| difference in landing positions (m) | {figures['landing_difference_m']:.0f} | |")
+    lines += ["", f"- aligned on the {figures['alignment']}; time shift applied to the simulation: "
+                  f"{figures['time_shift_s']:.4f} s",
+              f"- velocities: measured from the {figures['velocity_source_measured']}, simulated from the "
+              f"{figures['velocity_source_simulated']}",
+              f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m"]
+    if "axial_gain" in figures:
+        lines.append(f"- axial gain (measured / simulated): {figures['axial_gain']:.4f}")
     if "lateral_lag_s" in figures:
         lines.append(f"- lateral lag of the measurement behind the simulation: {figures['lateral_lag_s']:.4f} s")
     if "lateral_note" in figures:
@@ -92,17 +113,25 @@ def markdown_report(figures, measured_name, simulated_name):
     return "\n".join(lines) + "\n"
 
 
+def _pair(text, option, expected):
+    try:
+        a, b = (float(v) for v in text.split(","))
+    except ValueError:
+        raise InputError(option, "", f"expected {expected}, got '{text}'") from None
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise InputError(option, "", f"expected finite {expected}, got '{text}'")
+    return a, b
+
+
 def compare_cmd(args):
     from rocket_sim.compare import compare
     measured = _load_side(args.log, args.kind, args.columns)
     simulated = _load_side(args.sim, wind=args.wind)
+    if args.landing:
+        measured.landing = _pair(args.landing, "--landing", "EAST,NORTH in metres from the pad")
     window = None
     if args.window:
-        try:
-            window = tuple(float(v) for v in args.window.split(","))
-            assert len(window) == 2
-        except (ValueError, AssertionError):
-            raise InputError("--window", "", f"expected START,LENGTH in seconds, got '{args.window}'") from None
+        window = _pair(args.window, "--window", "START,LENGTH in seconds")
     try:
         figures = compare(measured, simulated, window, "xy".index(args.lateral_axis))
     except ValueError as exc:
@@ -142,6 +171,8 @@ def add_parsers(sub):
     p.add_argument("--wind", help="wind profile for the simulation")
     p.add_argument("--window", metavar="START,LENGTH", help="weathercocking window, s after launch")
     p.add_argument("--lateral-axis", choices=("x", "y"), default="x")
+    p.add_argument("--landing", metavar="EAST,NORTH", help="where the rocket was recovered, m from the pad "
+                   "(Table 8's landing position and difference)")
     p.add_argument("--out", metavar="DIR", help="write comparison.json, comparison.md and PNG overlays")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=compare_cmd)

@@ -8,14 +8,20 @@ from pathlib import Path
 
 import numpy as np
 
+from rocket_sim import __version__
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim import __version__
 from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import sha256, write_text
 from rocket_sim.io.profile import load_forecast
-from rocket_sim.io.wind_pairs import (default_wind_model_path, differences, load_wind_model, parse_pair,
-                                     read_pair_list, save_wind_model)
+from rocket_sim.io.wind_pairs import (
+    default_wind_model_path,
+    differences,
+    load_wind_model,
+    parse_pair,
+    read_pair_list,
+    save_wind_model,
+)
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import DRAWS, SigmaError, parse_sigmas
 from rocket_sim.stochastic.wind_model import fit

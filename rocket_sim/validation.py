@@ -8,8 +8,8 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.ndimage import median_filter
 
+from rocket_sim.compare import log_from_result, max_acceleration
 from rocket_sim.flight.result import OUTPUT_COLUMNS
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
@@ -42,7 +42,6 @@ def ndrt_2020():
     z_at_log = np.interp(t_log[inside] + liftoff, t_sim, z_sim)
     error = z_at_log - log.altitude[inside]
     ascent = t_log[inside] <= t_apogee_log - launch
-    burn = (log.accel_time >= launch) & (log.accel_time <= launch + config.rocket.burnout_time)
     figures = {
         "launch_time_in_log_s": launch,
         "apogee_measured_m": apogee_log,
@@ -50,9 +49,8 @@ def ndrt_2020():
         "apogee_error_percent": 100 * (summary["apogee_m"] / apogee_log - 1),
         "time_to_apogee_measured_s": t_apogee_log - launch,
         "time_to_apogee_simulated_s": summary["time_to_apogee_s"] - liftoff,
-        # A 0.05 s running median keeps the boost's peak but not single-sample spikes of the sensor.
-        "max_axial_accel_measured_mps2": float(np.max(median_filter(log.specific_force[burn, 2], size=21))),
-        "max_axial_accel_simulated_mps2": float(np.nanmax(history[:, OUTPUT_COLUMNS.index("accel_z")])),
+        "max_axial_accel_measured_mps2": max_acceleration(log),
+        "max_axial_accel_simulated_mps2": max_acceleration(log_from_result(result), liftoff),
         "altitude_rms_error_ascent_m": float(np.sqrt(np.mean(error[ascent] ** 2))),
         "altitude_rms_error_flight_m": float(np.sqrt(np.mean(error**2))),
         "landing_east_m": summary["landing_east_m"],

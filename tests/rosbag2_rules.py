@@ -108,7 +108,7 @@ def check_bag(directory):
             embedded = yaml.safe_load(records["rosbag2"]["serialized_metadata"])["rosbag2_bagfile_information"]
             check_information(embedded, f"{path.name}: rosbag2 metadata record")
             n = 0
-            for _, channel, message in reader.iter_messages():
+            for _, channel, _message in reader.iter_messages():
                 counted[channel.topic] = counted.get(channel.topic, 0) + 1
                 n += 1
             assert n == f["message_count"], path.name

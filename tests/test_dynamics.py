@@ -3,11 +3,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import G0, constant_gravity, rocket, still_mass, uniform_air, vacuum
 from fluids.atmosphere import ATMOSPHERE_1976
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from conftest import G0, constant_gravity, rocket, still_mass, uniform_air, vacuum
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.motor import DryMass, Motor, mass_properties

@@ -101,6 +101,7 @@ def test_log_to_bag_round_trip_with_an_independent_reader(tmp_path):
     pytest.importorskip("rclpy")
     pytest.importorskip("rocket_sim_msgs")
     from rosbag2_rules import check_bag
+
     from rocket_sim.ros.log_bag import log_to_bag
     log = load_log(RAVEN)
     log_to_bag(log, tmp_path / "raven")
@@ -189,3 +190,79 @@ def test_a_still_simulated_lateral_axis_is_no_oscillation_not_a_fitted_one(simul
     figures = compare(simulated, still)
     assert "lateral_frequency_simulated_hz" not in figures and "lateral_lag_s" not in figures
     assert "no simulated lateral oscillation" in figures["lateral_note"]
+
+
+def altosui_export(log, path, shift=0.0):
+    """An AltosUI 'Export CSV' of a FlightLog, written as AltosUI writes it: the header as a '#'
+    line, cells padded with spaces, acceleration zeroed on the pad (specific force less 1 g), and
+    every sample written twice (AltosUI writes one row per received record, several at one time;
+    the first here is a stale one, as when a record updates only part of the state)."""
+    header = ("#version,serial,flight,call,time,clock,rssi,lqi,state,state_name,acceleration,pressure,altitude,"
+              "height,accel_speed,baro_speed,temperature,battery_voltage,drogue_voltage,main_voltage")
+    rows = [header]
+    previous = (0.0, log.pressure[0], log.altitude[0])
+    for t, a, p, h in zip(log.accel_time, log.specific_force[:, 2], log.pressure, log.altitude):
+        for acc, pres, height in (previous, (a - 9.80665, p, h)):
+            rows.append(f"6, 1234, 3,N0CALL, {t + shift:8.3f}, {t:8.2f},    0,   0, 3,   boost, {acc:8.3f}, "
+                        f"{pres:10.2f}, {height + 200.0:8.2f}, {height:8.3f},   0.00,   0.00, 21.0, 3.9, 3.8, 3.8")
+        previous = (a - 9.80665, p, h)
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_an_altosui_export_reads_as_altosui_writes_it(simulated, tmp_path):
+    log = load_log(altosui_export(simulated, tmp_path / "altos.csv", shift=-1.25))
+    assert log.accel_time.size == simulated.accel_time.size  # one sample per repeated time, the last
+    np.testing.assert_allclose(log.specific_force[:, 2], simulated.specific_force[:, 2], atol=1e-3)
+    np.testing.assert_allclose(log.altitude, simulated.altitude, atol=1e-3)
+    f = compare(log, simulated)
+    assert f["time_shift_s"] == pytest.approx(-1.25, abs=1e-3)
+    assert f["apogee_measured_m"] == pytest.approx(f["apogee_simulated_m"], abs=1e-2)
+    assert f["max_acceleration_measured_mps2"] == pytest.approx(f["max_acceleration_simulated_mps2"], rel=1e-3)
+
+
+def test_an_altitude_only_log_is_aligned_on_the_climb(simulated):
+    from rocket_sim.io.logs.flight_log import FlightLog
+    # A barometric altimeter at 20 Hz with 0.5 m noise, its clock started 7.3 s before the simulation's.
+    rng = np.random.default_rng(3)
+    t = np.arange(simulated.baro_time[0], simulated.baro_time[-1], 0.05)
+    z = np.interp(t, simulated.baro_time, simulated.altitude) + rng.normal(0.0, 0.5, t.size)
+    log = FlightLog("altimeter", baro_time=t + 7.3, altitude=z)
+    f = compare(log, simulated)
+    assert f["alignment"] == "altitude"
+    assert f["time_shift_s"] == pytest.approx(7.3, abs=0.05)
+    assert f["apogee_measured_m"] == pytest.approx(f["apogee_simulated_m"], abs=2.0)
+    assert f["time_to_apogee_measured_s"] == pytest.approx(f["time_to_apogee_simulated_s"], abs=0.1)
+    assert f["altitude_rms_error_m"] < 1.0
+    assert f["velocity_source_measured"] == "altitude rate"
+    assert f["max_velocity_measured_mps"] == pytest.approx(f["max_velocity_simulated_mps"], rel=0.05)
+    assert "max_acceleration_measured_mps2" not in f and "no acceleration" in f["lateral_note"]
+
+
+def test_table_8_rows_of_a_flight_against_its_own_accelerometer(simulated):
+    from rocket_sim.io.logs.flight_log import FlightLog
+    # The simulation's accelerometer and altitude alone, as a log: its velocities come from integrating
+    # the axial specific force less g, which for this near-vertical boost must give the simulation's speed.
+    log = FlightLog("log", accel_time=simulated.accel_time, specific_force=simulated.specific_force,
+                    baro_time=simulated.baro_time, altitude=simulated.altitude, landing=(-71.0, 1042.0))
+    f = compare(log, simulated)
+    assert f["velocity_source_measured"] == "integrated accelerometer"
+    assert f["tower_clear_velocity_measured_mps"] == pytest.approx(f["tower_clear_velocity_simulated_mps"], rel=0.02)
+    assert f["max_velocity_measured_mps"] == pytest.approx(f["max_velocity_simulated_mps"], rel=0.01)
+    assert f["flight_time_measured_s"] == pytest.approx(f["flight_time_simulated_s"], abs=0.5)
+    east, north = simulated.landing
+    assert f["landing_difference_m"] == pytest.approx(math.hypot(east + 71.0, north - 1042.0))
+
+
+def test_validate_and_compare_share_one_maximum_acceleration():
+    from rocket_sim.compare import max_acceleration
+    from rocket_sim.validation import ndrt_2020
+    figures, result, log = ndrt_2020()
+    compared = compare(log, log_from_result(result))
+    assert figures["max_axial_accel_measured_mps2"] == compared["max_acceleration_measured_mps2"]
+    assert figures["max_axial_accel_simulated_mps2"] == pytest.approx(compared["max_acceleration_simulated_mps2"],
+                                                                      rel=1e-3)
+    # The 0.05 s running median removes a single-sample spike, not the boost's peak.
+    spiked = copy.deepcopy(log)
+    spiked.specific_force[np.argmax(spiked.specific_force[:, 2]) + 50, 2] = 500.0
+    assert max_acceleration(spiked) == max_acceleration(log)

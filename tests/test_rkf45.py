@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from rocket_sim.core.batch_rkf45 import BatchEvent, integrate_batch
-from rocket_sim.core.rkf45 import Event, RKF45, integrate
+from rocket_sim.core.rkf45 import RKF45, Event, integrate
 
 
 def exponential(t, y):

@@ -20,18 +20,18 @@ os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "SHM"
 os.environ["ROS_DOMAIN_ID"] = str(10 + os.getpid() % 80)
 os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
 
+from action_msgs.msg import GoalStatus  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
-from action_msgs.msg import GoalStatus  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-
-from rocket_sim import default_rocket_path, fly, load_rocket  # noqa: E402
-from rocket_sim.io.profile import default_forecast_path, load_atmosphere  # noqa: E402
 from rocket_sim_msgs.action import RunMonteCarlo  # noqa: E402
 from rocket_sim_msgs.msg import FlightEvent  # noqa: E402
 from rocket_sim_msgs.srv import SampleWindProfiles  # noqa: E402
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix  # noqa: E402
+
+from rocket_sim import default_rocket_path, fly, load_rocket  # noqa: E402
+from rocket_sim.io.profile import default_forecast_path, load_atmosphere  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -302,8 +302,9 @@ def wait_for_subscriber(executor, publisher, timeout=30):
 @pytest.mark.slow
 def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp_path):
     from rclpy.qos import QoSProfile
-    from std_msgs.msg import Float64
     from rosbag2_rules import check_bag
+    from std_msgs.msg import Float64
+
     from rocket_sim.io.bag import bag_problem, reindex
     node, executor = ros
     seed = int(np.random.SeedSequence().entropy % 2**32)
@@ -348,8 +349,8 @@ def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp
 def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_path):
     import yaml
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import Float64, String
     from rosbag2_rules import check_bag
+    from std_msgs.msg import Float64, String
     node, executor = ros
     sensor = node.create_publisher(Float64, "/qos_sensor", QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT))
     latched = node.create_publisher(String, "/qos_latched", QoSProfile(

@@ -8,7 +8,7 @@ standard atmosphere (an offset for temperature, a ratio for pressure and density
 at the profile's top.
 """
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from fluids.atmosphere import ATMOSPHERE_1976
@@ -21,7 +21,7 @@ _STANDARD_GRID = np.arange(-1000.0, 86000.0 + 1.0, 20.0)
 grid matches the library to about 1e-6 relative."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def _standard_columns():
     states = [ATMOSPHERE_1976(float(z)) for z in _STANDARD_GRID]
     return (np.array([s.T for s in states]), np.array([s.P for s in states]),

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rocket_sim.core.rkf45 import A, B5, C, E, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY, hermite
+from rocket_sim.core.rkf45 import B5, ERROR_EXPONENT, MAX_FACTOR, MIN_FACTOR, SAFETY, A, C, E, hermite
 
 
 def _combine(weights, k):

@@ -9,6 +9,7 @@ import numpy as np
 
 from rocket_sim.core.constants import gravity as paper_gravity
 
+
 class ParachuteModel:
     """Point mass ``mass`` (kg, rocket and parachute) under a drag area ``c_d * area`` (m^2).
 

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity, gravity as paper_gravity
+from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity
+from rocket_sim.core.constants import gravity as paper_gravity
 
 X, Q, P, L = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
 ALPHA_TOLERANCE = 1e-6

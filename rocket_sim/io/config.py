@@ -5,7 +5,7 @@ The format is documented in the README ("Rocket description"); units are SI, ang
 except the keys ending in ``_deg``.
 """
 import math
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from importlib import resources
 from pathlib import Path
 
@@ -16,8 +16,17 @@ from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMas
 from rocket_sim.aero.mass import dry_mass
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.rocket import (
-    MASS_COLUMNS, Aerodynamics, FlightConfig, Geometry, Integration, LaunchSite, LaunchTower, Parachute,
-    Recovery, RocketConfiguration, Stages,
+    MASS_COLUMNS,
+    Aerodynamics,
+    FlightConfig,
+    Geometry,
+    Integration,
+    LaunchSite,
+    LaunchTower,
+    Parachute,
+    Recovery,
+    RocketConfiguration,
+    Stages,
 )
 from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
 from rocket_sim.flight.scenarios import SCENARIOS
@@ -437,7 +446,7 @@ def _launch(sec, base):
             when = when if isinstance(when, datetime) else datetime.fromisoformat(str(when).replace("Z", "+00:00"))
         except ValueError:
             raise sec.error("time", f"expected an ISO 8601 time such as 2020-02-23T16:00:00Z, got {when!r}") from None
-        when = when if when.tzinfo else when.replace(tzinfo=timezone.utc)
+        when = when if when.tzinfo else when.replace(tzinfo=UTC)
     sec.finish()
     tower = LaunchTower()
     if tower_sec:

@@ -6,8 +6,7 @@ Variables: geopotential ``z`` (m^2/s^2), temperature ``t`` (K), wind ``u`` (east
 1900-01-01. Values are interpolated bilinearly in latitude and longitude and linearly in time.
 Geopotential becomes geometric height through h = R H / (R - H), H = z / g0, R = 6356766 m.
 """
-from datetime import datetime, timezone
-from pathlib import Path
+from datetime import UTC, datetime
 
 import numpy as np
 from scipy.io import netcdf_file
@@ -17,7 +16,7 @@ from rocket_sim.io.errors import InputError, check_input_file
 
 G0 = 9.80665
 EARTH_RADIUS_GEOPOTENTIAL = 6356766.0
-EPOCH = datetime(1900, 1, 1, tzinfo=timezone.utc)
+EPOCH = datetime(1900, 1, 1, tzinfo=UTC)
 
 
 def _weights(axis, value, name, path):

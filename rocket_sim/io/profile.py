@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
-from rocket_sim.io.era5 import load_era5_profile
 from rocket_sim.io import soundings
-from rocket_sim.io.errors import InputError, read_input, parse_yaml
+from rocket_sim.io.era5 import load_era5_profile
+from rocket_sim.io.errors import InputError, parse_yaml, read_input
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL

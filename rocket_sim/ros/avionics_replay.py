@@ -5,8 +5,8 @@ import threading
 import time
 from pathlib import Path
 
-from rosgraph_msgs.msg import Clock
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 
 from rocket_sim.io.logs import load_log
 from rocket_sim.ros.log_bag import AVIONICS_TYPES, REPLAY_QOS, bag_to_log, log_messages

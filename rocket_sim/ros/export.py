@@ -1,10 +1,21 @@
 """A flown flight to a rosbag2 MCAP bag without DDS: the topics flight_sim publishes, at its rate, with
 the QoS it offers them with."""
+from rocket_sim_msgs.msg import FlightEvent
+
 from rocket_sim.flight.telemetry import sample
 from rocket_sim.io.bag import BagWriter
-from rocket_sim.ros.messages import (EVENTS_QOS, TELEMETRY_TYPES, TOPICS, absolute, event_message, geodetic, offered_qos,
-                                     telemetry_qos, telemetry_streams, type_name)
-from rocket_sim_msgs.msg import FlightEvent
+from rocket_sim.ros.messages import (
+    EVENTS_QOS,
+    TELEMETRY_TYPES,
+    TOPICS,
+    absolute,
+    event_message,
+    geodetic,
+    offered_qos,
+    telemetry_qos,
+    telemetry_streams,
+    type_name,
+)
 
 FRAMES = ("map", "base_link", "base_link")
 

@@ -10,9 +10,10 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from rclpy.node import Node
 from rclpy.duration import Duration
+from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
+from rocket_sim_msgs.msg import FlightEvent, WindProfile
 from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
@@ -20,10 +21,17 @@ from rocket_sim.flight.scenarios import SCENARIOS, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
-from rocket_sim.ros.messages import (EVENTS_QOS, LATCHED, TELEMETRY_TYPES, TOPICS, event_message, geodetic, telemetry_qos,
-                                     telemetry_streams)
+from rocket_sim.ros.messages import (
+    EVENTS_QOS,
+    LATCHED,
+    TELEMETRY_TYPES,
+    TOPICS,
+    event_message,
+    geodetic,
+    telemetry_qos,
+    telemetry_streams,
+)
 from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty, number, run_node, vector
-from rocket_sim_msgs.msg import FlightEvent, WindProfile
 
 ACK_TIMEOUT_S = 10.0
 MAX_REAL_TIME_FACTOR = 1000.0

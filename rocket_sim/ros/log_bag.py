@@ -8,6 +8,8 @@ message's header stamp.
 """
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rocket_sim_msgs.msg import FlightEvent
 from sensor_msgs.msg import FluidPressure, Imu
 from std_msgs.msg import Float64
 
@@ -16,7 +18,6 @@ from rocket_sim.io.bag import BagWriter, open_bag
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.ros.messages import EVENTS_QOS, event_message, header, offered_qos, type_name
-from rocket_sim_msgs.msg import FlightEvent
 
 REPLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
@@ -79,12 +80,14 @@ def bag_to_log(directory):
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
     store = get_typestore(Stores.ROS2_JAZZY)
-    accel_t, accel, gyro, baro_t, pressure, alt_t, altitude = [], [], [], [], [], [], []
+    accel_t, accel, gyro, baro_t, pressure, alt_t, altitude, events = [], [], [], [], [], [], [], []
     with Reader(open_bag(directory)) as reader:
         for conn, stamp, raw in reader.messages():
-            if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose"):
+            if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose", "/flight_events"):
                 continue
-            msg = store.deserialize_cdr(raw, conn.msgtype)
+            # rosbags' store knows the standard types only; rclpy knows this package's own
+            msg = (deserialize_message(raw, FlightEvent) if conn.topic == "/flight_events"
+                   else store.deserialize_cdr(raw, conn.msgtype))
             t = stamp * 1e-9
             if conn.topic == "/imu/data":
                 accel_t.append(t)
@@ -94,6 +97,10 @@ def bag_to_log(directory):
             elif conn.topic == "/pressure":
                 baro_t.append(t)
                 pressure.append(msg.fluid_pressure)
+            elif conn.topic == "/flight_events":
+                p, v = msg.position, msg.velocity
+                events.append(Event(msg.name, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
+                                    np.array([p.x, p.y, p.z]), np.array([v.x, v.y, v.z]), msg.body))
             elif conn.topic == "/altitude":
                 alt_t.append(t)
                 altitude.append(msg.data)
@@ -104,7 +111,14 @@ def bag_to_log(directory):
         raise InputError(directory, "", "no /imu/data, /altitude or /pose messages in the bag")
     arr = np.array
     times = arr(alt_t) if alt_t else arr(baro_t)
-    return FlightLog(str(directory), arr(accel_t) if accel_t else None, arr(accel) if accel else None,
-                     arr(accel_t) if accel_t else None, arr(gyro) if gyro else None, times,
-                     np.interp(times, arr(baro_t), arr(pressure)) if pressure else None,
-                     arr(altitude) if altitude else None)
+    # A simulation's events (log2bag writes only the detected liftoff and apogee) give its tower
+    # clearance and landing; the pose and telemetry are the payload's, so a booster's are left out.
+    events = sorted((e for e in events if e.body != "booster"), key=lambda e: e.t)
+    landed = next((e for e in events if e.name == "landed"), None)
+    log = FlightLog(str(directory), arr(accel_t) if accel_t else None, arr(accel) if accel else None,
+                    arr(accel_t) if accel_t else None, arr(gyro) if gyro else None, times,
+                    np.interp(times, arr(baro_t), arr(pressure)) if pressure else None,
+                    arr(altitude) if altitude else None,
+                    landing=None if landed is None else (float(landed.position[0]), float(landed.position[1])))
+    log.events = events
+    return log

@@ -4,14 +4,15 @@ Frames (REP 103/105): ``map`` is ENU with its origin at the launch pad; ``base_l
 body frame, x yaw, y pitch, z the roll axis towards the nose (on a vertical tower at azimuth 0 it is
 aligned with map). The IMU reports specific force (REP 145: +9.81 m/s^2 along the up axis at rest).
 """
-import numpy as np
-import pymap3d
 import math
 
+import numpy as np
+import pymap3d
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, Quaternion, TwistStamped, Vector3
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
+from rocket_sim_msgs.msg import Ellipse, FlightEvent, LandingStatistics, WindProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
@@ -20,7 +21,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 from rocket_sim.core import quaternion as quat
 from rocket_sim.io.bag import INFINITE, qos_profile
 from rocket_sim.ros.cdr import Encoder
-from rocket_sim_msgs.msg import Ellipse, FlightEvent, LandingStatistics, WindProfile
 
 EVENT_KINDS = {"liftoff": FlightEvent.LAUNCH, "tower_clear": FlightEvent.TOWER_CLEAR, "burnout": FlightEvent.BURNOUT,
                "apogee": FlightEvent.APOGEE, "separation": FlightEvent.SEPARATION, "drogue": FlightEvent.DROGUE,

@@ -20,6 +20,9 @@ from geometry_msgs.msg import PoseArray
 from rclpy.action import ActionServer, CancelResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
+from rocket_sim_msgs.action import RunMonteCarlo
+from rocket_sim_msgs.msg import LandingStatistics
+from rocket_sim_msgs.srv import SampleWindProfiles
 from visualization_msgs.msg import MarkerArray
 
 from rocket_sim.flight.scenarios import SCENARIOS
@@ -28,9 +31,6 @@ from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, sta
 from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
-from rocket_sim_msgs.action import RunMonteCarlo
-from rocket_sim_msgs.msg import LandingStatistics
-from rocket_sim_msgs.srv import SampleWindProfiles
 
 SERVICE_CHUNK = 1000
 FEEDBACK_PERIOD_S = 0.5

@@ -8,6 +8,8 @@ Carlo runner draws for those flights.
 import sys
 
 from rclpy.node import Node
+from rocket_sim_msgs.msg import WindProfile
+from rocket_sim_msgs.srv import SampleWindProfiles
 
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.profile import default_forecast_path, load_forecast
@@ -15,8 +17,6 @@ from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.ros.messages import LATCHED, wind_profile_message
 from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic.sampling import FlightDraw, forecast_wind, sample_wind, stochastic_wind, wind_grid
-from rocket_sim_msgs.msg import WindProfile
-from rocket_sim_msgs.srv import SampleWindProfiles
 
 
 class Weather(Node):

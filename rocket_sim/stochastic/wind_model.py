@@ -58,7 +58,7 @@ def fit_component(d, phi, tol=1e-8, max_iter=2000):
     ptp = phi.T @ phi
     history = [log_likelihood(d, phi, mu, sigma, beta)]
     converged = False
-    for iteration in range(1, max_iter + 1):
+    for _ in range(max_iter):
         sigma_inv = np.linalg.inv(sigma)
         s = np.linalg.inv(sigma_inv + beta * ptp)                                   # (50)
         means = (s @ (beta * phi.T @ d.T + (sigma_inv @ mu)[:, None])).T            # (54), (N, J)
@@ -79,7 +79,7 @@ def fit_component(d, phi, tol=1e-8, max_iter=2000):
         if change <= tol * abs(history[-1]):
             converged = True
             break
-    return ComponentFit(mu, sigma, float(beta), history, iteration, converged)
+    return ComponentFit(mu, sigma, float(beta), history, len(history) - 1, converged)
 
 
 @dataclass

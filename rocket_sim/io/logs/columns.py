@@ -31,8 +31,13 @@ AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def _read_csv(path):
+    """Header and rows of a CSV; comment lines start with '#', except a first line that names the
+    columns after its '#' (AltosUI writes its header as "#version,serial,flight,...")."""
     text = read_input(path, "log", errors="replace")
-    rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#"))]
+    lines = [line for line in text.splitlines() if line.strip()]
+    if lines and lines[0].startswith("#") and "," in lines[0]:
+        lines[0] = lines[0][1:]
+    rows = list(csv.reader(line for line in lines if not line.startswith("#")))
     if len(rows) < 2:
         raise InputError(path, "", "no data rows")
     header = [h.strip() for h in rows[0]]
@@ -62,7 +67,7 @@ def _column(files, spec, where, unit_default=None):
     values, bad = [], 0
     for row in rows:
         try:
-            values.append(float(row[k]) * UNITS[unit] * float(spec.get("scale", 1.0)))
+            values.append(float(row[k]) * UNITS[unit] * float(spec.get("scale", 1.0)) + float(spec.get("offset", 0.0)))
         except (IndexError, ValueError):
             values.append(math.nan)
             bad += 1
@@ -70,7 +75,9 @@ def _column(files, spec, where, unit_default=None):
 
 
 def load_mapped(path, column_map, base=None):
-    """FlightLog from the CSV ``path`` and a column map (dict)."""
+    """FlightLog from the CSV ``path`` and a column map (dict). With ``repeated_times: last`` in the
+    map, rows that repeat a time are taken as updates of one sample and the last is kept (AltosUI
+    writes a row per received packet, several at one time)."""
     files = _Files(path, base or Path(path).parent)
     warnings = []
 
@@ -99,7 +106,7 @@ def load_mapped(path, column_map, base=None):
             data[:, target] = values if sign == "+" else -values
             if bad:
                 warnings.append(f"{name}.{axis_name}: {bad} rows without a number")
-        return _clean(p, t, data, name, warnings)
+        return _clean(p, t, data, name, warnings, column_map.get("repeated_times"))
 
     accel_t, accel = channel_group("accel")
     gyro_t, gyro = channel_group("gyro")
@@ -110,7 +117,7 @@ def load_mapped(path, column_map, base=None):
             continue
         p, t = times(spec, name)
         _, values, bad = _column(files, spec, name)
-        t, values = _clean(p, t, values, name, warnings)
+        t, values = _clean(p, t, values, name, warnings, column_map.get("repeated_times"))
         if baro_t is None or t.size == baro_t.size:
             baro_t = t
         if name == "pressure":
@@ -122,12 +129,15 @@ def load_mapped(path, column_map, base=None):
     return FlightLog(str(path), accel_t, accel, gyro_t, gyro, baro_t, pressure, altitude, warnings=warnings)
 
 
-def _clean(path, t, values, name, warnings):
+def _clean(path, t, values, name, warnings, repeated=None):
     finite = np.any(np.isfinite(values), axis=1) if values.ndim == 2 else np.isfinite(values)
     keep = np.isfinite(t) & finite
     if (~keep).any():
         warnings.append(f"{name}: {int((~keep).sum())} incomplete rows skipped")
     t, values = t[keep], values[keep]
+    if repeated == "last" and t.size:
+        last = np.append(np.diff(t) != 0, True)
+        t, values = t[last], values[last]
     if t.size < 2:
         raise InputError(path, name, "fewer than two complete samples")
     if np.any(np.diff(t) <= 0):
@@ -162,10 +172,14 @@ export, so copy this map into a YAML file and edit it (rocket-sim compare --colu
 
 ALTOS = {
     "time": {"column": "time", "unit": "s"},
-    "accel": {"unit": "m/s^2", "z": {"column": "acceleration", "axis": "+z"}},
+    "accel": {"unit": "m/s^2", "z": {"column": "acceleration", "axis": "+z", "offset": G0}},
     "pressure": {"column": "pressure", "unit": "Pa"},
     "altitude": {"column": "height", "unit": "m"},
+    "repeated_times": "last",
 }
-"""Altus Metrum AltOS CSV export (AltosUI 'Export CSV'): time, acceleration along the axis, pressure
-and height above the pad. AltOS reports acceleration with gravity removed; the comparison works on
-it as given (edit a copy of the map for other exports)."""
+"""Altus Metrum AltOS CSV export as AltosUI writes it ('Export CSV'): a header line
+"#version,serial,flight,call,time,...", cells padded with spaces, time in s from boost (negative on
+the pad), one row per received record so that several rows share a time (the last holds every update
+of that instant), acceleration along the axis, pressure and height above the pad. AltOS zeroes the
+accelerometer on the pad (its acceleration is the specific force less the pad's 1 g), so G0 is added
+back to give the specific force."""

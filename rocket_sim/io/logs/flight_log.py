@@ -27,6 +27,11 @@ class FlightLog:
     """Pa."""
     altitude: np.ndarray = None
     """m above the launch site."""
+    velocity_time: np.ndarray = None
+    velocity: np.ndarray = None
+    """m/s along the flight path, as the unit reports it (or the simulation's speed)."""
+    landing: tuple = None
+    """(east, north) m from the pad where the body came down, when known (GPS, recovery, simulation)."""
     events: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
 
@@ -39,8 +44,17 @@ class FlightLog:
             self.warnings.append("altitude derived from pressure (1976 standard atmosphere), 0 at the first sample")
 
     @property
+    def has_axial(self):
+        return self.specific_force is not None and bool(np.isfinite(self.specific_force[:, 2]).any())
+
+    @property
     def launch_time(self):
-        return detect_launch(self.accel_time, self.specific_force[:, 2])
+        """s: from the rise of the axial specific force, or of the altitude when there is no accelerometer."""
+        if self.has_axial:
+            return detect_launch(self.accel_time, self.specific_force[:, 2])
+        if self.altitude is None:
+            raise ValueError("the log has neither an axial accelerometer nor an altitude")
+        return detect_altitude_launch(self.baro_time, self.altitude)
 
     def apogee(self):
         """(time s, altitude m) of the highest altitude sample."""
@@ -58,3 +72,16 @@ def detect_launch(t, axial, threshold=3.0 * G0, rise=1.5 * G0):
     first = above[0]
     quiet = np.flatnonzero(axial[:first] < rise)
     return float(t[quiet[-1]] if quiet.size else t[first])
+
+
+def detect_altitude_launch(t, altitude, threshold=10.0):
+    """Time of launch from a barometric altitude (m above the pad): the last sample at or below the
+    pad's level before the altitude first exceeds ``threshold``; the pad level is the median of the
+    samples before that, so an offset or drift of the sensor on the pad does not move the launch."""
+    above = np.flatnonzero(altitude > threshold)
+    if above.size == 0:
+        raise ValueError(f"no launch in the log: the altitude never exceeds {threshold:g} m")
+    first = above[0]
+    pad = np.median(altitude[:first]) if first else altitude[0]
+    still = np.flatnonzero(altitude[:first] <= pad + 0.5)
+    return float(t[still[-1]] if still.size else t[first])

@@ -2,7 +2,6 @@
 rate, e.g. ``Time-Axial Accel (Gs)``, ``Axial Accel (Gs)``, then ``Time (s)``, ``Altitude (Ft-AGL)``.
 Flags columns (``bILBA``) are ignored. Accelerations in g, altitude in feet above the ground."""
 import csv
-from pathlib import Path
 
 import numpy as np
 
