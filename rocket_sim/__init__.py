@@ -18,6 +18,29 @@ A flight in a few lines::
 """
 __version__ = "0.1.0"
 
+
+def _kernel_cache():
+    """Where numba keeps the compiled kernels: a directory named after a hash of the compiled modules'
+    sources. numba invalidates a cached function when its own file changes, not when a function it
+    calls does, so after an upgrade a kernel could load stale code: here any change compiles afresh.
+    Under NUMBA_CACHE_DIR if set, else the user's cache directory (an install may be read-only)."""
+    import hashlib
+    import os
+    from pathlib import Path
+
+    import numba
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256(numba.__version__.encode())
+    for part in ("core", "flight", "stochastic"):
+        for path in sorted((here / part).glob("*.py")):
+            digest.update(path.read_bytes())
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "rocket_sim")
+    numba.config.CACHE_DIR = os.path.join(base, f"kernels-{digest.hexdigest()[:16]}")
+
+
+_kernel_cache()
+
 from rocket_sim.flight.scenarios import SCENARIOS, fly  # noqa: E402
 from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
 

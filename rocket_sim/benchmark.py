@@ -1,18 +1,26 @@
-"""``rocket-sim bench``: wall time of one full flight of the demo rocket and derivative throughput.
+"""``rocket-sim bench``: wall times of single flights, Monte Carlo throughput, compile and start-up
+times, and (``--ros``) the ROS graph's bag figures.
 
 Figures, not assertions: the README quotes what this prints on the project's machine.
 """
 import os
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere
-from rocket_sim.core.rocket_model import RocketModel
-from rocket_sim.flight.scenarios import fly
+from rocket_sim.core.tables import Table
+from rocket_sim.flight.blocks import Flight, pad_state
+from rocket_sim.flight.program import run_program
+from rocket_sim.flight.scenarios import fly, scenario_program
 from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.profile import default_forecast_path, load_atmosphere, load_forecast
 
 
 def _time(fn, repeats):
@@ -24,41 +32,97 @@ def _time(fn, repeats):
     return times, value
 
 
+def _machine():
+    import numba
+    return (f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"numpy {np.__version__}, numba {numba.__version__}")
+
+
+def _kernel_flight(config, atmosphere, scenario=None):
+    """A function flying one flight in the compiled kernel alone (packed once, no record), as each
+    flight of a Monte Carlo run is flown, and the full ``fly`` call with its record."""
+    name = scenario or config.scenario or "simple"
+    program, configs, firsts = scenario_program(config, name)
+    flight = Flight.pack(configs, atmosphere.air(), config.tower)
+    pi, pf = program.arrays()
+    first = program.index(firsts["rocket"])
+    t0, y0 = pad_state(flight)
+    integ = config.integration
+    none = (np.zeros(0), np.zeros((0, 13)), np.zeros(0, dtype=np.int64))
+    logs = (np.zeros(64, dtype=np.int64), np.zeros(64, dtype=np.int64), np.zeros(64), np.zeros((64, 13)))
+
+    def kernel():
+        return run_program(pi, pf, first, t0, y0, flight.cfgs, flight.floats, flight.headers, flight.air.thermo,
+                           flight.air.wind, name == "parachute_failure", 1.0, integ.rtol, integ.atol, integ.max_step,
+                           integ.max_time, integ.max_altitude, integ.max_steps, *none, *logs)
+    return kernel
+
+
+def table_driven_case():
+    """NDRT 2020 flown ballistically (its parachutes failed) off an 85 deg rail in its ERA5 wind, from
+    tables: C_N(alpha, Mach), X_cp(Mach), the motor's 212-row mass table."""
+    config = load_rocket(default_rocket_path().parent / "ndrt_2020.yaml")
+    aero = config.rocket.aero
+    x_cp = Table({"mach": aero.x_cp.grids[aero.x_cp.axis_names.index("mach")]}, aero.x_cp.values[0])
+    rocket = replace(config.rocket, aero=replace(aero, x_cp=x_cp))
+    config = replace(config, rocket=rocket, tower=replace(config.tower, elevation=np.radians(85.0)))
+    return config, load_atmosphere(config.weather, config.site)
+
+
+def _start_up(code, cache_dir):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
 def run(repeats=20):
     config = load_rocket(default_rocket_path())
-    atmosphere = Atmosphere(config.site.altitude)
-    fly(config, atmosphere)  # warm caches (standard atmosphere table, imports)
-    times, result = _time(lambda: fly(config, atmosphere), repeats)
-    nfev = sum(seg.solution.nfev for body in result.bodies.values() for seg in body.segments)
-    steps = sum(seg.solution.nsteps for body in result.bodies.values() for seg in body.segments)
-    with_outputs, _ = _time(lambda: fly(config, atmosphere).summary(), max(3, repeats // 4))
-
-    model = RocketModel(config.rocket, atmosphere)
-    q = np.array([np.cos(0.05), np.sin(0.05), 0.0, 0.0])
-    y = model.state([0.0, 10.0, 500.0], q, [5.0, 20.0, 200.0], [0.1, -0.2, 3.0], t=1.0)
-    n = 20000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        model(1.0, y)
-    per_eval = (time.perf_counter() - t0) / n
-
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
-    print(f"rocket: {config.rocket.name} ({default_rocket_path().name}), simple flight, still air, "
+    print(_machine())
+    still = Atmosphere(config.site.altitude)
+    forecast = Atmosphere(config.site.altitude, load_forecast(default_forecast_path()))
+    print(f"rocket: {config.rocket.name} ({default_rocket_path().name}), simple flight, "
           f"rtol {config.integration.rtol:g}, atol {config.integration.atol:g}")
-    print(f"full flight (ascent + descent): median {statistics.median(times) * 1e3:.1f} ms, "
-          f"min {min(times) * 1e3:.1f} ms over {repeats} runs")
-    print(f"  with time-history outputs and summary: median {statistics.median(with_outputs) * 1e3:.1f} ms")
-    print(f"  {steps} accepted steps, {nfev} derivative evaluations, "
-          f"{nfev / statistics.median(times):,.0f} evaluations/s inside the integrator")
-    print(f"6-DOF rocket derivative alone: {per_eval * 1e6:.1f} us, {1 / per_eval:,.0f} evaluations/s")
+    for label, atmosphere in (("still air", still), ("embedded forecast", forecast)):
+        kernel = _kernel_flight(config, atmosphere)
+        kernel()
+        times, (status, _, _, _, _, steps, nfev) = _time(kernel, repeats)
+        full, result = _time(lambda a=atmosphere: fly(config, a), max(3, repeats // 4))
+        outputs, _ = _time(lambda r=result: r.summary(), 3)
+        print(f"  {label}: kernel {statistics.median(times) * 1e3:.2f} ms a flight (median of {repeats}; "
+              f"{steps} steps, {nfev} derivative evaluations, {nfev / statistics.median(times) / 1e6:.2f} M/s); "
+              f"fly() with its record {statistics.median(full) * 1e3:.1f} ms, outputs and summary "
+              f"{statistics.median(outputs) * 1e3:.0f} ms")
+    table, atmosphere = table_driven_case()
+    kernel = _kernel_flight(table, atmosphere, "parachute_failure")
+    kernel()
+    times, (status, *_, steps, nfev) = _time(kernel, repeats)
+    full, _ = _time(lambda: fly(table, atmosphere, scenario="parachute_failure"), max(3, repeats // 4))
+    print(f"table-driven: {table.rocket.name} off an 85 deg rail in ERA5 wind, ballistic descent, C_N(alpha, Mach), "
+          f"X_cp(Mach), mass table: kernel {statistics.median(times) * 1e3:.2f} ms ({steps} steps), "
+          f"fly() {statistics.median(full) * 1e3:.1f} ms")
+    code = ("from rocket_sim import fly, load_rocket, default_rocket_path; "
+            "fly(load_rocket(default_rocket_path()))")
+    mc_code = ("from rocket_sim.stochastic import montecarlo as mc; from rocket_sim import load_rocket, "
+               "default_rocket_path; from rocket_sim.stochastic.sampling import parse_sigmas; import tempfile; "
+               "mc.run(mc.MonteCarloSpec(load_rocket(default_rocket_path()), 50, 1, parse_sigmas([])), "
+               "tempfile.mkdtemp())")
+    with tempfile.TemporaryDirectory() as cache:
+        first = _start_up(code, cache)
+        cached = _start_up(code, cache)
+        mc_first = _start_up(mc_code, cache)
+        mc_cached = _start_up(mc_code, cache)
+    print(f"start-up, a process that imports rocket_sim and flies one flight: {first:.1f} s with an empty numba "
+          f"cache (compiling; the first run after install), {cached:.2f} s from the cache")
+    print(f"  and one that runs a 50-flight Monte Carlo (the parallel engine): {mc_first:.1f} s compiling, "
+          f"{mc_cached:.2f} s from the cache")
     return 0
 
 
 def run_montecarlo(n=1000, workers=2, tolerance=None):
-    """Flights per second of full stochastic flights (default wind model, Table 7 sigmas)."""
+    """Flights per second of full stochastic flights (the embedded forecast and wind model, Table 7
+    sigmas), and the memory they take."""
     import resource
-    import tempfile
 
     from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
     from rocket_sim.stochastic import montecarlo as mc
@@ -66,58 +130,21 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
 
     tolerance = tolerance or mc.MC_TOLERANCE
     config = mc.with_tolerance(load_rocket(default_rocket_path()), tolerance)
-    spec = mc.MonteCarloSpec(config, n, 1, parse_sigmas([]), None, load_wind_model(default_wind_model_path()))
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
-    print(f"rocket: {config.rocket.name}, full flights (ascent and descent), default wind model, Table 7 sigmas, "
-          f"rtol = atol = {tolerance:g}")
-    repeats = 3 if n <= 5000 else 1  # this machine's timings scatter by 10-15 % from run to run
+    forecast = load_forecast(default_forecast_path())
+    spec = mc.MonteCarloSpec(config, n, 1, parse_sigmas([]), forecast, load_wind_model(default_wind_model_path()))
+    print(_machine())
+    print(f"rocket: {config.rocket.name}, full flights (ascent and descent), embedded forecast and wind model, "
+          f"Table 7 sigmas, rtol = atol = {tolerance:g}")
+    mc.run(replace(spec, n=20), tempfile.mkdtemp(), workers=workers)  # compiled or loaded from the cache
+    repeats = 3 if n <= 5000 else 1
     with tempfile.TemporaryDirectory() as tmp:
         walls, result = _time(lambda: mc.run(spec, tmp, workers=workers), repeats)
-        wall = statistics.median(walls)
-        print(f"Monte Carlo, {n} flights, {workers} worker processes: {wall:.2f} s, {n / wall:.1f} flights/s "
-              f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):.1f} flights/s)")
-        if n <= 5000:
-            rates = []
-            for size in (500, 1000, 2000, 4000):
-                one = mc.MonteCarloSpec(config, size, 1, spec.sigmas, None, spec.wind_model)
-                t0 = time.perf_counter()
-                mc.run(one, tmp, workers=1, chunk_size=size)
-                rates.append(f"{size}: {size / (time.perf_counter() - t0):.0f}")
-            print(f"  one process, one batch of (flights: flights/s) {', '.join(rates)}")
-    k = 20
-    t0 = time.perf_counter()
-    for i in range(k):
-        mc.rerun(spec, i)
-    scalar = (time.perf_counter() - t0) / k
-    print(f"  the same stochastic flights one at a time (single-flight engine): {scalar * 1e3:.0f} ms each, "
-          f"{1 / scalar:.1f} flights/s")
-    print("  batched 6-DOF derivative, in flight: " + ", ".join(
-        f"{us:.0f} us a call for {k} ({us / k:.2f} us a rocket)" for k, us in _batch_derivative(spec, (1, 100, 1000))))
-    rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
-    print(f"  peak resident memory of one process: {rss / 1024:.0f} MiB")
+    wall = statistics.median(walls)
+    print(f"Monte Carlo, {n} flights, {workers} threads: {wall:.2f} s, {n / wall:,.0f} flights/s "
+          f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):,.0f} flights/s)")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(f"  peak resident memory: {rss / 1024:.0f} MiB (chunks of {mc.BATCH_SIZE} flights)")
     return 0
-
-
-def _batch_derivative(spec, sizes):
-    """(size, microseconds a call) of the batch engine's rocket derivative, rockets 2 s into flight
-    (standard atmosphere, the spec's winds)."""
-    from rocket_sim.core.batch_models import BatchAtmosphere, BatchRocketModel
-    from rocket_sim.stochastic.batch_flight import row_parameters
-
-    draws = [spec.draw(i) for i in range(max(sizes))]
-    params, grid = row_parameters(draws, spec.config, spec.forecast, spec.wind_model)
-    model = BatchRocketModel(spec.config.rocket, BatchAtmosphere(Atmosphere(spec.config.site.altitude), grid, params.wind), params)
-    rng = np.random.default_rng(0)
-    out = []
-    for k in sizes:
-        rows = np.arange(k)
-        q = np.tile([np.cos(0.05), np.sin(0.05), 0.0, 0.0], (k, 1))
-        y = model.state(np.tile([0.0, 10.0, 500.0], (k, 1)), q, rng.normal([5.0, 20.0, 200.0], 1.0, (k, 3)),
-                        np.tile([0.1, -0.2, 60.0], (k, 1)), np.full(k, 2.0), rows)
-        times, _ = _time(lambda: model(np.full(k, 2.0), y, rows), max(20, 20000 // k))
-        out.append((k, statistics.median(times) * 1e6))
-    return out
 
 
 LOSS_FACTORS = (10.0, 20.0, 50.0, 0.0)
@@ -129,8 +156,6 @@ def _record(mode, factor, bag, env):
     reached, {topic: messages recorded})."""
     import re
     import signal
-    import subprocess
-    import sys
     from pathlib import Path
 
     from rosbags.rosbag2 import Reader
@@ -167,9 +192,6 @@ def run_ros(real_time=True):
     ``rocket-sim launch`` and with the nodes started by hand; flight_sim's publish-period jitter at
     real-time factor 1 and 100 Hz."""
     import re
-    import subprocess
-    import sys
-    import tempfile
     from pathlib import Path
 
     from rocket_sim.ros.export import export_bag

@@ -145,7 +145,7 @@ def _outputs(spec, result, out):
     paths.append(plot_landing(points, mean, cov, out / "landing.png", title, chute_failed=landed[:, 5] > 0))
     paths.append(plot_apogees([(title, landed[:, 2:5])], out / "apogee.png", max_points=1000))
     try:
-        nominal = fly(spec.config, mc._forecast_atmosphere(spec), scenario=spec.scenario)
+        nominal = fly(spec.config, spec.forecast_atmosphere(), scenario=spec.scenario)
         paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))
     except Exception as exc:  # a nominal flight that fails must not lose the run's outputs
         print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})", file=sys.stderr)
@@ -310,9 +310,9 @@ def add_parsers(sub):
     p.add_argument("--keep-out", metavar="E,N,R", help="circle (m): P(landing outside)")
     p.add_argument("--rtol", type=bounded(float, 1e-12, 0.1), default=mc.MC_TOLERANCE,
                    help=f"integration tolerance, rtol = atol (default {mc.MC_TOLERANCE:g})")
-    p.add_argument("--workers", type=bounded(int, 1, 256), default=2, help="worker processes (default 2)")
+    p.add_argument("--workers", type=bounded(int, 1, 256), default=2, help="threads flying the flights (default 2)")
     p.add_argument("--batch-size", type=bounded(int, 1, 1_000_000), default=mc.BATCH_SIZE,
-                   help=f"flights per batch, at most n / workers (default {mc.BATCH_SIZE})")
+                   help=f"flights per chunk written to disk (default {mc.BATCH_SIZE})")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler to run the batches on")
     p.add_argument("--rerun", type=int, metavar="INDEX", help="fly one flight of the run alone and compare")
     p.add_argument("--out", metavar="DIR", default="out/montecarlo",

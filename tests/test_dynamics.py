@@ -1,5 +1,9 @@
-"""Rocket and parachute dynamics against closed forms and conservation laws."""
+"""Rocket and parachute dynamics against closed forms and conservation laws.
+
+The compiled models are integrated here by scipy's DOP853, an integrator independent of the project's.
+"""
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,11 +16,9 @@ from rocket_sim.core import quaternion as quat
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.parachute_model import ParachuteModel
-from rocket_sim.core.rkf45 import Event, integrate
-from rocket_sim.core.rocket import Integration, LaunchTower
+from rocket_sim.core.rocket import FlightConfig, Integration, LaunchTower
 from rocket_sim.core.rocket_model import RocketModel
-from rocket_sim.flight.blocks import launch
-from rocket_sim.flight.result import Body
+from rocket_sim.flight.scenarios import fly
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
 
@@ -26,8 +28,20 @@ def tilted(angle, axis=(0.0, 1.0, 0.0)):
     return np.r_[math.cos(angle / 2), math.sin(angle / 2) * np.asarray(axis)]
 
 
+def integrate(model, t0, y0, t_end, events=(), rtol=1e-10, atol=1e-10, max_step=np.inf):
+    sol = solve_ivp(model, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol, max_step=max_step, events=events)
+    return SimpleNamespace(t=sol.t, y=sol.y.T)
+
+
 def fly_model(model, y0, t_end, events=(), rtol=1e-10, atol=1e-10, max_step=0.1):
-    return integrate(model, 0.0, y0, t_end, events, rtol=rtol, atol=atol, max_step=max_step, project=model.normalise)
+    return integrate(model, 0.0, y0, t_end, events, rtol=rtol, atol=atol, max_step=max_step)
+
+
+def ground(t, y):
+    return y[2]
+
+
+ground.terminal, ground.direction = True, -1
 
 
 def test_vacuum_coast_is_the_closed_form_parabola():
@@ -47,8 +61,7 @@ def test_parachute_descent_rate_converges_to_terminal_velocity():
     mass, c_d, area = 4.0, 1.4, 1.2
     model = ParachuteModel(mass, c_d * area, air)
     y0 = model.state([0.0, 0.0, 1500.0], [0.0, 0.0, -40.0])
-    sol = integrate(model, 0.0, y0, 1000.0, [Event("ground", ParachuteModel.altitude, direction=-1)], rtol=1e-9,
-                    atol=1e-9)
+    sol = integrate(model, 0.0, y0, 1000.0, [ground], rtol=1e-9, atol=1e-9)
     settled = sol.y[:, 2] < 1000.0
     z, vz = sol.y[settled, 2], sol.y[settled, 5] / mass
     # Independent truth: density from the library, g from Newton's law of gravitation.
@@ -144,14 +157,14 @@ def test_stable_rocket_turns_into_the_crosswind_after_the_tower():
     config = rocket(mass_properties=mass_properties(DryMass(4.0, 1.1, 1.5, 0.01), motor, 1.9),
                     thrust=motor.thrust_table(), x_cp=1.7, c_a=0.4)
     integ = Integration(rtol=1e-8, atol=1e-8, max_step=0.05)
-    body = Body("rocket")
-    start = launch(body, config, air, LaunchTower(length=3.0), integ, constant_gravity)
-    model = RocketModel(config, air, gravity=constant_gravity)
-    y0 = model.state(start.position, start.quaternion, start.velocity, start.omega, start.t)
-    sol = integrate(model, start.t, y0, 2.0, rtol=1e-8, atol=1e-8, max_step=0.05, project=model.normalise)
-    r_a_east = [np.array(quat.rotation_matrix(*q)).reshape(3, 3)[0, 2] for q in sol.y[:, 3:7]]
+    result = fly(FlightConfig(config, tower=LaunchTower(length=3.0), integration=integ), air, gravity=constant_gravity)
+    body = result.bodies["rocket"]
+    assert body.segments[0].phase == "tower"
+    flight = next(seg.solution for seg in body.segments if seg.phase == "powered")
+    upto = flight.t <= 2.0
+    r_a_east = [np.array(quat.rotation_matrix(*q)).reshape(3, 3)[0, 2] for q in flight.y[upto, 3:7]]
     assert r_a_east[-1] > 0.01
-    assert sol.y[-1, 0] > 0.0  # drifts upwind
+    assert flight.y[upto][-1, 0] > 0.0  # drifts upwind
 
 
 def test_canted_fins_spin_up_until_fin_angle_of_attack_vanishes():
@@ -172,9 +185,10 @@ def test_launcher_holds_rocket_until_thrust_exceeds_weight_and_guides_it():
     motor = Motor("slow", t, [0.0, 98.0, 300.0, 300.0], propellant_mass=0.2, total_mass=0.5, length=0.3, diameter=0.04)
     config = rocket(mass_properties=mass_properties(DryMass(9.5, 1.0, 1.0, 0.01), motor, 2.0), thrust=motor.thrust_table())
     tower = LaunchTower(length=4.0, elevation=math.radians(80), azimuth=math.radians(30))
-    body = Body("rocket")
-    launch(body, config, vacuum(), tower, Integration(rtol=1e-9, atol=1e-9, max_step=0.05), constant_gravity)
+    integ = Integration(rtol=1e-9, atol=1e-9, max_step=0.05)
+    body = fly(FlightConfig(config, tower=tower, integration=integ), vacuum(), gravity=constant_gravity).bodies["rocket"]
     seg = body.segments[0]
+    assert seg.phase == "tower"
     liftoff = body.event("liftoff").t
     # Independent truth: thrust 98 t first equals the weight along the tower, the mass having lost
     # propellant in proportion to the impulse 49 t^2 of the 548 N s total.
@@ -205,42 +219,3 @@ def test_accelerometer_reads_g_on_the_pad_zero_in_free_fall_and_centripetal_when
     w = 3.0
     y = free.state([0, 0, 500.0], UPRIGHT, [0, 0, 0], [0, w, 0])
     np.testing.assert_allclose(free.accelerometer(0.0, y), [0, 0, -w**2 * 0.8], atol=1e-9)
-
-
-def _hamilton(a, b):
-    s1, v1, s2, v2 = a[0], np.asarray(a[1:]), b[0], np.asarray(b[1:])
-    return np.r_[s1 * s2 - v1 @ v2, s1 * v2 + s2 * v1 + np.cross(v1, v2)]
-
-
-def test_batch_model_in_non_rolling_attitude_has_the_scalar_models_derivative():
-    from dataclasses import replace
-
-    from rocket_sim.core.batch_models import BatchAtmosphere, BatchRocketModel, RowParameters
-    from rocket_sim.io.config import default_rocket_path, load_rocket
-    config = load_rocket(default_rocket_path()).rocket
-    config = replace(config, geometry=replace(config.geometry, eta=0.01))  # canted fins: a roll torque
-    site = 100.0
-    air = Atmosphere(site)
-    scalar = RocketModel(config, air)
-    ones, zero = np.ones(1), np.zeros(1)
-    params = RowParameters(ones, ones, ones, ones, zero, ones, ones, ones, np.zeros((1, 1, 3)), np.array([[0, 0, 1.0]]))
-    batch = BatchRocketModel(config, BatchAtmosphere(air, [site], params.wind), params)
-    q_body = np.array([0.9, 0.2, -0.3, 0.25])
-    q_body /= np.linalg.norm(q_body)
-    y = scalar.state([30.0, -20.0, 900.0], q_body, [15.0, 8.0, 210.0], [0.4, -0.7, 60.0], t=2.0)
-    phi = 5.3  # the body frame is the non-rolling frame turned by phi about its axis
-    q_roll = np.array([math.cos(phi / 2), 0.0, 0.0, math.sin(phi / 2)])
-    q_nr = _hamilton(q_body, q_roll * [1, -1, -1, -1])
-    yb = np.r_[y[:3], q_nr, y[7:13], phi][None, :]
-    expected, got = scalar(2.0, y), batch(np.array([2.0]), yb, np.array([0]))[0]
-    np.testing.assert_allclose(got[:3], expected[:3], rtol=1e-12)
-    np.testing.assert_allclose(got[7:13], expected[7:13], rtol=1e-9, atol=1e-9)
-    # d/dt (Q_nr Q_roll(phi)) is the scalar model's body quaternion rate ...
-    dq_roll = 0.5 * got[13] * np.array([-math.sin(phi / 2), 0.0, 0.0, math.cos(phi / 2)])
-    np.testing.assert_allclose(_hamilton(got[3:7], q_roll) + _hamilton(q_nr, dq_roll), expected[3:7], atol=1e-12)
-    # ... the non-rolling frame's angular velocity has no component along the rocket's axis, and phi
-    # turns at the body's roll rate.
-    r = quat.rotation_matrix(*q_body)
-    omega_nr = 2 * _hamilton(got[3:7], q_nr * [1, -1, -1, -1])[1:]
-    assert abs(omega_nr @ quat.rotate(r, 0.0, 0.0, 1.0)) < 1e-12 and np.linalg.norm(omega_nr) > 0.5
-    assert got[13] == pytest.approx(quat.rotate_inverse(r, 0.4, -0.7, 60.0)[2], rel=1e-12)

@@ -1,4 +1,4 @@
-"""The Monte Carlo runner: reproducibility, batch against single flights, statistics, outputs."""
+"""The Monte Carlo runner: reproducibility, a run against its flights alone, statistics, outputs."""
 import json
 import math
 import subprocess
@@ -11,6 +11,7 @@ import numpy as np
 import pymap3d
 import pytest
 
+from rocket_sim.flight.program import STATUS_NAMES
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.stochastic import montecarlo as mc
@@ -55,22 +56,17 @@ def test_noise_coefficients_have_the_stated_distribution():
     # Built from components: X_cp(alpha, Mach) iterated, C_A without alpha scaled by cos(alpha).
     ("ndrt_2020.yaml", (0, 3)),
 ])
-def test_batched_flights_agree_with_the_same_flights_alone(spec, tmp_path, rocket, indices):
-    # At rtol = atol = 1e-6 the two engines (the batch one carries a non-rolling attitude, so its steps
-    # differ; different error norms under parachute, different event location) must land within 5 cm
-    # of each other after three minutes of flight (each lands about 3 cm from its rtol 1e-10 point).
-    # The apogee converges slowly with the tolerance in either engine (the still-air demo flight's
-    # spans 0.3 m over rtol 1e-6 to 1e-9).
+def test_a_run_and_its_flights_flown_alone_give_the_same_numbers(spec, tmp_path, rocket, indices):
+    # One kernel flies a Monte Carlo chunk (threads, no record) and a flight alone (with its history):
+    # the same inputs must give the same numbers, to the last bit.
     config = load_rocket(ROOT / "launch_configs" / "rockets" / rocket) if rocket else spec.config
     tight = replace(spec, n=max(indices) + 1, config=mc.with_tolerance(config, 1e-6))
-    rows = read(mc.run(tight, tmp_path, workers=1).flights_csv)
+    rows = read(mc.run(tight, tmp_path, workers=2).flights_csv)
     for index in indices:
         alone = mc.rerun(tight, index).summary()
         row = rows[rows["index"] == index][0]
-        assert row["landing_east_m"] == pytest.approx(alone["landing_east_m"], abs=0.05)
-        assert row["landing_north_m"] == pytest.approx(alone["landing_north_m"], abs=0.05)
-        assert row["apogee_m"] == pytest.approx(alone["apogee_m"], abs=0.3)
-        assert row["flight_time_s"] == pytest.approx(alone["flight_time_s"], abs=0.01)
+        for name in ("landing_east_m", "landing_north_m", "apogee_m", "flight_time_s", "tower_clear_speed_mps"):
+            assert row[name] == pytest.approx(alone[name], rel=1e-9, abs=1e-9), name
 
 
 def test_a_rerun_keeps_the_deployment_decision_of_its_run(spec):
@@ -84,7 +80,7 @@ def test_a_rerun_keeps_the_deployment_decision_of_its_run(spec):
         alone = mc.rerun(half, index).summary()
         assert alone["parachute_failed"] == bool(out["failed"][index])
         assert [alone["landing_east_m"], alone["landing_north_m"]] == pytest.approx(
-            [out["landing_east_m"][index], out["landing_north_m"][index]], abs=1.0)  # rtol 1e-4
+            [out["landing_east_m"][index], out["landing_north_m"][index]], abs=1e-9)  # the same kernel
 
 
 def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
@@ -92,21 +88,18 @@ def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
     b = read(mc.run(spec, tmp_path / "b", chunk_size=5, workers=2).flights_csv)
     np.testing.assert_array_equal(a["xi_c_a"], b["xi_c_a"])
     np.testing.assert_array_equal(a["xi_eta"], b["xi_eta"])
-    # The batch engine's arithmetic is row by row (no BLAS reductions), so a flight computes the same
-    # numbers in a batch of any length.
+    # Each flight is its own integration: the same numbers in a chunk of any length, on any thread.
     for name in ("landing_east_m", "landing_north_m", "apogee_m", "flight_time_s"):
         np.testing.assert_array_equal(a[name], b[name])
     other = read(mc.run(replace(spec, seed=12), tmp_path / "c", chunk_size=24, workers=1).flights_csv)
     assert not np.allclose(a["landing_east_m"], other["landing_east_m"])
 
 
-def test_chunks_cover_every_flight_once_in_equal_shares_per_worker():
-    for n, size, workers in ((1000, 4000, 2), (10001, 4000, 2), (7, 3, 1), (1, 4000, 2), (24, 5, 2)):
-        chunks = mc._chunks(n, size, workers)
+def test_chunks_cover_every_flight_once():
+    for n, size in ((1000, 4000), (10001, 4000), (7, 3), (1, 4000), (24, 5)):
+        chunks = mc._chunks(n, size)
         assert [i for c in chunks for i in c] == list(range(n))
-        lengths = [len(c) for c in chunks]
-        assert max(lengths) <= size and max(lengths) - min(lengths) <= 1
-        assert len(chunks) % workers == 0 or n < workers
+        assert max(len(c) for c in chunks) <= size
 
 
 def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
@@ -129,7 +122,8 @@ def test_failed_flights_are_counted_not_dropped(spec, tmp_path):
     short = replace(spec.config, integration=replace(spec.config.integration, max_time=5.0))
     result = mc.run(replace(spec, config=short, n=6), tmp_path, workers=1)
     assert result.summary["n"] == 6 and result.summary["n_failed"] == 6
-    assert np.all(read(result.flights_csv)["status"] == 1)
+    assert result.summary["failure_reasons"] == {"time_limit": 6}
+    assert np.all(read(result.flights_csv)["status"] == STATUS_NAMES.index("time_limit"))
 
 
 def test_ellipses_and_probabilities_against_gaussian_truth():
@@ -207,7 +201,7 @@ def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
     assert out.returncode == 0, out.stderr
     recorded = json.loads((tmp_path / "o" / "summary.json").read_text())["inputs"]
     assert recorded["seed"] == 9 and recorded["n"] == 4 and len(recorded["config_sha256"]) == 64
-    assert recorded["wind_model"] and recorded["rtol"] == 1e-4 and recorded["rocket_sim"]
+    assert recorded["wind_model"] and recorded["rtol"] == mc.MC_TOLERANCE and recorded["rocket_sim"]
     assert "placeholder wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
     again = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2", cwd=ROOT)
     assert again.returncode == 0, again.stderr
@@ -249,7 +243,7 @@ def test_montecarlo_command_outputs_and_rerun(tmp_path):
     assert again.returncode == 0, again.stderr
     row = rows[rows["index"] == 9][0]
     alone = [float(v) for v in again.stdout.split("landing [")[1].split("]")[0].split(",")]
-    assert alone == pytest.approx([row["landing_east_m"], row["landing_north_m"]], abs=1.0)  # rtol 1e-4
+    assert alone == pytest.approx([row["landing_east_m"], row["landing_north_m"]], abs=6e-4)  # printed to the millimetre
 
 
 def test_sweep_gives_one_run_per_value(tmp_path):
@@ -321,3 +315,18 @@ def test_a_mixture_of_outcomes_gets_statistics_per_outcome():
     assert by["parachute_failed"]["ellipse_1sigma"][0] == pytest.approx(10.0, rel=0.2)
     # The pooled ellipse is stretched between the clusters; each outcome's is its own cluster's.
     assert s["ellipse_1sigma"][0] > 5 * by["nominal"]["ellipse_1sigma"][0]
+
+
+@pytest.mark.parametrize("weather", ["still air", "embedded forecast"])
+def test_the_nominal_flight_at_the_monte_carlo_tolerance_is_the_converged_one(weather):
+    from rocket_sim.core.atmosphere import Atmosphere
+    from rocket_sim.flight.scenarios import fly
+    from rocket_sim.io.profile import default_forecast_path, load_forecast
+    config = load_rocket(default_rocket_path())
+    forecast = load_forecast(default_forecast_path(), config.site) if weather != "still air" else None
+    atmosphere = Atmosphere(config.site.altitude, forecast)
+    converged = fly(mc.with_tolerance(config, 1e-10), atmosphere).summary()
+    at_mc = fly(mc.with_tolerance(config, mc.MC_TOLERANCE), atmosphere).summary()
+    assert at_mc["apogee_m"] == pytest.approx(converged["apogee_m"], abs=1.0)
+    assert math.dist((at_mc["landing_east_m"], at_mc["landing_north_m"]),
+                     (converged["landing_east_m"], converged["landing_north_m"])) < 0.5

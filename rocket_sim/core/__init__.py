@@ -1,1 +1,1 @@
-"""Physics core: numpy/scipy only, no ROS and no file formats."""
+"""Physics core: numpy, scipy and numba only, no ROS and no file formats."""

@@ -12,8 +12,10 @@ from functools import cache
 
 import numpy as np
 from fluids.atmosphere import ATMOSPHERE_1976
+from numba import njit
 
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR
+from rocket_sim.core.constants import gravity as paper_gravity
 from rocket_sim.core.tables import ColumnTable
 
 _STANDARD_GRID = np.arange(-1000.0, 86000.0 + 1.0, 20.0)
@@ -138,3 +140,68 @@ class Atmosphere:
 
     def speed_of_sound(self, temperature):
         return (GAMMA_AIR * R_AIR * temperature) ** 0.5
+
+    def air(self, gravity=paper_gravity, wind=None):
+        """The Air the compiled dynamics read: this atmosphere's state and gravity on its grid, and its
+        wind, or ``wind`` = (grid m MSL, (W, 3)) instead (a stochastic flight's)."""
+        grid, data = self.table.axis, self.table.data
+        g = np.array([gravity(float(z)) for z in grid])
+        thermo = np.column_stack([grid, data[:, 0:3], g])
+        if wind is None:
+            winds = np.column_stack([grid, data[:, 3:6]])
+        else:
+            winds = np.column_stack([np.asarray(wind[0], float), np.asarray(wind[1], float)])
+        return Air(np.ascontiguousarray(thermo), np.ascontiguousarray(winds), self.site_altitude)
+
+
+@dataclass
+class Air:
+    """Tables of the air for the compiled dynamics: ``thermo`` (G, 5) of altitude (m MSL), density,
+    temperature, pressure and gravity; ``wind`` (W, 4) of altitude (m MSL) and the wind (east, north,
+    up), each linearly interpolated on its own grid and held beyond its ends."""
+    thermo: np.ndarray
+    wind: np.ndarray
+    site_altitude: float
+
+    def __call__(self, z):
+        """[density, temperature, pressure, wind_east, wind_north, wind_up] at height z (m above the pad)."""
+        rho, temperature, pressure, _, we, wn, wu = air_at(self.thermo, self.wind, z + self.site_altitude)
+        return rho, temperature, pressure, we, wn, wu
+
+    def gravity(self, altitude_msl):
+        return air_at(self.thermo, self.wind, altitude_msl)[3]
+
+    speed_of_sound = Atmosphere.speed_of_sound
+
+
+@njit(cache=True)
+def _row(table, z):
+    n = table.shape[0]
+    if n == 1 or z <= table[0, 0]:
+        return 0, 0.0
+    if z >= table[n - 1, 0]:
+        return n - 2, 1.0
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if table[mid, 0] <= z:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
+
+
+@njit(cache=True)
+def _column(table, i, w, c):
+    if table.shape[0] == 1:
+        return table[0, c]
+    return table[i, c] + w * (table[i + 1, c] - table[i, c])
+
+
+@njit(cache=True)
+def air_at(thermo, wind, z):
+    """(density, temperature, pressure, gravity, wind east, north, up) at z m above mean sea level."""
+    i, w = _row(thermo, z)
+    j, v = _row(wind, z)
+    return (_column(thermo, i, w, 1), _column(thermo, i, w, 2), _column(thermo, i, w, 3), _column(thermo, i, w, 4),
+            _column(wind, j, v, 1), _column(wind, j, v, 2), _column(wind, j, v, 3))

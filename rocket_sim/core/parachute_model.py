@@ -1,17 +1,19 @@
 """The parachute dynamic model, Section 3.2: state (X, P), three degrees of freedom.
 
 Drag opposes the air-relative velocity V = X_dot - W with magnitude 1/2 rho V^2 C_D A_P (40), along
-the unit vector -V_hat (the paper's (41) omits the normalisation).
+the unit vector -V_hat (the paper's (41) omits the normalisation). The equations are the CHUTE mode of
+the compiled derivative (rocket_sim.core.rocket_model.derivative), on the X and P slots of its state;
+this class gives them the (X, P) form of the paper.
 """
-import math
-
 import numpy as np
 
+from rocket_sim.core.atmosphere import Air
 from rocket_sim.core.constants import gravity as paper_gravity
+from rocket_sim.core.rocket_model import CFG_SIZE, CHUTE, CHUTE_CDA, CHUTE_MASS, MODE, SITE, derivative
 
 
 class ParachuteModel:
-    """Point mass ``mass`` (kg, rocket and parachute) under a drag area ``c_d * area`` (m^2).
+    """Point mass ``mass`` (kg, rocket and parachute) under a drag area ``c_d_area`` (m^2).
 
     c_d_area = 0 gives a drag-free ballistic point mass.
     """
@@ -19,22 +21,26 @@ class ParachuteModel:
     def __init__(self, mass, c_d_area, atmosphere, gravity=paper_gravity):
         self.mass = float(mass)
         self.c_d_area = float(c_d_area)
-        self.atmosphere = atmosphere
-        self.gravity = gravity
+        self.air = atmosphere if isinstance(atmosphere, Air) else atmosphere.air(gravity)
+        self.cfg = np.zeros(CFG_SIZE)
+        self.cfg[[MODE, CHUTE_MASS, CHUTE_CDA, SITE]] = CHUTE, self.mass, self.c_d_area, self.air.site_altitude
+        self._none = (np.zeros(1), np.zeros(11, dtype=np.int64))
+
+    @property
+    def atmosphere(self):
+        return self.air
+
+    def gravity(self, altitude_msl):
+        return self.air.gravity(altitude_msl)
 
     def state(self, position, velocity):
         return np.r_[position, self.mass * np.asarray(velocity, float)]
 
     def __call__(self, t, y):
-        x, yy, z, px, py, pz = y.tolist()
-        m = self.mass
-        rho, _, _, w_e, w_n, w_u = self.atmosphere(z)
-        vx, vy, vz = px / m, py / m, pz / m
-        ux, uy, uz = vx - w_e, vy - w_n, vz - w_u
-        # 1/2 rho V^2 C_D A along -V_hat is -1/2 rho |V| C_D A V.
-        k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * self.c_d_area
-        g = self.gravity(z + self.atmosphere.site_altitude)
-        return [vx, vy, vz, k * ux, k * uy, k * uz - m * g]
+        full, dy = np.zeros(13), np.zeros(13)
+        full[0:3], full[3], full[7:10] = y[0:3], 1.0, y[3:6]
+        derivative(float(t), full, self.cfg, *self._none, self.air.thermo, self.air.wind, dy, np.zeros(64))
+        return np.r_[dy[0:3], dy[7:10]]
 
     @staticmethod
     def altitude(t, y):

@@ -1,13 +1,13 @@
 """Unit quaternions Q = [s, vx, vy, vz] (scalar first, as in the paper's eq. (1)).
 
-The hot path of the dynamics works on Python floats: for 3-vectors plain arithmetic is several
-times faster than numpy, whose per-call overhead dominates at this size. Being plain arithmetic,
-rotation_matrix and derivative take numpy arrays of components as well (the batch engine).
+Compiled (numba) for the dynamics, on scalars; callable from Python as well.
 """
 
 import numpy as np
+from numba import njit
 
 
+@njit(cache=True)
 def rotation_matrix(s, vx, vy, vz):
     """Rotation matrix of a unit quaternion, eq. (2), as a row-major 9-tuple.
 
@@ -21,16 +21,19 @@ def rotation_matrix(s, vx, vy, vz):
     )
 
 
+@njit(cache=True)
 def rotate(r, x, y, z):
     """R (x, y, z): body to world."""
     return (r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z, r[6] * x + r[7] * y + r[8] * z)
 
 
+@njit(cache=True)
 def rotate_inverse(r, x, y, z):
     """R^T (x, y, z): world to body."""
     return (r[0] * x + r[3] * y + r[6] * z, r[1] * x + r[4] * y + r[7] * z, r[2] * x + r[5] * y + r[8] * z)
 
 
+@njit(cache=True)
 def derivative(s, vx, vy, vz, wx, wy, wz):
     """Quaternion rate for a world-frame angular velocity omega, eqs. (7)-(9).
 
@@ -56,3 +59,11 @@ def from_two_vectors(a, b):
         return np.array([0.0, *axis])
     q = np.array([1.0 + dot, ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
     return q / np.linalg.norm(q)
+
+
+@njit(cache=True)
+def from_vertical(bx, by, bz):
+    """The unit quaternion of the shortest rotation taking the vertical (0, 0, 1) onto the unit vector b
+    (not straight down): a rocket on a tower pointing along b."""
+    q = np.array([1.0 + bz, -by, bx, 0.0])
+    return q / np.sqrt(np.sum(q * q))

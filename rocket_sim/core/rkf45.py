@@ -1,17 +1,25 @@
-"""Adaptive Runge-Kutta-Fehlberg 4(5) integration with event location.
+"""Adaptive Runge-Kutta-Fehlberg 4(5) integration with event location, compiled (numba).
 
-The integrator knows nothing of rockets: it takes a derivative function f(t, y) -> dy/dt, event
-functions g(t, y) whose sign changes it locates, and an optional projection applied to every accepted
-state (the rocket model uses it to renormalise its quaternion).
+The integrator knows nothing of rockets. It integrates a ``model``, any value (a named tuple of
+arrays) for whose type three functions are overloaded (numba.extending.overload), so that the
+integrator is compiled once per model type and cached like any other function:
+
+- ``rhs(model, t, y, dy)``: the derivative of y (m,) at t into dy;
+- ``events(model, t, y, g)``: the values g (k,) of the event functions, whose sign changes are located;
+- ``project(model, y)``: maps an accepted state onto the solution manifold in place (the rocket
+  renormalises its quaternion);
+- ``breakpoint(model, t)``: the first time after t at which the derivative is not smooth (a corner
+  of a tabulated thrust curve), or inf. No step straddles one: an embedded pair's error estimate
+  assumes a smooth derivative and misses the error of a step across a corner.
 
 The step is advanced with the fifth-order solution (local extrapolation); the difference from the
-embedded fourth-order solution estimates the error, measured as the RMS over components of
-err / (atol + rtol |y|), the norm scipy's solvers use.
+embedded fourth-order solution estimates the error, measured in the max norm of
+err_i / (atol + rtol max(|y_i|, |y_new_i|)): every component is held to the tolerance, so a quantity
+that moves (the altitude) is not averaged with the many that stay still. After a rejected step the
+next one does not grow.
 """
-from dataclasses import dataclass, field
-
 import numpy as np
-from scipy.optimize import brentq
+from numba import njit
 
 # Fehlberg's coefficients (Fehlberg 1969; e.g. Hairer, Norsett and Wanner, Table II.5.1).
 C = np.array([0.0, 1 / 4, 3 / 8, 12 / 13, 1.0, 1 / 2])
@@ -31,194 +39,231 @@ SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 5.0
 ERROR_EXPONENT = -1 / 5  # the error estimate is O(h^5)
+EVENT_TOL = 1e-10
+"""Event times are located to this many seconds."""
+
+def rhs(model, t, y, dy):
+    """dy/dt of ``model`` at (t, y) into dy: overloaded for each model type."""
+    raise NotImplementedError
 
 
-@dataclass
-class Event:
-    """A zero crossing of ``fun(t, y)`` to locate.
+def events(model, t, y, g):
+    """The event functions of ``model`` at (t, y) into g: overloaded for each model type."""
+    raise NotImplementedError
 
-    direction > 0 triggers only on negative-to-positive crossings, < 0 only on positive-to-negative,
-    0 on both. A terminal event ends the integration at the located state.
+
+def project(model, y):
+    """Map the accepted state y of ``model`` onto its manifold, in place: overloaded for each model type."""
+    raise NotImplementedError
+
+
+def breakpoint(model, t):
+    """The first time after t where ``model``'s derivative has a corner (or inf): overloaded per model type."""
+    raise NotImplementedError
+
+
+T_END, BUDGET, UNDERFLOW = -1, -2, -3
+"""Statuses of integrate besides the index of the terminal event that ended it: reached t_end, took
+``max_steps`` steps, the step size fell below 1e-12 |t| (or the state stopped being finite)."""
+
+
+@njit(cache=True)
+def work_arrays(m, n_events):
+    """Scratch arrays of one integration of an m-component state (each thread its own)."""
+    return np.zeros((6, m)), np.zeros(m), np.zeros(m), np.zeros(n_events), np.zeros(n_events)
+
+
+@njit(cache=True)
+def trial(model, t, y, f, h, k, y_new):
+    """One Fehlberg step of size h from (t, y) with f = f(t, y): the fifth-order state into y_new and
+    the stages into k (6, m), from which error_norm estimates the error."""
+    m = y.size
+    k[0, :] = f
+    for i in range(1, 6):
+        for j in range(m):
+            acc = 0.0
+            for q in range(i):
+                acc += A[i, q] * k[q, j]
+            y_new[j] = y[j] + h * acc
+        rhs(model, t + C[i] * h, y_new, k[i])
+    for j in range(m):
+        acc = 0.0
+        for q in range(6):
+            acc += B5[q] * k[q, j]
+        y_new[j] = y[j] + h * acc
+
+
+@njit(cache=True)
+def error_norm(y, y_new, k, h, rtol, atol):
+    """Max over components of |h (E k)_i| / (atol + rtol max(|y_i|, |y_new_i|)); inf if not finite."""
+    worst = 0.0
+    for j in range(y.size):
+        acc = 0.0
+        for q in range(6):
+            acc += E[q] * k[q, j]
+        scale = atol + rtol * max(abs(y[j]), abs(y_new[j]))
+        e = abs(h * acc) / scale
+        if not np.isfinite(e) or not np.isfinite(y_new[j]):
+            return np.inf
+        worst = max(worst, e)
+    return worst
+
+
+@njit(cache=True)
+def initial_step(model, t, y, f, rtol, atol, work):
+    """Hairer, Norsett and Wanner (II.4): a first step from the size of y and f, refined with a second
+    derivative estimate from one Euler step (max norm, as the error control)."""
+    k, y1 = work[0], work[1]
+    d0 = d1 = 0.0
+    for j in range(y.size):
+        scale = atol + rtol * abs(y[j])
+        d0, d1 = max(d0, abs(y[j]) / scale), max(d1, abs(f[j]) / scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    for j in range(y.size):
+        y1[j] = y[j] + h0 * f[j]
+    rhs(model, t + h0, y1, k[1])
+    d2 = 0.0
+    for j in range(y.size):
+        d2 = max(d2, abs(k[1, j] - f[j]) / (atol + rtol * abs(y[j])) / h0)
+    h1 = max(1e-6, h0 * 1e-3) if max(d1, d2) <= 1e-15 else (0.01 / max(d1, d2)) ** (1 / 5)
+    return min(100 * h0, h1)
+
+
+@njit(cache=True)
+def _crossed(direction, g0, g1):
+    if direction >= 0 and g0 < 0.0 <= g1:
+        return True
+    return direction <= 0 and g0 > 0.0 >= g1
+
+
+@njit(cache=True)
+def _g_after(model, t, y, f, hh, e, k, y_new, g):
+    """The value of event e after a trial step of hh from (t, y)."""
+    if hh > 0:
+        trial(model, t, y, f, hh, k, y_new)
+        project(model, y_new)
+    else:
+        y_new[:] = y
+    events(model, t + hh, y_new, g)
+    return g[e]
+
+
+@njit(cache=True)
+def locate(model, t, y, f, h, e, g0, work):
+    """The step size in (0, h] at which event e changes sign, every candidate a real Fehlberg step:
+    the Illinois variant of regula falsi, to EVENT_TOL seconds."""
+    k, y_new, g = work[0], work[1], work[3]
+    a, b, ga = 0.0, h, g0
+    gb = _g_after(model, t, y, f, b, e, k, y_new, g)
+    if gb == 0.0 or ga * gb > 0:
+        # The accepted and the re-stepped end state differ only by the projection: take the end.
+        return h
+    for _ in range(200):
+        lo, hi = min(a, b), max(a, b)
+        if hi - lo <= EVENT_TOL:
+            break
+        c = b - gb * (b - a) / (gb - ga)
+        if not (lo < c < hi):
+            c = 0.5 * (lo + hi)
+        gc = _g_after(model, t, y, f, c, e, k, y_new, g)
+        if gc == 0.0:
+            return c
+        if gc * gb < 0:
+            a, ga = b, gb
+        else:
+            ga *= 0.5
+        b, gb = c, gc
+    # The end past the crossing, so that the located state is one at which the event has happened.
+    return b if gb * g0 <= 0 else a
+
+
+@njit(cache=True)
+def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, direction, terminal, work, hist_t, hist_y,
+              n_hist, log_e, log_t, log_y, n_log):
+    """Integrate dy/dt = rhs(model) from (t0, y0) until a terminal event, t_end or max_steps steps.
+
+    ``h``: the first step (<= 0: chosen here). ``direction`` (k,) of each event: > 0 only rising,
+    < 0 only falling, 0 both; ``terminal`` (k,) True to end there; events with direction 2 are not
+    armed. Accepted states go to hist_t / hist_y from row n_hist while there is room; located events
+    (their index, time and state) to log_e / log_t / log_y from n_log.
+
+    Returns (status, t, y, next step size, n_hist, n_log, steps taken, derivative evaluations):
+    status is the terminal event's index or T_END, BUDGET, UNDERFLOW; y is a new array.
     """
-    name: str
-    fun: callable
-    terminal: bool = True
-    direction: int = 0
-
-    def crossed(self, g0, g1):
-        if self.direction >= 0 and g0 < 0.0 <= g1:
-            return True
-        return self.direction <= 0 and g0 > 0.0 >= g1
-
-
-@dataclass
-class EventRecord:
-    name: str
-    t: float
-    y: np.ndarray
-
-
-@dataclass
-class Solution:
-    """Accepted steps and located events of one integration.
-
-    t : (n,) times, s.  y : (n, m) states.  ``status`` is the name of the terminal event that ended
-    the integration, or ``"t_end"`` when it reached the final time.
-    """
-    t: np.ndarray
-    y: np.ndarray
-    events: list = field(default_factory=list)
-    status: str = "t_end"
-    nfev: int = 0
-    nsteps: int = 0
-    nrejected: int = 0
-
-
-def hermite(y0, f0, y1, f1, h, s):
-    """The cubic Hermite interpolant of a step of size h from (y0, f0) to (y1, f1), at the fraction s of
-    the step (arrays broadcast): a state between accepted steps from their states and derivatives."""
-    return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
-            + (-2 * s**3 + 3 * s**2) * y1 + (s**3 - s**2) * h * f1)
-
-
-def _rms(x):
-    return float(np.sqrt(np.dot(x, x) / x.size))
-
-
-class RKF45:
-    """A Runge-Kutta-Fehlberg 4(5) solver as data: current (t, y, f) and its step size.
-
-    Parameters
-    ----------
-    fun : callable, f(t, y) -> ndarray (m,)
-    t0 : float
-    y0 : ndarray (m,)
-    rtol, atol : float
-        Relative and absolute tolerance of the local error.
-    first_step : float, optional
-        Initial step size; chosen from the derivative's scale if omitted.
-    max_step : float
-        Upper bound of the step size, s.
-    project : callable, optional
-        Maps an accepted state onto the solution manifold, y -> y.
-    """
-
-    def __init__(self, fun, t0, y0, rtol=1e-6, atol=1e-6, first_step=None, max_step=np.inf, project=None):
-        if not (rtol > 0 and atol > 0):
-            raise ValueError(f"tolerances must be positive, got rtol={rtol}, atol={atol}")
-        self.fun = fun
-        self.rtol, self.atol = float(rtol), float(atol)
-        self.max_step = float(max_step)
-        self.project = project
-        self.t = float(t0)
-        self.y = np.array(y0, dtype=float)
-        self.nfev = 0
-        self.f = self._eval(self.t, self.y)
-        self.h = min(first_step or self._initial_step(), self.max_step)
-        self.nrejected = 0
-
-    def _eval(self, t, y):
-        self.nfev += 1
-        return np.asarray(self.fun(t, y), dtype=float)
-
-    def _scale(self, *ys):
-        return self.atol + self.rtol * np.max(np.abs(ys), axis=0)
-
-    def _initial_step(self):
-        # Hairer, Norsett and Wanner (II.4): first guess from the size of y and f, refined with a
-        # second derivative estimate from one Euler step.
-        scale = self._scale(self.y)
-        d0, d1 = _rms(self.y / scale), _rms(self.f / scale)
-        h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-        f1 = self._eval(self.t + h0, self.y + h0 * self.f)
-        d2 = _rms((f1 - self.f) / scale) / h0
-        h1 = max(1e-6, h0 * 1e-3) if max(d1, d2) <= 1e-15 else (0.01 / max(d1, d2)) ** (1 / 5)
-        return min(100 * h0, h1)
-
-    def trial(self, t, y, f, h):
-        """One Fehlberg step of size h from (t, y) with f = f(t, y): (y_new, error_norm)."""
-        k = np.empty((6, y.size))
-        k[0] = f
-        for i in range(1, 6):
-            k[i] = self._eval(t + C[i] * h, y + h * (A[i, :i] @ k[:i]))
-        y_new = y + h * (B5 @ k)
-        return y_new, _rms(h * (E @ k) / self._scale(y, y_new))
-
-    def step(self, t_bound=np.inf):
-        """Take one accepted step, not past t_bound; returns the step size taken."""
+    k, y_new, f = work[0], work[1], work[2]
+    g_prev, g_new = work[3].copy(), work[4]
+    n_events = direction.size
+    y = y0.copy()
+    t = t0
+    rhs(model, t, y, f)
+    nfev = 1
+    if h <= 0:
+        h = initial_step(model, t, y, f, rtol, atol, work)
+        nfev += 1
+    events(model, t, y, g_prev)
+    steps = 0
+    while t < t_end:
+        if steps >= max_steps:
+            return BUDGET, t, y, h, n_hist, n_log, steps, nfev
+        rejected = False
+        stop_at = min(t_end, breakpoint(model, t))
         while True:
-            h = min(self.h, self.max_step, t_bound - self.t)
-            y_new, err = self.trial(self.t, self.y, self.f, h)
+            step = min(h, max_step, stop_at - t)
+            trial(model, t, y, f, step, k, y_new)
+            nfev += 5
+            err = error_norm(y, y_new, k, step, rtol, atol)
             factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT))
-            if err <= 1.0 and np.all(np.isfinite(y_new)):
+            if rejected:
+                factor = min(factor, 1.0)
+            if err <= 1.0:
                 break
             if not np.isfinite(err):
                 factor = MIN_FACTOR
-            self.nrejected += 1
-            self.h = h * factor
-            if self.h < 1e-12 * max(1.0, abs(self.t)):
-                raise FloatingPointError(f"step size underflow at t = {self.t:.6g}")
-        self.t = self.t + h if h < t_bound - self.t else t_bound
-        self.y = self.project(y_new) if self.project else y_new
-        self.f = self._eval(self.t, self.y)
-        self.h = h * factor
-        return h
-
-
-def integrate(fun, t0, y0, t_end, events=(), rtol=1e-6, atol=1e-6, first_step=None, max_step=np.inf,
-              project=None, event_tol=1e-10):
-    """Integrate dy/dt = fun(t, y) from t0 until a terminal event or t_end.
-
-    Events are located by Brent's method on the step size, each candidate evaluated with a real
-    Fehlberg step, so a located state is as accurate as any accepted step and its time is found to
-    ``event_tol`` seconds.
-
-    Returns
-    -------
-    Solution
-    """
-    solver = RKF45(fun, t0, y0, rtol, atol, first_step, max_step, project)
-    ts, ys = [solver.t], [solver.y]
-    g_prev = [ev.fun(solver.t, solver.y) for ev in events]
-    records, status, nsteps = [], "t_end", 0
-    while solver.t < t_end:
-        t_old, y_old, f_old = solver.t, solver.y, solver.f
-        solver.step(t_end)
-        nsteps += 1
-        g_new = [ev.fun(solver.t, solver.y) for ev in events]
-        hits = []
-        for ev, g0, g1 in zip(events, g_prev, g_new):
-            if ev.crossed(g0, g1):
-                h_star = _locate(solver, ev, t_old, y_old, f_old, solver.t - t_old, g0, event_tol)
-                hits.append((h_star, ev))
-        hits.sort(key=lambda hit: hit[0])
-        terminal = None
-        for h_star, ev in hits:
-            y_star = solver.trial(t_old, y_old, f_old, h_star)[0] if h_star > 0 else y_old
-            y_star = project(y_star) if project else y_star
-            records.append(EventRecord(ev.name, t_old + h_star, y_star))
-            if ev.terminal:
-                terminal = (ev, t_old + h_star, y_star)
+            rejected = True
+            h = step * factor
+            if h < 1e-12 * max(1.0, abs(t)):
+                return UNDERFLOW, t, y, h, n_hist, n_log, steps, nfev
+        t_old = t
+        y_old = y.copy()
+        f_old = f.copy()
+        t = t + step if step < stop_at - t else stop_at
+        project(model, y_new)
+        y[:] = y_new
+        rhs(model, t, y, f)
+        nfev += 1
+        h = step * factor
+        steps += 1
+        events(model, t, y, g_new)
+        # The earliest crossing of the step, terminal or not, in time order.
+        stop = -1
+        while True:
+            first, first_h = -1, np.inf
+            for e in range(n_events):
+                if direction[e] == 2 or not _crossed(direction[e], g_prev[e], g_new[e]):
+                    continue
+                hh = locate(model, t_old, y_old, f_old, t - t_old, e, g_prev[e], work)
+                nfev += 10
+                if hh < first_h:
+                    first, first_h = e, hh
+            if first < 0:
                 break
-        if terminal:
-            ev, t_star, y_star = terminal
-            ts.append(t_star)
-            ys.append(y_star)
-            status = ev.name
-            break
-        ts.append(solver.t)
-        ys.append(solver.y)
-        g_prev = g_new
-    return Solution(np.array(ts), np.array(ys), records, status, solver.nfev, nsteps, solver.nrejected)
-
-
-def _locate(solver, event, t0, y0, f0, h, g0, tol):
-    def g(hh):
-        return event.fun(t0 + hh, solver.trial(t0, y0, f0, hh)[0]) if hh > 0 else g0
-    g_end = g(h)
-    if g_end == 0.0:
-        return h
-    if g0 * g_end > 0:
-        # The accepted and the re-stepped end state differ only by the projection; take the end.
-        return h
-    return brentq(g, 0.0, h, xtol=tol, rtol=4 * np.finfo(float).eps)
+            _g_after(model, t_old, y_old, f_old, first_h, first, k, y_new, work[3])
+            if n_log < log_e.size:
+                log_e[n_log], log_t[n_log] = first, t_old + first_h
+                log_y[n_log, :] = y_new
+            n_log += 1
+            if terminal[first]:
+                stop = first
+                t = t_old + first_h
+                y[:] = y_new
+                break
+            # A non-terminal event: look for later crossings of the others only.
+            g_prev[first] = g_new[first]
+        if n_hist < hist_t.size:
+            hist_t[n_hist] = t
+            hist_y[n_hist, :] = y
+        n_hist += 1
+        if stop >= 0:
+            return stop, t, y, h, n_hist, n_log, steps, nfev
+        g_prev[:] = g_new
+    return T_END, t, y, h, n_hist, n_log, steps, nfev

@@ -137,14 +137,16 @@ class Stages:
 
 @dataclass(frozen=True)
 class Integration:
-    """Tolerances, largest step (s), time limit (s) and altitude limit (m above the pad): a flight that
-    climbs past ``max_altitude`` (by default the top of the standard atmosphere's table) has left the
-    models and is reported as failed rather than integrated further."""
+    """Tolerances, largest step (s), time limit (s), altitude limit (m above the pad) and step budget: a
+    flight that climbs past ``max_altitude`` (by default the top of the standard atmosphere's table) has
+    left the models, and one that takes ``max_steps`` steps (a tumbling, unstable rocket) is going
+    nowhere: each is reported as failed, with its reason, rather than integrated further."""
     rtol: float = 1e-6
     atol: float = 1e-6
     max_step: float = 10.0
     max_time: float = 1200.0
     max_altitude: float = 85000.0
+    max_steps: int = 100000
 
 
 @dataclass(frozen=True)

@@ -16,238 +16,363 @@ Departures from the printed equations, each the physics the paper intends (see R
   with the air along the axis alpha_f = eta, a positive alpha_f gives a positive roll torque about R_A,
   and rolling at the rate that cancels the cant drives alpha_f to zero.
 
-Body frame: x yaw, y pitch, z roll axis (nose forwards). The derivative is evaluated on Python floats.
+Body frame: x yaw, y pitch, z roll axis (nose forwards).
+
+The derivative is compiled (numba) and reads the rocket from flat arrays: ``cfg`` (the scalars named
+by the constants below), the tables packed by rocket_sim.core.tables.Packer and the Air. One state
+layout serves every mode: y = [X (3), Q (4), P (3), L (3)]; under a parachute (Section 3.2, three
+degrees of freedom) Q and L are carried unchanged. The same function flies one rocket and every
+flight of a Monte Carlo run, whose noise is the cfg's XI_* factors and offsets.
 """
 import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.constants import GAMMA_AIR, R_AIR, dynamic_viscosity
+from rocket_sim.core.atmosphere import Air, air_at
+from rocket_sim.core.constants import GAMMA_AIR, MU_0, R_AIR, SUTHERLAND_C, THETA_0
 from rocket_sim.core.constants import gravity as paper_gravity
+from rocket_sim.core.tables import Packer, column_bracket, column_value, table_value
 
 X, Q, P, L = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
 ALPHA_TOLERANCE = 1e-6
 """Convergence of the X_cp(alpha) iteration, rad."""
 MAX_ALPHA_ITERATIONS = 8
+RAIL, FREE, CHUTE = 0, 1, 2
+"""Modes: on the launch tower, in free flight, under a parachute (or falling as a point mass)."""
+
+(IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
+ XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
+ XI_THRUST, CHUTE_MASS, CHUTE_CDA, CFG_SIZE) = range(33)
+"""Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal)."""
+
+(A_MASS, A_MDOT, A_THRUST, A_ALPHA, A_ALPHA_F, A_MACH, A_RE, A_QBAR, A_X_CM, A_X_CP, A_FX, A_FY, A_FZ, A_TX, A_TY,
+ A_TZ, A_WX, A_WY, A_WZ, A_IXX, A_IYY, A_IZZ, A_DIXX, A_DIYY, A_DIZZ, A_VX, A_VY, A_VZ, A_RAIL_FORCE, A_G, A_R,
+ AUX_SIZE) = (*range(30), 30, 39)
+"""Slots of the aux array a derivative fills: what outputs and events read. A_R: the rotation matrix, 9."""
+
+
+def pack_rocket(config, packer, site_altitude=0.0, rail=None):
+    """cfg array of a RocketConfiguration whose tables go into ``packer``; ``rail`` the tower's unit
+    direction while on it."""
+    aero, geo = config.aero, config.geometry
+    cfg = np.zeros(CFG_SIZE)
+    cfg[[IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN]] = (config.ignition_time, geo.x_rb, geo.a_rb, geo.x_f,
+                                                                  geo.r_f, geo.eta, geo.x_accel, aero.n_fin_points)
+    cfg[MODE] = FREE if rail is None else RAIL
+    cfg[[RAIL_X, RAIL_Y, RAIL_Z]] = (0.0, 0.0, 1.0) if rail is None else rail
+    cfg[SITE] = site_altitude
+    cfg[CA_COS] = "alpha" not in aero.c_a.axis_names
+    cfg[CA_OFF_COS] = aero.c_a_power_off is not None and "alpha" not in aero.c_a_power_off.axis_names
+    cfg[XCP_ALPHA] = "alpha" in aero.x_cp.axis_names
+    cfg[T_CA], cfg[T_CN], cfg[T_XCP], cfg[T_CR] = (packer.table(t) for t in (aero.c_a, aero.c_n, aero.x_cp, aero.c_r))
+    cfg[T_CA_OFF] = -1 if aero.c_a_power_off is None else packer.table(aero.c_a_power_off)
+    cfg[T_THRUST], cfg[T_MASS] = packer.columns(config.thrust), packer.columns(config.mass_properties)
+    cfg[[XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA, XI_THRUST]] = 1.0
+    return cfg
+
+
+@njit(cache=True)
+def mass_properties(cfg, floats, headers, tm):
+    """(mass, x_cm, i_xx, i_yy, i_zz, c_da) and their rates at motor time tm, with the noise factors."""
+    k = int(cfg[T_MASS])
+    i, w, inside = column_bracket(floats, headers, k, tm)
+    out = np.empty(12)
+    scale = (cfg[XI_MASS], 1.0, cfg[XI_MASS] * cfg[XI_INERTIA], cfg[XI_MASS] * cfg[XI_INERTIA],
+             cfg[XI_MASS] * cfg[XI_INERTIA], cfg[XI_MASS])
+    for c in range(6):
+        v, d = column_value(floats, headers, k, i, w, inside, c)
+        out[c], out[6 + c] = v * scale[c], d * scale[c]
+    return out
+
+
+@njit(cache=True)
+def thrust_at(cfg, floats, headers, tm):
+    if tm < 0.0:
+        return 0.0
+    k = int(cfg[T_THRUST])
+    i, w, inside = column_bracket(floats, headers, k, tm)
+    return column_value(floats, headers, k, i, w, inside, 0)[0] * cfg[XI_THRUST]
+
+
+@njit(cache=True)
+def _acos_ratio(a, b):
+    return math.acos(max(-1.0, min(1.0, a / b))) if b > 0 else 0.0
+
+
+@njit(cache=True)
+def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
+    """dy/dt (13,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
+    mode = int(cfg[MODE])
+    x_msl = y[2] + cfg[SITE]
+    rho, temperature, _, g, w_e, w_n, w_u = air_at(thermo, wind, x_msl)
+    aux[A_G] = g
+    if mode == CHUTE:
+        m = cfg[CHUTE_MASS]
+        vx, vy, vz = y[7] / m, y[8] / m, y[9] / m
+        ux, uy, uz = vx - w_e, vy - w_n, vz - w_u
+        # 1/2 rho V^2 C_D A along -V_hat is -1/2 rho |V| C_D A V (the paper's (41) omits the normalisation).
+        k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * cfg[CHUTE_CDA]
+        dy[:] = 0.0
+        dy[0], dy[1], dy[2] = vx, vy, vz
+        dy[7], dy[8], dy[9] = k * ux, k * uy, k * uz - m * g
+        aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
+        return
+    tm = t - cfg[IGNITION]
+    mp = mass_properties(cfg, floats, headers, tm)
+    mass, x_cm, ixx, iyy, izz, c_da = mp[0], mp[1], mp[2], mp[3], mp[4], mp[5]
+    mdot = mp[6]
+    thrust = thrust_at(cfg, floats, headers, tm)
+    s, qx, qy, qz = y[3], y[4], y[5], y[6]
+    r = quat.rotation_matrix(s, qx, qy, qz)
+    vx, vy, vz = y[7] / mass, y[8] / mass, y[9] / mass
+    ax, ay, az = quat.rotate_inverse(r, vx - w_e, vy - w_n, vz - w_u)
+    on_rail = mode == RAIL
+    if on_rail:
+        wbx = wby = wbz = 0.0
+    else:
+        lbx, lby, lbz = quat.rotate_inverse(r, y[10], y[11], y[12])
+        wbx, wby, wbz = lbx / ixx, lby / iyy, lbz / izz
+    sound = math.sqrt(GAMMA_AIR * R_AIR * temperature)
+    point = np.empty(4)  # re, alpha, mach, alpha_f
+
+    # Angle of attack at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13).
+    speed = math.sqrt(ax * ax + ay * ay + az * az)
+    point[1], point[2] = _acos_ratio(az, speed), speed / sound
+    t_xcp = int(cfg[T_XCP])
+    cx, cy, cz, arm, x_cp = ax, ay, az, 0.0, 0.0
+    for _ in range(MAX_ALPHA_ITERATIONS):
+        x_cp = table_value(floats, headers, t_xcp, point) * cfg[XI_XCP]
+        arm = x_cp - x_cm
+        cx, cy, cz = ax - wby * arm, ay + wbx * arm, az
+        speed = math.sqrt(cx * cx + cy * cy + cz * cz)
+        new_alpha = _acos_ratio(cz, speed)
+        converged = abs(new_alpha - point[1]) < ALPHA_TOLERANCE
+        point[1], point[2] = new_alpha, speed / sound
+        if converged or cfg[XCP_ALPHA] == 0.0:
+            break
+    viscosity = MU_0 * (THETA_0 + SUTHERLAND_C) / (temperature + SUTHERLAND_C) * (temperature / THETA_0) ** 1.5
+    point[0] = rho * speed * cfg[X_RB] / viscosity
+    qa = 0.5 * rho * speed * speed * cfg[A_RB]
+
+    powered = thrust > 0.0 or cfg[T_CA_OFF] < 0
+    c_a = table_value(floats, headers, int(cfg[T_CA] if powered else cfg[T_CA_OFF]), point) * cfg[XI_CA]
+    if (cfg[CA_COS] if powered else cfg[CA_OFF_COS]) != 0.0 and speed > 0:
+        c_a *= cz / speed
+    f_axial = thrust - qa * c_a
+
+    # Mean fin angle of attack and fin speed over the fin circle (eqs. 17-23).
+    zf = -(cfg[X_F] - x_cm)
+    n_fin = int(cfg[N_FIN])
+    ce, se = math.cos(cfg[ETA]), math.sin(cfg[ETA])
+    alpha_f = v_f = 0.0
+    for i in range(n_fin):
+        th = 2.0 * math.pi * i / n_fin
+        fx, fy = cfg[R_F] * math.cos(th), cfg[R_F] * math.sin(th)
+        nx, ny, nz = -math.sin(th) * ce, math.cos(th) * ce, -se
+        ux = ax + wby * zf - wbz * fy
+        uy = ay + wbz * fx - wbx * zf
+        uz = az + wbx * fy - wby * fx
+        u = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if u > 0:
+            alpha_f -= math.asin(max(-1.0, min(1.0, (ux * nx + uy * ny + uz * nz) / u)))
+            v_f += u
+    alpha_f /= n_fin
+    v_f /= n_fin
+    point[3] = alpha_f
+
+    if on_rail:
+        fnx = fny = 0.0
+        tx = ty = tz = 0.0
+    else:
+        perp = math.sqrt(cx * cx + cy * cy)
+        fn = qa * table_value(floats, headers, int(cfg[T_CN]), point) * cfg[XI_CN] / perp if perp > 0 else 0.0
+        fnx, fny = -fn * cx, -fn * cy
+        roll = 0.5 * rho * v_f * v_f * cfg[A_RB] * table_value(floats, headers, int(cfg[T_CR]), point) * cfg[XI_CR] * cfg[R_F]
+        # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
+        tx, ty, tz = arm * fny - c_da * wbx, -arm * fnx - c_da * wby, roll
+
+    fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
+    fwz -= mass * g
+    rail_force = math.nan
+    dy[0], dy[1], dy[2] = vx, vy, vz
+    if not on_rail:
+        dy[7], dy[8], dy[9] = fwx + mdot * vx, fwy + mdot * vy, fwz + mdot * vz
+        wx, wy, wz = quat.rotate(r, wbx, wby, wbz)
+        dy[3], dy[4], dy[5], dy[6] = quat.derivative(s, qx, qy, qz, wx, wy, wz)
+        dy[10], dy[11], dy[12] = quat.rotate(r, tx, ty, tz)
+    else:
+        ex, ey, ez = cfg[RAIL_X], cfg[RAIL_Y], cfg[RAIL_Z]
+        along = rail_force = fwx * ex + fwy * ey + fwz * ez
+        v_along = vx * ex + vy * ey + vz * ez
+        if v_along <= 0.0 and along <= 0.0:
+            along = 0.0  # held by the launcher
+        else:
+            along += mdot * v_along
+        dy[7], dy[8], dy[9] = along * ex, along * ey, along * ez
+        dy[3] = dy[4] = dy[5] = dy[6] = dy[10] = dy[11] = dy[12] = 0.0
+    aux[A_MASS], aux[A_MDOT], aux[A_THRUST], aux[A_ALPHA], aux[A_ALPHA_F] = mass, mdot, thrust, point[1], alpha_f
+    aux[A_MACH], aux[A_RE], aux[A_QBAR], aux[A_X_CM], aux[A_X_CP] = point[2], point[0], qa / cfg[A_RB], x_cm, x_cp
+    aux[A_FX], aux[A_FY], aux[A_FZ], aux[A_TX], aux[A_TY], aux[A_TZ] = fnx, fny, f_axial, tx, ty, tz
+    aux[A_WX], aux[A_WY], aux[A_WZ], aux[A_IXX], aux[A_IYY], aux[A_IZZ] = wbx, wby, wbz, ixx, iyy, izz
+    aux[A_DIXX], aux[A_DIYY], aux[A_DIZZ] = mp[8], mp[9], mp[10]
+    aux[A_VX], aux[A_VY], aux[A_VZ], aux[A_RAIL_FORCE] = vx, vy, vz, rail_force
+    for k in range(9):
+        aux[A_R + k] = r[k]
+
+
+@njit(cache=True)
+def accelerometer(y, cfg, aux, dy):
+    """Specific force (m/s^2, body axes) at the accelerometer, from a derivative's dy and aux: what an
+    IMU there measures. Non-gravitational acceleration of the centre of mass (the launcher's reaction
+    included, so on the pad it reads +g along the roll axis) plus omega x (omega x r) + omega_dot x r."""
+    mass, mdot = aux[A_MASS], aux[A_MDOT]
+    dvx = (dy[7] - mdot * aux[A_VX]) / mass
+    dvy = (dy[8] - mdot * aux[A_VY]) / mass
+    dvz = (dy[9] - mdot * aux[A_VZ]) / mass + aux[A_G]
+    r = aux[A_R:A_R + 9]
+    sx, sy, sz = r[0] * dvx + r[3] * dvy + r[6] * dvz, r[1] * dvx + r[4] * dvy + r[7] * dvz, r[2] * dvx + r[5] * dvy + r[8] * dvz
+    if int(cfg[MODE]) == RAIL:
+        return sx, sy, sz
+    wx, wy, wz = aux[A_WX], aux[A_WY], aux[A_WZ]
+    ixx, iyy, izz = aux[A_IXX], aux[A_IYY], aux[A_IZZ]
+    # Euler's equations with variable inertia: I w_dot = tau - w x (I w) - I_dot w.
+    hx, hy, hz = ixx * wx, iyy * wy, izz * wz
+    dwx = (aux[A_TX] - (wy * hz - wz * hy) - aux[A_DIXX] * wx) / ixx
+    dwy = (aux[A_TY] - (wz * hx - wx * hz) - aux[A_DIYY] * wy) / iyy
+    rz = -(cfg[X_ACCEL] - aux[A_X_CM])
+    # omega x (omega x r) = omega (omega . r) - r |omega|^2 and omega_dot x r, with r = (0, 0, rz).
+    w_dot_r = wz * rz
+    return (sx + wx * w_dot_r + dwy * rz, sy + wy * w_dot_r - dwx * rz,
+            sz + wz * w_dot_r - (wx * wx + wy * wy + wz * wz) * rz)
+
+
+@njit(cache=True)
+def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
+    """State from position (m), orientation, velocity (m/s) and world angular velocity (rad/s)."""
+    y = np.empty(13)
+    if int(cfg[MODE]) == CHUTE:
+        mass, ixx, iyy, izz = cfg[CHUTE_MASS], 0.0, 0.0, 0.0
+    else:
+        mp = mass_properties(cfg, floats, headers, t - cfg[IGNITION])
+        mass, ixx, iyy, izz = mp[0], mp[2], mp[3], mp[4]
+    r = quat.rotation_matrix(quaternion[0], quaternion[1], quaternion[2], quaternion[3])
+    wb = quat.rotate_inverse(r, omega[0], omega[1], omega[2])
+    angular = quat.rotate(r, ixx * wb[0], iyy * wb[1], izz * wb[2])
+    for k in range(3):
+        y[k], y[7 + k], y[10 + k] = position[k], mass * velocity[k], angular[k]
+    for k in range(4):
+        y[3 + k] = quaternion[k]
+    return y
 
 
 @dataclass
 class Forces:
     """Everything the model computes at one (t, y), for derivatives and for recorded outputs."""
-    dydt: list
-    mass: float
-    mass_rate: float
-    thrust: float
-    alpha: float
-    alpha_f: float
-    mach: float
-    reynolds: float
-    dynamic_pressure: float
-    x_cm: float
-    x_cp: float
-    force_body: tuple
-    torque_body: tuple
-    omega_body: tuple
-    inertia: tuple
-    inertia_rate: tuple
-    velocity: tuple
-    rotation: tuple
+    dydt: np.ndarray
+    aux: np.ndarray
     constrained: bool
-    rail_force: float
+
+    def __getattr__(self, name):
+        a = self.aux
+        index = {"mass": A_MASS, "mass_rate": A_MDOT, "thrust": A_THRUST, "alpha": A_ALPHA, "alpha_f": A_ALPHA_F,
+                 "mach": A_MACH, "reynolds": A_RE, "dynamic_pressure": A_QBAR, "x_cm": A_X_CM, "x_cp": A_X_CP,
+                 "rail_force": A_RAIL_FORCE}
+        vectors = {"force_body": A_FX, "torque_body": A_TX, "omega_body": A_WX, "inertia": A_IXX,
+                   "inertia_rate": A_DIXX, "velocity": A_VX}
+        if name in index:
+            return float(a[index[name]])
+        if name in vectors:
+            k = vectors[name]
+            return tuple(float(v) for v in a[k:k + 3])
+        if name == "rotation":
+            return tuple(float(v) for v in a[A_R:A_R + 9])
+        raise AttributeError(name)
 
 
 class RocketModel:
-    """Six-degree-of-freedom rigid rocket.
+    """Six-degree-of-freedom rigid rocket: the compiled derivative for one configuration, callable
+    from Python (tests, recorded outputs, telemetry).
 
     Parameters
     ----------
     config : RocketConfiguration
-    atmosphere : Atmosphere
+    atmosphere : Atmosphere or Air
     rail : LaunchTower, optional
         While given, motion is constrained to the tower axis: no rotation, no normal force, and no
         motion at all until the force along the tower lifts the rocket.
     gravity : callable, optional
         g (m/s^2) from altitude above sea level (m); the paper's inverse-square law by default.
+        Tabulated on the atmosphere's grid for the compiled code.
     """
 
-    def __init__(self, config, atmosphere, rail=None, gravity=paper_gravity):
+    def __init__(self, config, atmosphere, rail=None, gravity=paper_gravity, cfg=None, tables=None):
         self.config = config
-        self.atmosphere = atmosphere
-        self.rail = rail.direction() if rail is not None else None
-        self.gravity = gravity
-        aero, geo = config.aero, config.geometry
-        self._c_a_scaled_by_cos = "alpha" not in aero.c_a.axis_names
-        self._c_a_off_scaled_by_cos = aero.c_a_power_off is not None and "alpha" not in aero.c_a_power_off.axis_names
-        self._x_cp_needs_alpha = "alpha" in aero.x_cp.axis_names
-        n = aero.n_fin_points
-        ce, se = math.cos(geo.eta), math.sin(geo.eta)
-        # Fin points on the circle (X_f, r_f) and the normals of canted fins there, body frame.
-        self._fins = [(geo.r_f * math.cos(th), geo.r_f * math.sin(th), -math.sin(th) * ce, math.cos(th) * ce, -se)
-                      for th in (2 * math.pi * i / n for i in range(n))]
+        self.air = atmosphere if isinstance(atmosphere, Air) else atmosphere.air(gravity)
+        if cfg is None:
+            packer = Packer()
+            cfg = pack_rocket(config, packer, self.air.site_altitude, None if rail is None else rail.direction())
+            tables = packer.arrays()
+        self.cfg, (self.floats, self.headers) = cfg, tables
+        self.rail = rail
 
-    # -- state helpers ---------------------------------------------------------------------------
+    @property
+    def atmosphere(self):
+        return self.air
+
+    def gravity(self, altitude_msl):
+        return self.air.gravity(altitude_msl)
+
     def state(self, position, quaternion, velocity, omega, t=0.0):
         """State vector from position (m), orientation, velocity (m/s) and world angular velocity (rad/s)."""
-        tm = t - self.config.ignition_time
-        (mass, _, ixx, iyy, izz, _), _ = self.config.mass_properties(tm)
-        r = quat.rotation_matrix(*quaternion)
-        wb = quat.rotate_inverse(r, *omega)
-        angular = quat.rotate(r, ixx * wb[0], iyy * wb[1], izz * wb[2])
-        return np.r_[position, quaternion, mass * np.asarray(velocity, float), angular]
+        f = np.asarray
+        return state(float(t), f(position, float), f(quaternion, float), f(velocity, float), f(omega, float), self.cfg,
+                     self.floats, self.headers)
 
     @staticmethod
     def normalise(y):
         """Projection applied after each accepted step: |Q| = 1."""
-        y = y.copy()
+        y = np.array(y, dtype=float)
         y[Q] /= np.linalg.norm(y[Q])
         return y
 
-    # -- dynamics --------------------------------------------------------------------------------
+    def forces(self, t, y):
+        dy, aux = np.zeros(13), np.zeros(64)
+        derivative(float(t), np.asarray(y, float), self.cfg, self.floats, self.headers, self.air.thermo, self.air.wind,
+                   dy, aux)
+        return Forces(dy, aux, int(self.cfg[MODE]) == RAIL)
+
     def __call__(self, t, y):
         """dy/dt at (t, y); y is (13,) [X, Q, P, L]."""
         return self.forces(t, y).dydt
 
-    def forces(self, t, y):
-        cfg = self.config
-        aero, geo = cfg.aero, cfg.geometry
-        x, yy, z, s, qx, qy, qz, px, py, pz, lx, ly, lz = y.tolist()
-        tm = t - cfg.ignition_time
-        (mass, x_cm, ixx, iyy, izz, c_da), rates = cfg.mass_properties(tm)
-        mdot = rates[0]
-        thrust = cfg.thrust(tm)[0][0] if tm >= 0.0 else 0.0
-        rho, temperature, _, w_e, w_n, w_u = self.atmosphere(z)
-        r = quat.rotation_matrix(s, qx, qy, qz)
-        vx, vy, vz = px / mass, py / mass, pz / mass
-        ax, ay, az = quat.rotate_inverse(r, vx - w_e, vy - w_n, vz - w_u)
-        if self.rail is None:
-            lbx, lby, lbz = quat.rotate_inverse(r, lx, ly, lz)
-            wbx, wby, wbz = lbx / ixx, lby / iyy, lbz / izz
-        else:
-            wbx = wby = wbz = 0.0
-        sound = math.sqrt(GAMMA_AIR * R_AIR * temperature)
-
-        # Angle of attack at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13).
-        speed = math.sqrt(ax * ax + ay * ay + az * az)
-        alpha = math.acos(max(-1.0, min(1.0, az / speed))) if speed > 0 else 0.0
-        point = {"alpha": alpha, "mach": speed / sound}
-        for _ in range(MAX_ALPHA_ITERATIONS):
-            x_cp = aero.x_cp(point)
-            arm = x_cp - x_cm
-            cx, cy, cz = ax - wby * arm, ay + wbx * arm, az
-            speed = math.sqrt(cx * cx + cy * cy + cz * cz)
-            new_alpha = math.acos(max(-1.0, min(1.0, cz / speed))) if speed > 0 else 0.0
-            converged = abs(new_alpha - point["alpha"]) < ALPHA_TOLERANCE
-            point["alpha"], point["mach"] = new_alpha, speed / sound
-            if converged or not self._x_cp_needs_alpha:
-                break
-        alpha = point["alpha"]
-        reynolds = rho * speed * geo.x_rb / dynamic_viscosity(temperature)
-        point["re"] = reynolds
-        qa = 0.5 * rho * speed * speed * geo.a_rb
-
-        powered = thrust > 0.0 or aero.c_a_power_off is None
-        c_a = (aero.c_a if powered else aero.c_a_power_off)(point)
-        if (self._c_a_scaled_by_cos if powered else self._c_a_off_scaled_by_cos) and speed > 0:
-            c_a *= cz / speed
-        f_axial = thrust - qa * c_a
-
-        # Mean fin angle of attack and fin speed over the fin circle (eqs. 17-23).
-        zf = -(geo.x_f - x_cm)
-        alpha_f = v_f = 0.0
-        for fx, fy, nx, ny, nz in self._fins:
-            ux = ax + wby * zf - wbz * fy
-            uy = ay + wbz * fx - wbx * zf
-            uz = az + wbx * fy - wby * fx
-            u = math.sqrt(ux * ux + uy * uy + uz * uz)
-            if u > 0:
-                alpha_f -= math.asin(max(-1.0, min(1.0, (ux * nx + uy * ny + uz * nz) / u)))
-                v_f += u
-        alpha_f /= len(self._fins)
-        v_f /= len(self._fins)
-        point["alpha_f"] = alpha_f
-
-        if self.rail is not None:
-            fnx = fny = 0.0
-            torque = (0.0, 0.0, 0.0)
-        else:
-            perp = math.sqrt(cx * cx + cy * cy)
-            fn = qa * aero.c_n(point) / perp if perp > 0 else 0.0
-            fnx, fny = -fn * cx, -fn * cy
-            roll = 0.5 * rho * v_f * v_f * geo.a_rb * aero.c_r(point) * geo.r_f
-            # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
-            torque = (arm * fny - c_da * wbx, -arm * fnx - c_da * wby, roll)
-
-        fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
-        fwz -= mass * self.gravity(z + self.atmosphere.site_altitude)
-        rail_force = math.nan
-        if self.rail is None:
-            dp = (fwx + mdot * vx, fwy + mdot * vy, fwz + mdot * vz)
-            wx, wy, wz = quat.rotate(r, wbx, wby, wbz)
-            dq = quat.derivative(s, qx, qy, qz, wx, wy, wz)
-            dl = quat.rotate(r, *torque)
-        else:
-            ex, ey, ez = self.rail
-            along = rail_force = fwx * ex + fwy * ey + fwz * ez
-            v_along = vx * ex + vy * ey + vz * ez
-            if v_along <= 0.0 and along <= 0.0:
-                along = 0.0  # held by the launcher
-            else:
-                along += mdot * v_along
-            dp = (along * ex, along * ey, along * ez)
-            dq, dl = (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        dydt = [vx, vy, vz, *dq, *dp, *dl]
-        return Forces(dydt, mass, mdot, thrust, alpha, alpha_f, point["mach"], reynolds, qa / geo.a_rb,
-                      x_cm, x_cp, (fnx, fny, f_axial), torque, (wbx, wby, wbz), (ixx, iyy, izz),
-                      tuple(rates[2:5]), (vx, vy, vz), r, self.rail is not None, rail_force)
-
-    # -- outputs ---------------------------------------------------------------------------------
     def accelerometer(self, t, y, forces=None):
-        """Specific force (m/s^2, body axes) at the accelerometer: what an IMU there measures.
-
-        Non-gravitational acceleration of the centre of mass (the launcher's reaction included, so on
-        the pad it reads +g along the roll axis) plus omega x (omega x r) + omega_dot x r.
-        """
+        """Specific force (m/s^2, body axes) at the accelerometer: what an IMU there measures."""
         f = forces or self.forces(t, y)
-        r = f.rotation
-        mass = f.mass
-        dvx, dvy, dvz = ((dp - f.mass_rate * v) / mass for dp, v in zip(f.dydt[7:10], f.velocity))
-        g = self.gravity(y[2] + self.atmosphere.site_altitude)
-        sx, sy, sz = quat.rotate_inverse(r, dvx, dvy, dvz + g)
-        if f.constrained:
-            return sx, sy, sz
-        wx, wy, wz = f.omega_body
-        ixx, iyy, izz = f.inertia
-        dix, diy, diz = f.inertia_rate
-        tx, ty, _ = f.torque_body
-        # Euler's equations with variable inertia: I w_dot = tau - w x (I w) - I_dot w.
-        hx, hy, hz = ixx * wx, iyy * wy, izz * wz
-        dwx = (tx - (wy * hz - wz * hy) - dix * wx) / ixx
-        dwy = (ty - (wz * hx - wx * hz) - diy * wy) / iyy
-        rz = -(self.config.geometry.x_accel - f.x_cm)
-        # omega x (omega x r) = omega (omega . r) - r |omega|^2 and omega_dot x r, with r = (0, 0, rz).
-        w_dot_r = wz * rz
-        return (sx + wx * w_dot_r + dwy * rz,
-                sy + wy * w_dot_r - dwx * rz,
-                sz + wz * w_dot_r - (wx * wx + wy * wy + wz * wz) * rz)
+        return accelerometer(np.asarray(y, float), self.cfg, f.aux, f.dydt)
 
-    # -- events ----------------------------------------------------------------------------------
-    @staticmethod
-    def vertical_momentum(t, y):
-        return y[9]
 
-    @staticmethod
-    def altitude(t, y):
-        return y[2]
+@njit(cache=True)
+def kinematics(t, y, cfg, floats, headers):
+    """(velocity (3,) m/s, world angular velocity (3,) rad/s) of a state under configuration cfg."""
+    if int(cfg[MODE]) == CHUTE:
+        m = cfg[CHUTE_MASS]
+        return np.array([y[7] / m, y[8] / m, y[9] / m]), np.zeros(3)
+    mp = mass_properties(cfg, floats, headers, t - cfg[IGNITION])
+    r = quat.rotation_matrix(y[3], y[4], y[5], y[6])
+    lb = quat.rotate_inverse(r, y[10], y[11], y[12])
+    if int(cfg[MODE]) == RAIL:
+        w = (0.0, 0.0, 0.0)
+    else:
+        w = quat.rotate(r, lb[0] / mp[2], lb[1] / mp[3], lb[2] / mp[4])
+    return np.array([y[7] / mp[0], y[8] / mp[0], y[9] / mp[0]]), np.array([w[0], w[1], w[2]])
 
-    def net_force_along_rail(self, t, y):
-        """Thrust, drag and weight along the tower (N): the rocket lifts off when it turns positive."""
-        return self.forces(t, y).rail_force
 
-    def tower_travel(self, length):
-        ex, ey, ez = self.rail
-
-        def travel(t, y):
-            return y[0] * ex + y[1] * ey + y[2] * ez - length
-        return travel
+@njit(cache=True)
+def rebase(t, y, cfg_from, cfg_to, floats, headers):
+    """The state of the same motion under another configuration (a stage after separation): the same
+    position, attitude, velocity and angular velocity, with that configuration's mass and inertia."""
+    v, w = kinematics(t, y, cfg_from, floats, headers)
+    return state(t, y[0:3].copy(), y[3:7].copy(), v, w, cfg_to, floats, headers)

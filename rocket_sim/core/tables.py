@@ -6,6 +6,7 @@ query them thousands of times per flight on scalars.
 from bisect import bisect_right
 
 import numpy as np
+from numba import njit
 
 
 class TableError(ValueError):
@@ -166,3 +167,111 @@ class ColumnTable:
 
     def column(self, name):
         return self.data[:, self.names.index(name)]
+
+
+# -- The tables as the compiled dynamics read them ----------------------------------------------------
+# One float array holds every grid and value of a rocket's tables; each table is a header of HEADER
+# ints in an int array. A multilinear Table: [ndim, var_0..2, n_0..2, grid_0..2, values]; a column
+# table: [COLUMNS, 0, 0, 0, n, ncols, 0, grid, 0, 0, values] with the values row-major (n, ncols).
+HEADER = 11
+COLUMNS = -1
+VARIABLES = ("re", "alpha", "mach", "alpha_f")
+"""The coordinates a coefficient Table may use, in the order of the kernel's point array."""
+
+
+class Packer:
+    """Collects tables into (floats, headers) for the kernel."""
+
+    def __init__(self):
+        self.floats, self.headers = [], []
+
+    def _put(self, values):
+        offset = len(self.floats)
+        self.floats.extend(np.asarray(values, dtype=float).ravel().tolist())
+        return offset
+
+    def table(self, table):
+        if len(table.axis_names) > 3:
+            raise TableError(f"a table has at most three axes, got {table.axis_names}")
+        header = [len(table.axis_names), 0, 0, 0, 1, 1, 1, 0, 0, 0, 0]
+        for d, (name, grid) in enumerate(zip(table.axis_names, table.grids)):
+            header[1 + d], header[4 + d], header[7 + d] = VARIABLES.index(name), len(grid), self._put(grid)
+        header[10] = self._put(table.values)
+        self.headers.extend(header)
+        return len(self.headers) // HEADER - 1
+
+    def columns(self, table):
+        self.headers.extend([COLUMNS, 0, 0, 0, table.axis.size, table.data.shape[1], 0, self._put(table.axis), 0, 0,
+                             self._put(table.data)])
+        return len(self.headers) // HEADER - 1
+
+    def arrays(self):
+        return np.array(self.floats, dtype=float), np.array(self.headers, dtype=np.int64)
+
+
+@njit(cache=True)
+def bracket(floats, grid, n, x):
+    """(i, w) with value = (1 - w) v[i] + w v[i + 1] on the increasing grid at floats[grid:grid + n],
+    clamped at its ends (w = 0 below, i = n - 2 and w = 1 above)."""
+    if n == 1 or x <= floats[grid]:
+        return 0, 0.0
+    if x >= floats[grid + n - 1]:
+        return n - 2, 1.0
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if floats[grid + mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (x - floats[grid + lo]) / (floats[grid + lo + 1] - floats[grid + lo])
+
+
+@njit(cache=True)
+def table_value(floats, headers, k, point):
+    """Multilinear value of Table k at ``point`` (coordinates in the order of VARIABLES)."""
+    h = k * HEADER
+    ndim = headers[h]
+    values = headers[h + 10]
+    if ndim == 0:
+        return floats[values]
+    i0, w0 = bracket(floats, headers[h + 7], headers[h + 4], point[headers[h + 1]])
+    i1, w1, i2, w2 = 0, 0.0, 0, 0.0
+    if ndim > 1:
+        i1, w1 = bracket(floats, headers[h + 8], headers[h + 5], point[headers[h + 2]])
+    if ndim > 2:
+        i2, w2 = bracket(floats, headers[h + 9], headers[h + 6], point[headers[h + 3]])
+    n1, n2 = headers[h + 5], headers[h + 6]
+    s0, s1 = n1 * n2, n2
+    total = 0.0
+    for corner in range(1 << ndim):
+        b0, b1, b2 = corner & 1, (corner >> 1) & 1, (corner >> 2) & 1
+        weight = (w0 if b0 else 1.0 - w0) * (w1 if b1 else 1.0 - w1) * (w2 if b2 else 1.0 - w2)
+        if weight == 0.0:
+            continue
+        total += weight * floats[values + (i0 + b0) * s0 + (i1 + b1) * s1 + i2 + b2]
+    return total
+
+
+@njit(cache=True)
+def column_bracket(floats, headers, k, x):
+    """(i, w, inside) of column table k at x: below the axis row 0, above it the last row, and there
+    the slopes are zero (inside False)."""
+    h = k * HEADER
+    grid, n = headers[h + 7], headers[h + 4]
+    if x < floats[grid]:
+        return 0, 0.0, False
+    if x > floats[grid + n - 1]:
+        return n - 2, 1.0, False
+    i, w = bracket(floats, grid, n, x)
+    return min(i, n - 2), w, True
+
+
+@njit(cache=True)
+def column_value(floats, headers, k, i, w, inside, c):
+    """(value, slope) of column c of column table k at a bracket from column_bracket."""
+    h = k * HEADER
+    grid, ncols, values = headers[h + 7], headers[h + 5], headers[h + 10]
+    a, b = floats[values + i * ncols + c], floats[values + (i + 1) * ncols + c]
+    slope = (b - a) / (floats[grid + i + 1] - floats[grid + i]) if inside else 0.0
+    return a + w * (b - a), slope

@@ -1,159 +1,177 @@
-"""The paper's building blocks (Figures 2 and 3): run one model from a handed-over state until a
-stop condition, and hand the final state on.
+"""One flight through the compiled program (rocket_sim.flight.program), and its record.
 
-Every block is ``run_block``: a model, the state it starts from, the events that stop it. The
-functions below only choose models and events; none has a loop of its own.
+``Flight`` packs a flight's configurations (tables into flat arrays, noise factors into their cfg
+rows) and its air; ``run_body`` flies one body's program from a state and turns the history the kernel
+recorded into Segments and FlightEvents. The Monte Carlo engine flies the same program with the same
+kernel, without the record.
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.parachute_model import ParachuteModel
-from rocket_sim.core.rkf45 import Event, integrate
-from rocket_sim.core.rocket_model import RocketModel
-from rocket_sim.flight.result import FlightEvent, KinematicState, Segment
+from rocket_sim.core.rocket_model import (
+    CFG_SIZE,
+    CHUTE,
+    CHUTE_CDA,
+    CHUTE_MASS,
+    ETA,
+    IGNITION,
+    MODE,
+    RAIL,
+    XI_CA,
+    XI_CN,
+    XI_CR,
+    XI_INERTIA,
+    XI_MASS,
+    XI_THRUST,
+    XI_XCP,
+    RocketModel,
+    kinematics,
+    mass_properties,
+    pack_rocket,
+    state,
+)
+from rocket_sim.core.tables import Packer
+from rocket_sim.flight import program as prog
+from rocket_sim.flight.result import FlightEvent, Segment, Solution
+
+XI_SLOTS = {"c_a": XI_CA, "c_n": XI_CN, "x_cp": XI_XCP, "c_r": XI_CR, "mass": XI_MASS, "inertia": XI_INERTIA,
+            "thrust": XI_THRUST}
+"""The noise factors a Monte Carlo draw sets in a configuration's cfg (besides c_d, eta and the tower)."""
+HISTORY_ROWS, LOG_ROWS = 4096, 64
 
 
 class FlightError(RuntimeError):
     """A flight that could not be completed (time limit reached, integration failure)."""
 
 
-def _kinematics(model, t, y):
-    if isinstance(model, RocketModel):
-        f = model.forces(t, y)
-        r = f.rotation
-        omega = quat.rotate(r, *f.omega_body)
-        return KinematicState(t, y[0:3].copy(), np.array(f.velocity), y[3:7].copy(), np.array(omega))
-    return KinematicState(t, y[0:3].copy(), y[3:6] / model.mass, None, None)
+@dataclass
+class Flight:
+    """The packed inputs of one flight: configurations' cfg rows (C, CFG_SIZE), their tables, the air,
+    the tower's direction, and the noise of a Monte Carlo draw (``values``, None for nominal)."""
+    configs: list
+    cfgs: np.ndarray
+    floats: np.ndarray
+    headers: np.ndarray
+    air: object
+    rail: tuple
+    xi_cd: float = 1.0
+
+    @classmethod
+    def pack(cls, configs, air, tower, values=None):
+        packer = Packer()
+        values = values or {}
+        elevation = tower.elevation + values.get("tower_elevation", 0.0)
+        azimuth = tower.azimuth + values.get("tower_azimuth", 0.0)
+        rail = (np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation))
+        cfgs = np.zeros((len(configs), CFG_SIZE))
+        for k, config in enumerate(configs):
+            cfgs[k] = pack_rocket(config, packer, air.site_altitude, rail)
+            apply_noise(cfgs[k], values)
+        floats, headers = packer.arrays()
+        return cls(list(configs), cfgs, floats, headers, air, rail, values.get("c_d", 1.0))
 
 
-def run_block(body, phase, model, start, events, integration):
-    """Integrate ``model`` from KinematicState ``start`` until one of its terminal ``events``.
-
-    Returns (Segment, final KinematicState, name of the event that stopped it). Located events are
-    appended to ``body.events``; reaching the configuration's time limit first raises FlightError.
-    """
-    if isinstance(model, RocketModel):
-        y0 = model.state(start.position, start.quaternion, start.velocity, start.omega, start.t)
-        project = model.normalise
-    else:
-        y0 = model.state(start.position, start.velocity)
-        project = None
-    try:
-        sol = integrate(model, start.t, y0, integration.max_time, events, rtol=integration.rtol,
-                        atol=integration.atol, max_step=integration.max_step, project=project)
-    except FloatingPointError as exc:
-        raise FlightError(f"{body.name} {phase}: integration failed ({exc})") from exc
-    if sol.status == "t_end":
-        raise FlightError(f"{body.name} {phase}: reached the time limit of {integration.max_time} s at "
-                          f"altitude {sol.y[-1, 2]:.1f} m before '{events[0].name}'")
-    segment = Segment(body.name, phase, model, sol)
-    body.segments.append(segment)
-    for rec in sol.events:
-        k = _kinematics(model, rec.t, rec.y)
-        body.events.append(FlightEvent(rec.name, rec.t, k.position, k.velocity, body.name))
-    return segment, _kinematics(model, sol.t[-1], sol.y[-1]), sol.status
+def apply_noise(cfg, values):
+    """A draw's factors and offsets into a cfg row (the one place noise meets the physics)."""
+    for name, slot in XI_SLOTS.items():
+        cfg[slot] = values.get(name, 1.0)
+    cfg[ETA] += values.get("eta", 0.0)
 
 
-def time_event(name, t_event, terminal=True):
-    return Event(name, lambda t, y: t - t_event, terminal=terminal, direction=1)
+def pad_state(flight, cfg_index=0):
+    """The rocket at rest on the pad, aligned with its tower: (t, y)."""
+    q = quat.from_vertical(*flight.rail)
+    zero = np.zeros(3)
+    return 0.0, state(0.0, zero, q, zero, zero, flight.cfgs[cfg_index], flight.floats, flight.headers)
 
 
-def ground_event():
-    return Event("landed", lambda t, y: y[2], terminal=True, direction=-1)
+def run_body(body, program, first, flight, integration, t0, y0, failed=False):
+    """Fly ``body`` (a Body) through ``program`` from phase ``first`` at (t0, y0), appending its
+    segments and events; returns (status, t, y). A history longer than the buffers is flown again
+    with larger ones (a rare, long flight)."""
+    pi, pf = program.arrays()
+    first = program.index(first)
+    rows, logs = HISTORY_ROWS, LOG_ROWS
+    while True:
+        hist_t, hist_y, hist_p = np.zeros(rows), np.zeros((rows, 13)), np.zeros(rows, dtype=np.int64)
+        log_e, log_p, log_t, log_y = (np.zeros(logs, dtype=np.int64), np.zeros(logs, dtype=np.int64), np.zeros(logs),
+                                      np.zeros((logs, 13)))
+        status, t, y, n_hist, n_log, steps, nfev = prog.run_program(
+            pi, pf, first, t0, np.asarray(y0, float),
+            flight.cfgs, flight.floats, flight.headers, flight.air.thermo, flight.air.wind, failed, flight.xi_cd,
+            integration.rtol, integration.atol, integration.max_step, integration.max_time, integration.max_altitude,
+            integration.max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y)
+        if n_hist <= rows and n_log <= logs:
+            break
+        rows, logs = max(rows, 2 * n_hist), max(logs, 2 * n_log)
+    body.nfev += nfev
+    _record(body, program, flight, hist_t[:n_hist], hist_y[:n_hist], hist_p[:n_hist],
+            [(log_e[k], log_p[k], log_t[k], log_y[k]) for k in range(n_log)], failed)
+    return status, t, y
 
 
-def pad_state(tower):
-    """The rocket at rest on the pad, aligned with the tower."""
-    q = quat.from_two_vectors((0.0, 0.0, 1.0), tower.direction())
-    return KinematicState(0.0, np.zeros(3), np.zeros(3), q, np.zeros(3))
+def _phase_cfg(flight, phase, chute=(0.0, 0.0)):
+    cfg = flight.cfgs[phase.cfg].copy()
+    cfg[MODE] = phase.mode
+    if phase.mode == CHUTE:
+        cfg[CHUTE_MASS], cfg[CHUTE_CDA] = chute
+    return cfg
 
 
-def launch(body, config, atmosphere, tower, integration, gravity):
-    """Tower block: from ignition until the rocket has travelled the tower's length."""
-    start = pad_state(tower)
-    if tower.length <= 0:
-        return start
-    model = RocketModel(config, atmosphere, rail=tower, gravity=gravity)
-    liftoff = Event("liftoff", model.net_force_along_rail, terminal=False, direction=1)
-    if model.net_force_along_rail(start.t, model.state(start.position, start.quaternion, start.velocity,
-                                                       start.omega, start.t)) > 0:
-        body.events.append(FlightEvent("liftoff", start.t, start.position, start.velocity, body.name))
-    clear = Event("tower_clear", model.tower_travel(tower.length), terminal=True, direction=1)
-    _, end, _ = run_block(body, "tower", model, start, [clear, liftoff], integration)
-    return end
-
-
-def climb(body, config, atmosphere, start, integration, gravity, until=None):
-    """Free flight to apogee, or to ``until`` = (event name, time) if that comes first (staging).
-
-    The flight is split at ignition and burnout so that no step straddles a thrust discontinuity.
-    """
-    model = RocketModel(config, atmosphere, gravity=gravity)
-    apogee = Event("apogee", RocketModel.vertical_momentum, terminal=True, direction=-1)
-    ceiling = Event("altitude_limit", lambda t, y: y[2] - integration.max_altitude, terminal=True, direction=1)
-    if until is None and start.velocity[2] <= 0.0:
-        body.events.append(FlightEvent("apogee", start.t, start.position, start.velocity, body.name))
-        return start
-    stops = [(name, t) for name, t in (("ignition", config.ignition_time), ("burnout", config.burnout_time))
-             if start.t < t and (until is None or t < until[1])]
-    stops += [until] if until else []
-    state = start
-    for name, t_stop in stops:
-        _, state, status = run_block(body, _phase(config, state.t), model, state,
-                                     [time_event(name, t_stop), apogee, ceiling], integration)
-        _check_ceiling(body, status, integration)
-        if status == "apogee":
-            return state
-    if until is None:
-        _, state, status = run_block(body, _phase(config, state.t), model, state, [apogee, ceiling], integration)
-        _check_ceiling(body, status, integration)
-    return state
-
-
-def _check_ceiling(body, status, integration):
-    if status == "altitude_limit":
-        raise FlightError(f"{body.name}: climbed past max_altitude = {integration.max_altitude:g} m, where the "
-                          f"atmosphere model ends")
-
-
-def _phase(config, t):
-    return "powered" if config.ignition_time <= t < config.burnout_time else "coast"
-
-
-def descent_plan(recovery, failed=False):
-    """The steps of the descent (Table 5), shared by the single-flight and batch engines:
-    ("fall_to", altitude, name) until a deployment altitude, ("wait", seconds, name) for a deployment
-    delay, ("deploy", Parachute). A failed deployment has no steps: ballistic to the ground."""
-    steps = []
-    for chute in () if failed else recovery.parachutes:
-        if not chute.at_apogee:
-            steps.append(("fall_to", chute.deploy_altitude, f"{chute.name}_trigger"))
-        if chute.delay > 0:
-            steps.append(("wait", chute.delay, f"{chute.name}_delay"))
-        steps.append(("deploy", chute, chute.name))
-    return steps
-
-
-def descend(body, config, atmosphere, start, integration, gravity, failed=False):
-    """From apogee to the ground: under each parachute in turn (Table 5), or ballistic in six degrees
-    of freedom if the deployment failed."""
-    model, state, phase = RocketModel(config, atmosphere, gravity=gravity), start, "ballistic"
-    if failed and config.recovery.parachutes:
-        body.events.append(FlightEvent("parachute_failure", start.t, start.position, start.velocity, body.name))
-    for kind, value, name in descent_plan(config.recovery, failed):
-        if kind == "deploy":
-            body.events.append(FlightEvent(name, state.t, state.position, state.velocity, body.name))
-            model = ParachuteModel(config.mass_at(state.t), value.c_d * value.area, atmosphere, gravity=gravity)
-            phase = name
-            continue
-        if kind == "fall_to":
-            if state.position[2] <= value:
-                continue
-            stop = Event(name, lambda t, y, h=value: y[2] - h, terminal=True, direction=-1)
+def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):
+    chute = (0.0, 0.0)
+    deploys = {(int(p), float(t)): y for kind, p, t, y in logs if kind == prog.DEPLOY}
+    for kind, p, t, y in logs:
+        phase = program.phases[p]
+        if kind == prog.DEPLOY:
+            cfg = _phase_cfg(flight, phase)
+            chute = (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0],
+                     phase.deploy_cda * flight.xi_cd)
+        cfg = _phase_cfg(flight, phase, chute)
+        v, _ = kinematics(t, y, cfg, flight.floats, flight.headers)
+        body.events.append(FlightEvent(program.event_name(kind, p), float(t), y[0:3].copy(), v, body.name))
+        if kind == prog.APOGEE and failed and flight.configs[phase.cfg].recovery.parachutes:
+            body.events.append(FlightEvent("parachute_failure", float(t), y[0:3].copy(), v, body.name))
+    chute = (0.0, 0.0)
+    bounds = np.flatnonzero(np.diff(hist_p)) + 1
+    for rows in np.split(np.arange(hist_t.size), bounds):
+        p = int(hist_p[rows[0]])
+        phase = program.phases[p]
+        start = (p, float(hist_t[rows[0]]))
+        if start in deploys:
+            cfg = _phase_cfg(flight, phase)
+            chute = (mass_properties(cfg, flight.floats, flight.headers, start[1] - cfg[IGNITION])[0],
+                     phase.deploy_cda * flight.xi_cd)
+        if rows.size < 2:
+            continue  # a phase passed through at once
+        t, y = hist_t[rows], hist_y[rows]
+        if phase.mode == CHUTE:
+            model = ParachuteModel(chute[0], chute[1], flight.air)
+            solution = Solution(t, y[:, [0, 1, 2, 7, 8, 9]])
         else:
-            stop = time_event(name, state.t + value)
-        _, state, status = run_block(body, phase, model, state, [ground_event(), stop], integration)
-        if status == "landed":
-            return state
-    _, state, _ = run_block(body, phase, model, state, [ground_event()], integration)
-    return state
+            config = flight.configs[phase.cfg]
+            model = RocketModel(config, flight.air, rail=None, cfg=_phase_cfg(flight, phase),
+                                tables=(flight.floats, flight.headers))
+            solution = Solution(t, y)
+        body.segments.append(Segment(body.name, phase.name, model, solution))
+
+
+def check(status, body, y, integration, source):
+    """Raise FlightError for a program that did not end as it should (landed, or handed over)."""
+    if status in (prog.S_LANDED, prog.S_HANDOFF):
+        return
+    reasons = {
+        prog.S_CEILING: f"climbed past max_altitude = {integration.max_altitude:g} m, where the atmosphere model ends",
+        prog.S_TIME_LIMIT: f"reached the time limit of {integration.max_time:g} s at altitude {y[2]:.1f} m",
+        prog.S_STEP_BUDGET: f"took {integration.max_steps} integration steps (max_steps) at altitude {y[2]:.1f} m "
+                            f"without landing",
+        prog.S_UNDERFLOW: "integration failed (step size underflow)",
+        prog.S_EARLY_APOGEE: "reached apogee before the separation time",
+    }
+    raise FlightError(f"{source}: {body.name}: {reasons[status]}")
+
+
+__all__ = ["Flight", "FlightError", "RAIL", "pad_state", "run_body"]

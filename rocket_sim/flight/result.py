@@ -41,6 +41,13 @@ class FlightEvent:
 
 
 @dataclass
+class Solution:
+    """Accepted steps of one phase: t (n,) s and the states y (n, m)."""
+    t: np.ndarray
+    y: np.ndarray
+
+
+@dataclass
 class Segment:
     """One block's integration: a model, its phase name and the integrator's Solution."""
     body: str
@@ -85,6 +92,7 @@ class Body:
     name: str
     segments: list = field(default_factory=list)
     events: list = field(default_factory=list)
+    nfev: int = 0
 
     def history(self):
         """(n, len(OUTPUT_COLUMNS)) outputs of all segments in time order, and each row's phase."""

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.rkf45 import hermite
 from rocket_sim.core.rocket_model import RocketModel
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -36,6 +35,13 @@ class Sample:
     """Accelerometer reading at its body position, m/s^2, body axes."""
     pressure: float
     """Static pressure, Pa."""
+
+
+def hermite(y0, f0, y1, f1, h, s):
+    """The cubic Hermite interpolant of a step of size h from (y0, f0) to (y1, f1), at the fraction s of
+    the step: a state between accepted steps from their states and derivatives."""
+    return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
+            + (-2 * s**3 + 3 * s**2) * y1 + (s**3 - s**2) * h * f1)
 
 
 def _segment_samples(segment, times, body):

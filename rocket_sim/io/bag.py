@@ -255,7 +255,7 @@ class BagWriter:
 
     def write_serialized(self, topic, full_type, data, stamp_ns):
         """Write CDR bytes of type ``full_type`` ('pkg/msg/Type') with log time ``stamp_ns``."""
-        stamp_ns = int(stamp_ns)
+        stamp_ns = round(stamp_ns)  # a float time in ns: to the nearest, as header stamps are
         if stamp_ns < 0:
             raise ValueError(f"{topic}: a bag time cannot be negative ({stamp_ns} ns)")
         self.add_topic(topic, full_type)

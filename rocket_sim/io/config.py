@@ -467,6 +467,13 @@ def _launch(sec, base):
     return tower, site, (str(base / weather) if weather is not None else None)
 
 
+def _whole(sec, name, default, low, high):
+    value = sec.number(name, default)
+    if value != int(value) or not low <= value <= high:
+        raise sec.error(name, f"must be a whole number from {low} to {high}, got {value:g}")
+    return int(value)
+
+
 def _integration(sec):
     if sec is None:
         return Integration()
@@ -474,7 +481,8 @@ def _integration(sec):
     integ = Integration(rtol=sec.number("rtol", d.rtol, positive=True), atol=sec.number("atol", d.atol, positive=True),
                         max_step=sec.number("max_step", d.max_step, positive=True),
                         max_time=sec.number("max_time", d.max_time, positive=True),
-                        max_altitude=sec.number("max_altitude", d.max_altitude, positive=True))
+                        max_altitude=sec.number("max_altitude", d.max_altitude, positive=True),
+                        max_steps=_whole(sec, "max_steps", d.max_steps, 100, 10_000_000))
     sec.finish()
     return integ
 

@@ -5,7 +5,7 @@ with a timeout); the rest is the library's runner. Feedback (completed, total, e
 every 0.5 s; when done ``landing_statistics`` (latched), ``landing_points`` (PoseArray) and
 ``landing_markers`` (MarkerArray: points and ellipses). A goal out of bounds (n above max_flights, an
 unknown parameter, a negative or non-finite sigma) ends at once, aborted, with the reason in its
-result, and the node goes on serving. A cancel stops the workers within a second and the goal ends
+result, and the node goes on serving. A cancel stops the threads within a second (each ends the flight it is in) and the goal ends
 CANCELED with the statistics of the flights completed. SIGINT or SIGTERM stop a running goal the same
 way and shut the node down.
 """
@@ -34,7 +34,6 @@ from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 
 SERVICE_CHUNK = 1000
 FEEDBACK_PERIOD_S = 0.5
-MIN_CHUNK = 50
 
 
 class MonteCarlo(Node):
@@ -47,7 +46,7 @@ class MonteCarlo(Node):
             "scenario": ("", "default scenario of a goal that names none; empty: the description's",
                          lambda v: None if not v or v in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"),
             "max_flights": (20000, "largest n a goal may ask for", integer(1, 10_000_000)),
-            "workers": (2, "worker processes", integer(1, 256)),
+            "workers": (2, "threads flying the flights", integer(1, 256)),
             "rtol": (mc.MC_TOLERANCE, "integration tolerance of the flights (rtol = atol)", number(1e-12, 0.1)),
             "frame_id": ("map", "frame of the landing points (ENU at the pad)", nonempty),
             "weather_timeout": (10.0, "seconds to wait for the weather node's service", number(0.0, 600.0)),
@@ -151,11 +150,8 @@ class MonteCarlo(Node):
                 progress[:] = [done, total]
                 send_feedback()
 
-            # Chunks of a tenth of a worker's share: progress to report, and little lost to a cancel.
-            chunk = min(mc.BATCH_SIZE, max(MIN_CHUNK, math.ceil(goal.n / (10 * self.p["workers"]))))
             with tempfile.TemporaryDirectory() as tmp:
-                run = mc.run(spec, tmp, chunk_size=chunk, workers=self.p["workers"], on_chunk=on_chunk,
-                             should_stop=stop)
+                run = mc.run(spec, tmp, workers=self.p["workers"], on_chunk=on_chunk, should_stop=stop)
                 points = np.vstack(list(mc.iter_landings(run.flights_csv)) or [np.zeros((0, 2))])
         except mc.Cancelled:
             run, points = None, np.zeros((0, 2))

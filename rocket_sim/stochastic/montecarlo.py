@@ -1,37 +1,48 @@
 """The Monte Carlo wrapper (the paper's Figure 10): stochastic inputs, many flights, landing statistics.
 
-Flights are flown in chunks, by the batch engine for single-stage scenarios and one by one otherwise,
-in this process, in a pool of worker processes, or on a Dask cluster. Every flight's inputs come from
+Flights are flown in chunks by the compiled flight program (every flight of a chunk in parallel
+threads, rocket_sim.stochastic.engine), in this process, in a pool of worker processes, or on a Dask
+cluster. Every flight's inputs come from
 (seed, index) alone (rocket_sim.stochastic.sampling), so the results do not depend on how the work
 is split. Chunks are written to disk as they arrive; statistics come from streaming sums and one more
 pass over the written file, so memory does not grow with the number of flights.
 """
 import csv
-import math
-import multiprocessing
-import signal
-import threading
+import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere
-from rocket_sim.flight.blocks import FlightError
-from rocket_sim.flight.scenarios import fly
-from rocket_sim.stochastic.batch_flight import BATCH_SCENARIOS, OUTCOME_FIELDS, fly_batch
-from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, flight_atmosphere, perturbed_config, stage_rng
+from rocket_sim.flight.blocks import Flight
+from rocket_sim.flight.program import STATUS_NAMES
+from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
+from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
+from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, stage_rng, stochastic_wind
 from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
 
+OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
+                  "apogee_east_m", "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
+"""One row per flight (the upper stage's in a two-stage run). status: 0 landed, else why it failed
+(STATUS_NAMES: the altitude limit, the time limit, the step budget, a step size underflow, apogee
+before separation); failed: the parachutes failed to deploy."""
+BOOSTER_FIELDS = ("booster_status", "booster_failed", "booster_landing_east_m", "booster_landing_north_m",
+                  "booster_flight_time_s", "booster_apogee_m")
+"""A two-stage run's booster, beside its upper stage."""
 INPUT_FIELDS = tuple(f"xi_{name}" for name in PARAMETERS)
-FIELDS = OUTCOME_FIELDS + INPUT_FIELDS
 BATCH_SIZE = 4000
-"""Default flights per batch: a batch pays about 0.5 s of per-call overhead whatever its size, so one
-process flies about 350 flights/s in batches of 500 and 630 in batches of 4000, for about 40 MB more
-memory (`rocket-sim bench --montecarlo 1000`, README)."""
-MC_TOLERANCE = 1e-4
-"""Default rtol = atol of Monte Carlo flights: over 200 flights of the demo rocket the landing points lie
-within 0.28 m of those at rtol 1e-9 (README), far inside a dispersion of about 180 m."""
+"""Default flights per chunk: a chunk is one call of the compiled engine (both cores of a process)."""
+MC_TOLERANCE = 1e-5
+"""Default rtol = atol of Monte Carlo flights: the demo rocket's nominal flight then lands within 0.05 m
+and reaches apogee within 0.1 m of its converged flight (rtol 1e-10), in still air and in the embedded
+forecast (tested); at 1e-4 its apogee is 1.5 m off, the drag tables' corners at each tabulated Mach
+number being stepped across."""
+
+
+def fields(spec):
+    """The columns of a run's flights.csv."""
+    return OUTCOME_FIELDS + (BOOSTER_FIELDS if spec.scenario_name == "two_stage" else ()) + INPUT_FIELDS
 
 
 @dataclass
@@ -60,66 +71,80 @@ class MonteCarloSpec:
         if self.winds:
             grid, winds = self.winds
             draw.profile_wind = (grid, winds[index])
+        if self.scenario_name == "two_stage":
+            stages, rng = self.config.stages, stage_rng(self.seed, index)
+            draw.stage_failed = tuple(deployment_fails(c.recovery, rng) for c in (stages.upper, stages.booster))
+        elif self.scenario_name == "parachute_failure":
+            draw.failed = True
+        draw.failed = draw.failed and bool(self.config.rocket.recovery.parachutes)
         return draw
 
+    def forecast_atmosphere(self):
+        return Atmosphere(self.config.site.altitude, self.forecast)
 
-def _forecast_atmosphere(spec):
-    return Atmosphere(spec.config.site.altitude, spec.forecast)
+    def air(self):
+        """The forecast's air (thermodynamic state and gravity) that every flight shares."""
+        return self.forecast_atmosphere().air()
+
+    def wind(self, draw):
+        return stochastic_wind(self.forecast, self.config.site.altitude, self.wind_model, draw)
 
 
 def rerun(spec, index):
-    """Fly flight ``index`` of a run alone with the single-flight engine: a FlightResult."""
+    """Fly flight ``index`` of a run alone, with its history: a FlightResult. The same kernel, noise and
+    deployment decisions as in the run, so the same outcome."""
     draw = spec.draw(index)
-    scenario, rng = spec.scenario_name, None
-    if scenario not in BATCH_SCENARIOS:
-        rng = stage_rng(spec.seed, index)
-    elif draw.failed:  # a single stage's deployment was decided with the flight's other inputs
-        scenario = "parachute_failure"
-    atmosphere = flight_atmosphere(spec.forecast, spec.config.site.altitude, spec.wind_model, draw)
-    return fly(perturbed_config(spec.config, draw), atmosphere, scenario=scenario, rng=rng)
+    grid, wind = spec.wind(draw)
+    air = spec.air()
+    air = type(air)(air.thermo, np.column_stack([grid, wind]), air.site_altitude)
+    two_stage = spec.scenario_name == "two_stage"
+    failed = dict(zip(("upper", "booster"), draw.stage_failed)) if two_stage else draw.failed
+    return fly(spec.config, air, scenario=spec.scenario_name, values=draw.values, failed=failed)
 
 
-def _single(spec, index):
-    draw = spec.draw(index)
-    row = {name: math.nan for name in OUTCOME_FIELDS}
-    row.update(index=index, status=1, failed=float(draw.failed))
-    try:
-        result = rerun(spec, index)
-    except FlightError:
-        return row, draw
-    s = result.summary()
-    apogee = result.bodies[result.main].event("apogee")
-    row.update(status=0, failed=float(s["parachute_failed"]), landing_east_m=s["landing_east_m"],
-               landing_north_m=s["landing_north_m"], flight_time_s=s["flight_time_s"], apogee_m=s["apogee_m"],
-               apogee_east_m=float(apogee.position[0]), apogee_north_m=float(apogee.position[1]),
-               time_to_apogee_s=s["time_to_apogee_s"], tower_clear_speed_mps=s["tower_clear_speed_mps"])
-    return row, draw
-
-
-def run_chunk(spec, indices):
-    """Outcomes and sampled inputs of the flights ``indices``: dict of FIELDS -> (k,) arrays."""
+def run_chunk(spec, indices, should_stop=None, progress=None):
+    """Outcomes and sampled inputs of the flights ``indices``: dict of fields(spec) -> (k,) arrays,
+    the completed flights only when ``should_stop`` stopped it (then "cancelled" is True)."""
     indices = list(indices)
-    if spec.scenario_name in BATCH_SCENARIOS:
-        draws = [spec.draw(i) for i in indices]
-        out = fly_batch(spec.config, _forecast_atmosphere(spec), spec.forecast, spec.wind_model, draws,
-                        spec.scenario_name)
+    draws = [spec.draw(i) for i in indices]
+    program, configs, firsts = scenario_program(spec.config, spec.scenario_name)
+    flight = Flight.pack(configs, spec.air(), spec.config.tower)
+    winds = [spec.wind(d) for d in draws]
+    grid = winds[0][0]
+    if any(g.shape != grid.shape or np.any(g != grid) for g, _ in winds):
+        raise ValueError("the flights of a chunk must share one wind grid")
+    out, done = run_flights(spec.config, program, list(firsts.values()), flight, draws, grid,
+                            np.stack([w for _, w in winds]), should_stop, progress, POLL_S)
+    keep = done.astype(bool)
+    if not keep.all():
+        out, draws, indices = out[keep], [d for d, k in zip(draws, keep) if k], [i for i, k in zip(indices, keep) if k]
+    column = {name: k for k, name in enumerate(BODY_FIELDS)}
+    result = {"index": np.array(indices, dtype=float)}
+    for name in OUTCOME_FIELDS[1:]:
+        result[name] = out[:, 0, column[name]] if name in column else None
+    if spec.scenario_name == "two_stage":
+        result["failed"] = np.array([d.stage_failed[0] for d in draws], dtype=float)
+        result["booster_failed"] = np.array([d.stage_failed[1] for d in draws], dtype=float)
+        for name in BOOSTER_FIELDS:
+            if name != "booster_failed":
+                result[name] = out[:, 1, column[name.removeprefix("booster_")]]
     else:
-        rows, draws = zip(*(_single(spec, i) for i in indices))
-        out = {name: np.array([r[name] for r in rows], dtype=float) for name in OUTCOME_FIELDS}
+        result["failed"] = np.array([d.failed for d in draws], dtype=float)
     for name in PARAMETERS:
-        out[f"xi_{name}"] = np.array([d.values[name] for d in draws])
-    return out
+        result[f"xi_{name}"] = np.array([d.values[name] for d in draws])
+    result["cancelled"] = not keep.all()
+    return result
 
 
-def _chunks(n, size, workers):
-    """Equal chunks of at most ``size`` flights, as many as a multiple of ``workers``: a batch runs as
-    long as its slowest flight, so unequal chunks would leave a worker idle at the end."""
-    count = workers * math.ceil(n / (workers * max(1, size)))
-    bounds = [k * n // count for k in range(count + 1)]
-    return [range(a, b) for a, b in zip(bounds, bounds[1:]) if b > a]
+def _chunks(n, size):
+    """Ranges of at most ``size`` flights: a chunk is one call of the engine and one write to disk."""
+    size = max(1, size)
+    return [range(a, min(n, a + size)) for a in range(0, n, size)]
 
 
 SCHEDULER_TIMEOUT_S = 5.0
+POLL_S = 0.1
+"""How often a running chunk reports progress and is asked whether to stop."""
 
 
 class SchedulerError(ValueError):
@@ -130,34 +155,11 @@ class Cancelled(Exception):
     """The run was asked to stop."""
 
 
-_WORKER_SPEC = None
-"""The run a pool worker flies chunks of: sent once per worker, so a task is only a range of indices
-(tasks carrying the spec could fill the task pipe, and then terminating the pool hangs)."""
-
-
-def _run_chunk(chunk):
-    return run_chunk(_WORKER_SPEC, chunk)
-
-
-def _worker_init(spec):
-    """A worker keeps the run, ends on the pool's SIGTERM even when forked from a ROS node (whose
-    handlers it would inherit), leaves Ctrl-C to its parent, and dies with the process that started it
-    (Linux), so none outlives a killed node."""
-    global _WORKER_SPEC
-    _WORKER_SPEC = spec
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
-def _results(spec, chunks, workers, scheduler, should_stop=None):
-    """Chunk outcomes in chunk order, from wherever they were computed. With ``should_stop`` the
-    chunks run in worker processes, polled every 0.2 s: when it returns True the workers are
-    terminated at once and Cancelled is raised."""
+def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
+    """Chunk outcomes in chunk order, from wherever they were computed: on a Dask cluster, or here
+    with ``workers`` threads. Here ``progress(flights done in the chunk)`` is called every POLL_S,
+    and when ``should_stop()`` returns True the threads finish the flights they are in, the chunk's
+    completed flights are yielded and Cancelled is raised."""
     if scheduler is not None:
         from dask.distributed import Client
         try:
@@ -170,33 +172,13 @@ def _results(spec, chunks, workers, scheduler, should_stop=None):
             for future in futures:
                 yield future.result()
         return
-    if should_stop is None and (workers <= 1 or len(chunks) == 1):
-        for chunk in chunks:
-            yield run_chunk(spec, chunk)
-        return
-    # Forking a process that runs other threads (a ROS node's executor and DDS) copies locks they may
-    # hold, and a worker can hang before it starts; such a process starts its workers from a clean
-    # fork server instead.
-    method = "forkserver" if threading.active_count() > 1 else "fork"
-    context = multiprocessing.get_context(method)
-    if method == "forkserver":
-        context.set_forkserver_preload([__name__])
-    pool = context.Pool(max(1, min(workers, len(chunks))), initializer=_worker_init, initargs=(spec,))
-    try:
-        outcomes = pool.imap(_run_chunk, chunks)
-        for _ in chunks:
-            while True:
-                if should_stop is not None and should_stop():
-                    raise Cancelled
-                try:
-                    out = outcomes.next(timeout=0.2)
-                    break
-                except multiprocessing.TimeoutError:
-                    continue
-            yield out
-    finally:
-        pool.terminate()
-        pool.join()
+    import numba
+    numba.set_num_threads(max(1, min(workers, numba.config.NUMBA_NUM_THREADS)))
+    for chunk in chunks:
+        out = run_chunk(spec, chunk, should_stop, progress)
+        yield out
+        if out.get("cancelled"):
+            raise Cancelled
 
 
 @dataclass
@@ -209,34 +191,44 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
         on_chunk=None, should_stop=None):
     """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult.
 
-    ``on_chunk(completed, total)`` is called as chunks arrive. ``should_stop()`` is polled while they
-    are flown; when it returns True the workers are stopped within a fraction of a second and the
-    result holds the flights completed so far, with ``summary["cancelled"]`` True."""
+    ``on_chunk(completed, total)`` is called as flights complete (every POLL_S while a chunk is flown,
+    and as each arrives). ``should_stop()`` is polled as often; when it returns True each thread ends
+    the flight it is in and the result holds the flights completed so far, with
+    ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
+    flights/s and the time left, and leaves a final line."""
     out_dir = Path(out_dir)
     made = not out_dir.exists()
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "flights.csv"
     tmp = path.with_name(path.name + ".part")
     acc = LandingAccumulator(polygon, keep_out)
-    chunks = _chunks(spec.n, chunk_size, max(workers, 1))
+    chunks = _chunks(spec.n, chunk_size)
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=False)
+        bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=True, mininterval=0.2, file=sys.stderr)
+    failures = {}
+
+    def running(in_chunk):
+        if bar:
+            bar.update(acc.n + in_chunk - bar.n)
+        if on_chunk:
+            on_chunk(acc.n + in_chunk, spec.n)
     try:
         with open(tmp, "w", newline="") as fh:
             writer = csv.writer(fh)
-            writer.writerow(FIELDS)
+            columns_of_run = fields(spec)
+            writer.writerow(columns_of_run)
             cancelled = False
             try:
-                for out in _results(spec, chunks, workers, scheduler, should_stop):
+                for out in _results(spec, chunks, workers, scheduler, should_stop, running):
                     acc.add(out)
-                    columns = [out[name] for name in FIELDS]
+                    for code in out["status"][out["status"] != 0]:
+                        reason = STATUS_NAMES[int(code)]
+                        failures[reason] = failures.get(reason, 0) + 1
+                    columns = [out[name] for name in columns_of_run]
                     writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
-                    if bar:
-                        bar.update(len(out["index"]))
-                    if on_chunk:
-                        on_chunk(acc.n, spec.n)
+                    running(0)
             except Cancelled:
                 cancelled = True
         if bar:
@@ -258,7 +250,7 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
         fraction = {"1sigma": inside[0] / acc.n_landed, "2sigma": inside[1] / acc.n_landed}
     summary = acc.summary(fraction)
     summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), n_requested=spec.n,
-                   cancelled=cancelled)
+                   cancelled=cancelled, failure_reasons=failures)
     return MonteCarloResult(summary, path)
 
 

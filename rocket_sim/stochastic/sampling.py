@@ -11,14 +11,10 @@ rescales the same normals (common random numbers), which keeps sensitivity sweep
 of sampling noise between their runs.
 """
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.special import ndtr, ndtri
-
-from rocket_sim.core.atmosphere import Atmosphere, Profile
-from rocket_sim.core.rocket import MASS_COLUMNS
-from rocket_sim.core.tables import ColumnTable
 
 # name: (kind, default sigma, what it perturbs). "scale": xi ~ N(1, sigma^2) multiplies every value;
 # "offset": N(0, sigma^2) is added (zero-mean parameters). Defaults are the paper's Table 7.
@@ -78,6 +74,8 @@ class FlightDraw:
     failed: bool
     wind: dict = None
     profile_wind: tuple = None
+    stage_failed: tuple = (False, False)
+    """A two-stage flight's deployment failures: upper stage, booster."""
 
 
 DRAWS = ("truncated", "gaussian")
@@ -130,33 +128,6 @@ def sample_wind(seed, index, wind_model, noise=False):
     return wind_model.sample(wind_rng(seed, index), noise=noise)
 
 
-def perturbed_config(config, draw):
-    """The FlightConfig of one stochastic flight: every table of a parameter scaled by its xi."""
-    v = draw.values
-    return replace(config, rocket=perturbed_rocket(config.rocket, v),
-                   tower=replace(config.tower, elevation=config.tower.elevation + v["tower_elevation"],
-                                 azimuth=config.tower.azimuth + v["tower_azimuth"]),
-                   stages=None if config.stages is None else replace(
-                       config.stages, upper=perturbed_rocket(config.stages.upper, v),
-                       booster=perturbed_rocket(config.stages.booster, v)))
-
-
-def perturbed_rocket(rocket, v):
-    aero = rocket.aero
-    aero = replace(aero, c_a=aero.c_a.scaled(v["c_a"]), c_n=aero.c_n.scaled(v["c_n"]), x_cp=aero.x_cp.scaled(v["x_cp"]),
-                   c_r=aero.c_r.scaled(v["c_r"]),
-                   c_a_power_off=None if aero.c_a_power_off is None else aero.c_a_power_off.scaled(v["c_a"]))
-    mp = rocket.mass_properties
-    factors = {"mass": v["mass"], "x_cm": 1.0, "i_xx": v["mass"] * v["inertia"], "i_yy": v["mass"] * v["inertia"],
-               "i_zz": v["mass"] * v["inertia"], "c_da": v["mass"]}
-    mass = ColumnTable(mp.axis, {name: mp.column(name) * factors[name] for name in MASS_COLUMNS})
-    thrust = ColumnTable(rocket.thrust.axis, {"thrust": rocket.thrust.column("thrust") * v["thrust"]})
-    chutes = tuple(replace(c, c_d=c.c_d * v["c_d"]) for c in rocket.recovery.parachutes)
-    return replace(rocket, aero=aero, mass_properties=mass, thrust=thrust,
-                   geometry=replace(rocket.geometry, eta=rocket.geometry.eta + v["eta"]),
-                   recovery=replace(rocket.recovery, parachutes=chutes))
-
-
 def wind_grid(forecast, site_altitude, wind_model):
     """Altitudes (m MSL) on which stochastic winds are tabulated: the forecast's and the model's."""
     grids = [np.array([site_altitude])]
@@ -193,17 +164,3 @@ def stochastic_wind(forecast, site_altitude, wind_model, draw):
         return draw.profile_wind
     grid = wind_grid(forecast, site_altitude, wind_model)
     return grid, forecast_wind(forecast, grid) + difference_on_grid(draw, wind_model, grid, site_altitude)
-
-
-def flight_atmosphere(forecast, site_altitude, wind_model, draw):
-    """The Atmosphere of one stochastic flight: forecast plus its sampled difference profile."""
-    if forecast is None and draw.wind is None and draw.profile_wind is None:
-        return Atmosphere(site_altitude)
-    grid, wind = stochastic_wind(forecast, site_altitude, wind_model, draw)
-    thermo = {}
-    if forecast is not None and any(getattr(forecast, n) is not None for n in ("temperature", "pressure", "density")):
-        # The forecast's own atmosphere on the grid, so that beyond the forecast's range the flight
-        # keeps the deviation from the standard that the forecast atmosphere keeps.
-        values = Atmosphere(site_altitude, forecast).table.many(grid)[0]
-        thermo = {name: values[:, Atmosphere.COLUMNS.index(name)] for name in ("temperature", "pressure", "density")}
-    return Atmosphere(site_altitude, Profile(grid, wind[:, 0], wind[:, 1], wind[:, 2], source="stochastic", **thermo))

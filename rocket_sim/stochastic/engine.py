@@ -1,0 +1,134 @@
+"""Many flights at once: the flight program of rocket_sim.flight.program run for every flight of a
+chunk in parallel threads (numba prange), each flight with its own noise, wind and adaptive steps, so
+none waits for another. The kernel is the one a single flight runs; only the record is left out.
+"""
+import threading
+
+import numpy as np
+from numba import njit, prange
+
+from rocket_sim.core import quaternion as quat
+from rocket_sim.core.rocket_model import ETA, RAIL_X, RAIL_Y, RAIL_Z, XI_CA, kinematics, rebase, state
+from rocket_sim.flight import program as prog
+
+BODY_FIELDS = ("status", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m", "apogee_east_m",
+               "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
+"""One row per flight and body. status: rocket_sim.flight.program's S_* (0 landed; the others say why
+the flight failed)."""
+XI_ORDER = ("c_a", "c_n", "x_cp", "c_r", "mass", "inertia", "thrust")
+"""Columns of the xi array: the factors of the cfg slots XI_CA ... XI_THRUST, in that order."""
+LOG_ROWS = 64
+
+
+@njit(cache=True)
+def _outcome(out, status, t, y, log_e, log_t, log_y, n_log, cfg, floats, headers, steps):
+    out[0] = status
+    out[9] = steps
+    for k in range(min(n_log, log_e.size)):
+        if log_e[k] == prog.APOGEE:
+            out[4], out[5], out[6], out[7] = log_y[k, 2], log_y[k, 0], log_y[k, 1], log_t[k]
+        elif log_e[k] == prog.TOWER_CLEAR:
+            v, _ = kinematics(log_t[k], log_y[k], cfg, floats, headers)
+            out[8] = np.sqrt(np.sum(v * v))
+    if status == prog.S_LANDED:
+        out[1], out[2], out[3] = y[0], y[1], t
+
+
+@njit(cache=True)
+def _fly_body(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step, t_max,
+              max_altitude, max_steps, out):
+    no_t, no_y, no_p = np.zeros(0), np.zeros((0, 13)), np.zeros(0, dtype=np.int64)
+    log_e, log_p = np.zeros(LOG_ROWS, dtype=np.int64), np.zeros(LOG_ROWS, dtype=np.int64)
+    log_t, log_y = np.zeros(LOG_ROWS), np.zeros((LOG_ROWS, 13))
+    status, t, y, _, n_log, steps, _ = prog.run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind,
+                                                        failed, xi_cd, rtol, atol, max_step, t_max, max_altitude,
+                                                        max_steps, no_t, no_y, no_p, log_e, log_p, log_t, log_y)
+    cfg = cfgs[pi[first, prog.P_CFG]].copy()
+    cfg[prog.MODE] = prog.RAIL if pi[first, prog.P_MODE] == prog.RAIL else prog.FREE
+    _outcome(out, status, t, y, log_e, log_t, log_y, n_log, cfg, floats, headers, steps)
+    return status, t, y
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, eta, xi_cd, rails, failed, rtol, atol,
+             max_step, t_max, max_altitude, max_steps, out, done, stop):
+    """Fly N flights of one program: firsts (1,) for one body, (3,) for a two-stage flight (complete
+    rocket, upper stage, booster); cfgs (C, CFG_SIZE) nominal; per flight: winds (N, W, 3) on wind_z
+    (W,) m MSL, xi (N, 7) factors in XI_ORDER, eta (N,) cant offsets, xi_cd (N,), rails (N, 3) tower
+    directions, failed (N, 2) deployment failures (body 1 and 2). Outcomes go to out (N, bodies,
+    len(BODY_FIELDS)), NaN where a flight did not get there. done (N,) is set to 1 as each flight
+    ends (read by another thread for progress); once stop[0] is set, flights not yet begun are left."""
+    n = winds.shape[0]
+    for i in prange(n):
+        if stop[0]:
+            continue
+        mine = cfgs.copy()
+        for c in range(mine.shape[0]):
+            for k in range(xi.shape[1]):
+                mine[c, XI_CA + k] = xi[i, k]
+            mine[c, ETA] += eta[i]
+            mine[c, RAIL_X], mine[c, RAIL_Y], mine[c, RAIL_Z] = rails[i, 0], rails[i, 1], rails[i, 2]
+        wind = np.empty((wind_z.size, 4))
+        wind[:, 0] = wind_z
+        wind[:, 1:] = winds[i]
+        q = quat.from_vertical(rails[i, 0], rails[i, 1], rails[i, 2])
+        zero = np.zeros(3)
+        y0 = state(0.0, zero, q, zero, zero, mine[0], floats, headers)
+        status, t, y = _fly_body(pi, pf, firsts[0], 0.0, y0, mine, floats, headers, thermo, wind, failed[i, 0],
+                                 xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, 0])
+        if firsts.size == 1 or status != prog.S_HANDOFF:
+            done[i] = 1
+            continue
+        for body in range(2):
+            y_stage = rebase(t, y, mine[0], mine[1 + body], floats, headers)
+            # The upper stage's row keeps the complete rocket's tower clearance.
+            _fly_body(pi, pf, firsts[1 + body], t, y_stage, mine, floats, headers, thermo, wind, failed[i, body],
+                      xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, body])
+        done[i] = 1
+
+
+def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_stop=None, progress=None, poll_s=0.1):
+    """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,)) of ``draws`` (FlightDraw) flown with the
+    packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
+    engine runs in a thread of its own (it holds no GIL) while this one calls ``progress(done)`` every
+    ``poll_s`` and stops it when ``should_stop()`` is True."""
+    pi, pf = program.arrays()
+    n = len(draws)
+    two_stage = len(firsts) == 3
+    first = np.array([program.index(k) for k in firsts], dtype=np.int64)
+    values = [d.values for d in draws]
+    xi = np.array([[v[name] for name in XI_ORDER] for v in values]).reshape(n, len(XI_ORDER))
+    eta = np.array([v["eta"] for v in values])
+    xi_cd = np.array([v["c_d"] for v in values])
+    tower = config.tower
+    elevation = tower.elevation + np.array([v["tower_elevation"] for v in values])
+    azimuth = tower.azimuth + np.array([v["tower_azimuth"] for v in values])
+    rails = np.stack([np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation)], 1)
+    failed = np.array([d.stage_failed if two_stage else (d.failed, False) for d in draws], dtype=np.bool_).reshape(n, 2)
+    out = np.full((n, 2 if two_stage else 1, len(BODY_FIELDS)), np.nan)
+    integ = config.integration
+    done, stop = np.zeros(n, dtype=np.uint8), np.zeros(1, dtype=np.uint8)
+    args = (pi, pf, first, flight.cfgs, flight.floats, flight.headers, flight.air.thermo, np.asarray(wind_z, float),
+            np.ascontiguousarray(winds, dtype=float), xi, eta, xi_cd, rails, failed, integ.rtol, integ.atol,
+            integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, out, done, stop)
+    if should_stop is None and progress is None:
+        fly_many(*args)
+        return out, done
+    errors = []
+
+    def work():
+        try:
+            fly_many(*args)
+        except BaseException as exc:  # noqa: BLE001  handed to the caller's thread
+            errors.append(exc)
+    thread = threading.Thread(target=work, name="monte-carlo-engine", daemon=True)
+    thread.start()
+    while thread.is_alive():
+        thread.join(poll_s)
+        if progress is not None:
+            progress(int(done.sum()))
+        if should_stop is not None and not stop[0] and should_stop():
+            stop[0] = 1
+    if errors:
+        raise errors[0]
+    return out, done
