@@ -33,7 +33,9 @@ def _kernel_cache():
     digest = hashlib.sha256(numba.__version__.encode())
     for part in ("core", "flight", "stochastic"):
         for path in sorted((here / part).glob("*.py")):
-            digest.update(path.read_bytes())
+            source = path.read_bytes()
+            if b"numba" in source:
+                digest.update(source)
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "rocket_sim")
     numba.config.CACHE_DIR = os.path.join(base, f"kernels-{digest.hexdigest()[:16]}")

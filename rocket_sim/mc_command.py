@@ -128,6 +128,38 @@ def _check_rerun_inputs(inputs, out):
                                          "options to compare the same flight")
 
 
+def landing_layers(summary, flights_csv):
+    """The landing layers of a run for plots and maps: the main body's landings by outcome (nominal,
+    parachute failed) when it has both, else as one; a two-stage run's booster as another layer.
+    Dicts of name, points (n, 2), mean and cov (None without statistics)."""
+    def stats(s):
+        if "landing_cov" not in s:
+            return None, None
+        return np.array([s["landing_mean_east_m"], s["landing_mean_north_m"]]), np.array(s["landing_cov"])
+
+    rows = list(mc.iter_landings(flights_csv, columns=("landing_east_m", "landing_north_m", "failed")))
+    landed = np.vstack(rows) if rows else np.zeros((0, 3))
+    layers = []
+    outcomes = summary.get("by_outcome", {})
+    if outcomes:
+        for name, chute_failed in (("nominal", False), ("parachute_failed", True)):
+            if name in outcomes:
+                mean, cov = stats(outcomes[name])
+                layers.append({"name": name.replace("_", " "), "points": landed[(landed[:, 2] > 0) == chute_failed, :2],
+                               "mean": mean, "cov": cov})
+    else:
+        mean, cov = stats(summary)
+        layers.append({"name": "upper stage" if "booster" in summary else "landings", "points": landed[:, :2],
+                       "mean": mean, "cov": cov})
+    if "booster" in summary:
+        rows = list(mc.iter_landings(flights_csv, columns=("booster_landing_east_m", "booster_landing_north_m"),
+                                     status="booster_status"))
+        mean, cov = stats(summary["booster"])
+        layers.append({"name": "booster", "points": np.vstack(rows) if rows else np.zeros((0, 2)), "mean": mean,
+                       "cov": cov})
+    return layers
+
+
 def _outputs(spec, result, out):
     """Plots, GeoJSON and KML of a run: (paths written, (k, 3) apogee points of the landed flights)."""
     from rocket_sim.io.geo import write_geojson, write_kml
@@ -138,20 +170,21 @@ def _outputs(spec, result, out):
         return paths, None
     mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
     cov = np.array(summary["landing_cov"])
-    landed = np.vstack(list(mc.iter_landings(result.flights_csv, columns=(
-        "landing_east_m", "landing_north_m", "apogee_east_m", "apogee_north_m", "apogee_m", "failed"))))
-    points = landed[:, :2]
+    apogees = np.vstack(list(mc.iter_landings(result.flights_csv, columns=("apogee_east_m", "apogee_north_m",
+                                                                           "apogee_m"))))
+    layers = landing_layers(summary, result.flights_csv)
     title = f"{spec.config.rocket.name}: {summary['n_landed']} flights, seed {spec.seed}"
-    paths.append(plot_landing(points, mean, cov, out / "landing.png", title, chute_failed=landed[:, 5] > 0))
-    paths.append(plot_apogees([(title, landed[:, 2:5])], out / "apogee.png", max_points=1000))
+    paths.append(plot_landing(layers, out / "landing.png", title,
+                              pooled=(mean, cov) if summary.get("by_outcome") else None))
+    paths.append(plot_apogees([(title, apogees)], out / "apogee.png", max_points=1000))
     try:
         nominal = fly(spec.config, spec.forecast_atmosphere(), scenario=spec.scenario)
         paths.append(plot_mean_path(nominal, mean, cov, out / "mean_path.png"))
     except Exception as exc:  # a nominal flight that fails must not lose the run's outputs
         print(f"rocket-sim: warning: nominal flight for the path plot failed ({exc})", file=sys.stderr)
-    paths.append(write_geojson(out / "landing.geojson", points, mean, cov, spec.config.site))
-    paths.append(write_kml(out / "landing.kml", points, mean, cov, spec.config.site))
-    return paths, landed[:, 2:5]
+    paths.append(write_geojson(out / "landing.geojson", layers, spec.config.site))
+    paths.append(write_kml(out / "landing.kml", layers, spec.config.site))
+    return paths, apogees
 
 
 def montecarlo(args):
@@ -201,10 +234,15 @@ def montecarlo(args):
     return 0
 
 
-def format_mc_summary(s, value=None, name=None):
-    head = f"Monte Carlo, {s['scenario']}, seed {s['seed']}" + (f", σ({name}) = {value:g}" if name else "")
+def format_mc_summary(s, value=None, name=None, body=None):
+    head = f"Monte Carlo, {s.get('scenario', '')}, seed {s.get('seed', '')}" + (f", σ({name}) = {value:g}" if name else "")
+    if body:
+        head = f"  {body}:"
     lines = [head, f"  flights {s['n']}, landed {s['n_landed']}, failed {s['n_failed']}, "
                    f"parachute failures {s['n_parachute_failures']}"]
+    if s.get("failure_reasons"):
+        lines.append("  failed because: " + ", ".join(f"{reason.replace('_', ' ')} {count}"
+                                                      for reason, count in sorted(s["failure_reasons"].items())))
     if "landing_cov" in s:
         e1, e2 = s["ellipse_1sigma"], s["ellipse_2sigma"]
         emp = s.get("ellipse_content_empirical", {})
@@ -231,6 +269,8 @@ def format_mc_summary(s, value=None, name=None):
                 if a["outcome_unknown"]:
                     lines.append(f"  {'':<31} {a['lower']:.4f}-{a['upper']:.4f} of all {a['n']} flights "
                                  f"({a['outcome_unknown']} failed: outcome unknown)")
+    if "booster" in s:
+        lines.append(format_mc_summary(s["booster"], body="booster"))
     return "\n".join(lines)
 
 

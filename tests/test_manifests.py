@@ -11,7 +11,8 @@ ROOT = Path(__file__).resolve().parent.parent
 LIBRARIES = {
     "numpy": ("python3-numpy", "numpy"), "scipy": ("python3-scipy", "scipy"), "yaml": ("python3-yaml", "pyyaml"),
     "matplotlib": ("python3-matplotlib", "matplotlib"), "pymap3d": ("python3-pymap3d", "pymap3d"),
-    "tqdm": ("python3-tqdm", "tqdm"), "numba": ("python3-numba", "numba"), "mcap": ("python3-mcap", "mcap"), "rosbags": ("python3-rosbags-pip", "rosbags"),
+    "tqdm": ("python3-tqdm", "tqdm"), "numba": ("python3-numba", "numba"), "mcap": ("python3-mcap", "mcap"),
+    "rosbags": ("python3-rosbags-pip", "rosbags"),
     # No rosdep key: installed with pip, as the README says.
     "fluids": (None, "fluids"),
     # Optional (rocket-sim montecarlo --scheduler), an extra of setup.py.

@@ -111,11 +111,47 @@ def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
     np.testing.assert_allclose(on_dask["landing_east_m"], local["landing_east_m"], atol=1e-4)
 
 
-def test_two_stage_runs_flight_by_flight(tmp_path):
-    config = mc.with_tolerance(load_rocket(ROOT / "launch_configs" / "rockets" / "two_stage_example.yaml"), 1e-4)
-    spec = mc.MonteCarloSpec(config, 3, 2, parse_sigmas([]), None, None)
-    summary = mc.run(spec, tmp_path, workers=1).summary
-    assert summary["n"] == 3 and summary["n_failed"] == 0 and summary["scenario"] == "two_stage"
+def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):
+    # Every body that lands has its statistics; each flight's two bodies are the ones it flies alone.
+    config = mc.with_tolerance(load_rocket(ROOT / "launch_configs" / "rockets" / "two_stage_example.yaml"), 1e-5)
+    spec = mc.MonteCarloSpec(config, 6, 2, parse_sigmas([]), None, None)
+    result = mc.run(spec, tmp_path, workers=2)
+    summary, rows = result.summary, read(result.flights_csv)
+    assert summary["n"] == 6 and summary["n_failed"] == 0 and summary["scenario"] == "two_stage"
+    assert summary["booster"]["n_landed"] == 6
+    assert summary["booster"]["apogee_mean_m"] < summary["apogee_mean_m"]  # the upper stage climbs on
+    for index in (0, 5):
+        alone = mc.rerun(spec, index)
+        row = rows[rows["index"] == index][0]
+        for body, prefix in (("upper", ""), ("booster", "booster_")):
+            s = alone.summary(body)
+            assert row[prefix + "landing_east_m"] == pytest.approx(s["landing_east_m"], abs=1e-6)
+            assert row[prefix + "landing_north_m"] == pytest.approx(s["landing_north_m"], abs=1e-6)
+    from rocket_sim.mc_command import landing_layers
+    layers = landing_layers(summary, result.flights_csv)
+    assert [layer["name"] for layer in layers] == ["upper stage", "booster"]
+    assert all(len(layer["points"]) == 6 and layer["cov"] is not None for layer in layers)
+
+
+def test_every_failed_flight_is_counted_with_its_reason(spec, tmp_path):
+    # A step budget no flight can keep: each is stopped, counted, and said why.
+    budget = replace(spec.config, integration=replace(spec.config.integration, max_steps=100))
+    result = mc.run(replace(spec, config=budget, n=5), tmp_path, workers=2)
+    assert result.summary["n_failed"] == 5 and result.summary["failure_reasons"] == {"step_budget": 5}
+    assert np.all(read(result.flights_csv)["steps"] == 100)
+
+
+def test_an_unstable_rocket_fails_with_a_reason_instead_of_running_on():
+    # C_N of the wrong sign: in a crosswind the rocket tumbles and spins up without bound.
+    from rocket_sim.core.atmosphere import Atmosphere
+    from rocket_sim.flight.blocks import FlightError
+    from rocket_sim.flight.scenarios import fly
+    from rocket_sim.io.profile import default_forecast_path, load_forecast
+    config = load_rocket(default_rocket_path())
+    aero = config.rocket.aero
+    unstable = replace(config, rocket=replace(config.rocket, aero=replace(aero, c_n=aero.c_n.scaled(-1.0))))
+    with pytest.raises(FlightError, match="underflow|max_steps"):
+        fly(unstable, Atmosphere(config.site.altitude, load_forecast(default_forecast_path(), config.site)))
 
 
 def test_failed_flights_are_counted_not_dropped(spec, tmp_path):
@@ -298,7 +334,7 @@ def test_scale_coefficients_stay_positive_with_the_truncated_normal_of_closed_fo
     assert max(abs(a - b) for a, b in c_a) < 1e-4
 
 
-def test_a_mixture_of_outcomes_gets_statistics_per_outcome():
+def test_a_mixture_of_outcomes_gets_statistics_per_outcome(tmp_path):
     from rocket_sim.stochastic.statistics import LandingAccumulator
     rng = np.random.default_rng(3)
     nominal = rng.normal([500.0, 300.0], 30.0, (300, 2))
@@ -315,6 +351,18 @@ def test_a_mixture_of_outcomes_gets_statistics_per_outcome():
     assert by["parachute_failed"]["ellipse_1sigma"][0] == pytest.approx(10.0, rel=0.2)
     # The pooled ellipse is stretched between the clusters; each outcome's is its own cluster's.
     assert s["ellipse_1sigma"][0] > 5 * by["nominal"]["ellipse_1sigma"][0]
+    # Maps and plots get a layer per outcome, with that outcome's ellipses.
+    from rocket_sim.core.rocket import LaunchSite
+    from rocket_sim.io.geo import write_geojson
+    from rocket_sim.mc_command import landing_layers
+    csv_path = tmp_path / "flights.csv"
+    rows = np.column_stack([np.zeros(400), np.r_[np.zeros(300), np.ones(100)], points])
+    np.savetxt(csv_path, rows, delimiter=",", header="status,failed,landing_east_m,landing_north_m", comments="")
+    layers = landing_layers(s, csv_path)
+    assert [(layer["name"], len(layer["points"])) for layer in layers] == [("nominal", 300), ("parachute failed", 100)]
+    geo = json.loads(write_geojson(tmp_path / "l.geojson", layers, LaunchSite(45.0, 7.0, 300.0)).read_text())
+    names = [f["properties"]["name"] for f in geo["features"]]
+    assert "parachute failed: 2 sigma landing ellipse" in names and "nominal: 1 sigma landing ellipse" in names
 
 
 @pytest.mark.parametrize("weather", ["still air", "embedded forecast"])

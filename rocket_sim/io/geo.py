@@ -15,29 +15,36 @@ def to_geodetic(east, north, site):
     return np.asarray(lat), np.asarray(lon)
 
 
-def _features(points, mean, cov, site):
+def _features(layers, site):
+    """Features of landing layers: dicts with name, points (n, 2) east/north m, and mean, cov (None
+    for points alone)."""
     features = []
-    for k in (1.0, 2.0):
-        outline = ellipse_outline(mean, cov, k)
-        lat, lon = to_geodetic(outline[:, 0], outline[:, 1], site)
-        features.append({"type": "Feature", "properties": {"name": f"{k:.0f} sigma landing ellipse"},
-                         "geometry": {"type": "Polygon", "coordinates": [[[float(a), float(b)] for a, b in zip(lon, lat)]]}})
-    lat, lon = to_geodetic(points[:, 0], points[:, 1], site)
-    features.append({"type": "Feature", "properties": {"name": "landing points"},
-                     "geometry": {"type": "MultiPoint", "coordinates": [[float(a), float(b)] for a, b in zip(lon, lat)]}})
+    for layer in layers:
+        name = layer["name"]
+        if layer.get("cov") is not None:
+            for k in (1.0, 2.0):
+                outline = ellipse_outline(layer["mean"], layer["cov"], k)
+                lat, lon = to_geodetic(outline[:, 0], outline[:, 1], site)
+                ring = [[float(a), float(b)] for a, b in zip(lon, lat)]
+                features.append({"type": "Feature", "properties": {"name": f"{name}: {k:.0f} sigma landing ellipse"},
+                                 "geometry": {"type": "Polygon", "coordinates": [ring]}})
+        points = np.asarray(layer["points"], float).reshape(-1, 2)
+        lat, lon = to_geodetic(points[:, 0], points[:, 1], site)
+        features.append({"type": "Feature", "properties": {"name": f"{name}: landing points"},
+                         "geometry": {"type": "MultiPoint", "coordinates": [[float(a), float(b)] for a, b in zip(lon, lat)]}})
     lat, lon = to_geodetic([0.0], [0.0], site)
     features.append({"type": "Feature", "properties": {"name": "launch site"},
                      "geometry": {"type": "Point", "coordinates": [float(lon[0]), float(lat[0])]}})
     return features
 
 
-def write_geojson(path, points, mean, cov, site):
-    return write_text(path, json.dumps({"type": "FeatureCollection", "features": _features(points, mean, cov, site)}))
+def write_geojson(path, layers, site):
+    return write_text(path, json.dumps({"type": "FeatureCollection", "features": _features(layers, site)}))
 
 
-def write_kml(path, points, mean, cov, site):
+def write_kml(path, layers, site):
     placemarks = []
-    for feature in _features(points, mean, cov, site):
+    for feature in _features(layers, site):
         geom, name = feature["geometry"], feature["properties"]["name"]
         if geom["type"] == "Polygon":
             coords = " ".join(f"{lon:.7f},{lat:.7f},0" for lon, lat in geom["coordinates"][0])

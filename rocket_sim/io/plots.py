@@ -143,25 +143,30 @@ def _ellipses(ax, mean, cov, label="", color="C1"):
         ax.plot(outline[:, 0], outline[:, 1], style, color=color, label=f"{label}{k:.0f}σ ellipse")
 
 
-def plot_landing(points, mean, cov, path, title="", max_points=5000, chute_failed=None):
-    """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16); with
-    ``chute_failed`` ((n,) bool) the flights whose parachutes failed are drawn in their own colour."""
+def plot_landing(layers, path, title="", max_points=5000, pooled=None):
+    """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16), one colour
+    per layer (an outcome, a body): dicts with name, points (n, 2), and mean and cov (None: points
+    only). ``pooled`` = (mean, cov) of all the main body's landings, drawn in grey, when it has more
+    than one outcome."""
     fig, ax = plt.subplots(figsize=(7, 7))
-    step = max(1, len(points) // max_points)
-    failed = np.zeros(len(points), bool) if chute_failed is None else np.asarray(chute_failed, bool)
-    for rows, label, colour in ((~failed, "nominal", "tab:blue"), (failed, "parachute failed", "tab:red")):
-        if rows.any():
-            shown = points[rows][::step]
-            ax.scatter(shown[:, 0], shown[:, 1], s=4, alpha=0.5, color=colour,
-                       label=f"landing points, {label} ({int(rows.sum())})")
-    _ellipses(ax, mean, cov)
+    total = sum(len(layer["points"]) for layer in layers)
+    step = max(1, total // max_points)
+    for k, layer in enumerate(layers):
+        colour = f"C{k}"
+        shown = np.asarray(layer["points"])[::step]
+        ax.scatter(shown[:, 0], shown[:, 1], s=4, alpha=0.5, color=colour,
+                   label=f"{layer['name']} ({len(layer['points'])} landings)")
+        if layer.get("cov") is not None:
+            _ellipses(ax, layer["mean"], layer["cov"], label=f"{layer['name']}: ", color=colour)
+            ax.plot([layer["mean"][0]], [layer["mean"][1]], "+", color=colour, ms=12)
+    if pooled is not None:
+        _ellipses(ax, pooled[0], pooled[1], label="all landings: ", color="0.5")
     ax.plot([0], [0], "kx", ms=10, label="launch pad")
-    ax.plot([mean[0]], [mean[1]], "r+", ms=12, label="mean landing point")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     ax.set_title(title)
     return _save(fig, path)
 

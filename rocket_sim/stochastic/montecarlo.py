@@ -20,7 +20,7 @@ from rocket_sim.flight.program import STATUS_NAMES
 from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
 from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
 from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, stage_rng, stochastic_wind
-from rocket_sim.stochastic.statistics import LandingAccumulator, mahalanobis_squared
+from rocket_sim.stochastic.statistics import ADDED, LandingAccumulator, mahalanobis_squared
 
 OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
                   "apogee_east_m", "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
@@ -202,12 +202,15 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     path = out_dir / "flights.csv"
     tmp = path.with_name(path.name + ".part")
     acc = LandingAccumulator(polygon, keep_out)
+    # Every body that lands has its statistics: a two-stage run's booster beside its upper stage.
+    prefixes = ("", "booster_") if spec.scenario_name == "two_stage" else ("",)
+    accumulators = {prefix: acc if not prefix else LandingAccumulator(polygon, keep_out) for prefix in prefixes}
+    failures = {prefix: {} for prefix in prefixes}
     chunks = _chunks(spec.n, chunk_size)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=True, mininterval=0.2, file=sys.stderr)
-    failures = {}
 
     def running(in_chunk):
         if bar:
@@ -222,10 +225,12 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
             cancelled = False
             try:
                 for out in _results(spec, chunks, workers, scheduler, should_stop, running):
-                    acc.add(out)
-                    for code in out["status"][out["status"] != 0]:
-                        reason = STATUS_NAMES[int(code)]
-                        failures[reason] = failures.get(reason, 0) + 1
+                    for prefix, body in accumulators.items():
+                        body.add({key: out[prefix + key] for key in ADDED})
+                        status = out[prefix + "status"]
+                        for code in status[status != 0]:
+                            reason = STATUS_NAMES[int(code)] if np.isfinite(code) else "not flown (its stage failed)"
+                            failures[prefix][reason] = failures[prefix].get(reason, 0) + 1
                     columns = [out[name] for name in columns_of_run]
                     writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
                     running(0)
@@ -240,27 +245,36 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
             out_dir.rmdir()
         raise
     tmp.replace(path)
-    fraction = None
-    if acc.n_landed >= 3:
-        mean, cov = acc.mean_cov()
-        inside = np.zeros(2)
-        for points in iter_landings(path):
-            d2 = mahalanobis_squared(points, mean, cov)
-            inside += [(d2 <= 1.0).sum(), (d2 <= 4.0).sum()]
-        fraction = {"1sigma": inside[0] / acc.n_landed, "2sigma": inside[1] / acc.n_landed}
-    summary = acc.summary(fraction)
+    summary = None
+    for prefix, body in accumulators.items():
+        fraction = None
+        if body.n_landed >= 3:
+            mean, cov = body.mean_cov()
+            inside = np.zeros(2)
+            for points in iter_landings(path, columns=(prefix + "landing_east_m", prefix + "landing_north_m"),
+                                        status=prefix + "status"):
+                d2 = mahalanobis_squared(points, mean, cov)
+                inside += [(d2 <= 1.0).sum(), (d2 <= 4.0).sum()]
+            fraction = {"1sigma": inside[0] / body.n_landed, "2sigma": inside[1] / body.n_landed}
+        stats = body.summary(fraction)
+        stats["failure_reasons"] = failures[prefix]
+        if summary is None:
+            summary = stats
+        else:
+            summary[prefix.rstrip("_")] = stats
     summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), n_requested=spec.n,
-                   cancelled=cancelled, failure_reasons=failures)
+                   cancelled=cancelled)
     return MonteCarloResult(summary, path)
 
 
-def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True):
-    """(k, len(columns)) arrays of the landed flights of a flights.csv, ``chunk`` rows at a time."""
+def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True, status="status"):
+    """(k, len(columns)) arrays of the landed flights of a flights.csv (those whose ``status`` column
+    is 0), ``chunk`` rows at a time."""
     with open(path, newline="") as fh:
         reader = csv.reader(fh)
         header = next(reader)
         cols = [header.index(c) for c in columns]
-        status = header.index("status")
+        status = header.index(status)
         block = []
         for row in reader:
             if landed_only and float(row[status]) != 0:
