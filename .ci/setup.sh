@@ -10,3 +10,5 @@ fi
 .venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 bash .ci/build_interfaces.sh
 .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+# Compile the flight kernels once (numba caches them; about a minute the first time, a second after).
+.venv/bin/rocket-sim bench --compile

@@ -76,6 +76,22 @@ def _start_up(code, cache_dir):
     return time.perf_counter() - t0
 
 
+def compile_kernels():
+    """Compile (or load from numba's cache) every kernel a user meets: a single flight, and the Monte
+    Carlo engine for one body and for two stages; prints how long it took."""
+    from rocket_sim.stochastic import montecarlo as mc
+    from rocket_sim.stochastic.sampling import parse_sigmas
+    t0 = time.perf_counter()
+    config = load_rocket(default_rocket_path())
+    fly(config)
+    two_stage = load_rocket(default_rocket_path().parent / "two_stage_example.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        for c in (config, two_stage):
+            mc.run(mc.MonteCarloSpec(mc.with_tolerance(c, mc.MC_TOLERANCE), 4, 1, parse_sigmas([])), tmp)
+    print(f"flight kernels compiled or loaded from the cache in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
 def run(repeats=20):
     config = load_rocket(default_rocket_path())
     print(_machine())

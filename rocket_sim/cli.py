@@ -132,6 +132,8 @@ def _validate(args):
 
 def _bench(args):
     from rocket_sim import benchmark
+    if args.compile:
+        return benchmark.compile_kernels()
     if args.montecarlo:
         return benchmark.run_montecarlo(args.montecarlo, args.workers, args.rtol)
     if args.ros:
@@ -180,6 +182,7 @@ def build_parser():
     p.add_argument("--ros", action="store_true", help="instead: bag export speed, messages lost at 10x, 20x, 50x "
                                                        "and as fast as possible, flight_sim jitter (6 min)")
     p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
+    p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)

@@ -2,8 +2,9 @@
 chunk in parallel threads (numba prange), each flight with its own noise, wind and adaptive steps, so
 none waits for another. The kernel is the one a single flight runs; only the record is left out.
 """
-import threading
+import time
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -51,17 +52,14 @@ def _fly_body(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed
 
 @njit(cache=True, parallel=True, nogil=True)
 def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, eta, xi_cd, rails, failed, rtol, atol,
-             max_step, t_max, max_altitude, max_steps, out, done, stop):
+             max_step, t_max, max_altitude, max_steps, out):
     """Fly N flights of one program: firsts (1,) for one body, (3,) for a two-stage flight (complete
     rocket, upper stage, booster); cfgs (C, CFG_SIZE) nominal; per flight: winds (N, W, 3) on wind_z
     (W,) m MSL, xi (N, 7) factors in XI_ORDER, eta (N,) cant offsets, xi_cd (N,), rails (N, 3) tower
     directions, failed (N, 2) deployment failures (body 1 and 2). Outcomes go to out (N, bodies,
-    len(BODY_FIELDS)), NaN where a flight did not get there. done (N,) is set to 1 as each flight
-    ends (read by another thread for progress); once stop[0] is set, flights not yet begun are left."""
+    len(BODY_FIELDS)), NaN where a flight did not get there."""
     n = winds.shape[0]
     for i in prange(n):
-        if stop[0]:
-            continue
         mine = cfgs.copy()
         for c in range(mine.shape[0]):
             for k in range(xi.shape[1]):
@@ -77,21 +75,23 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
         status, t, y = _fly_body(pi, pf, firsts[0], 0.0, y0, mine, floats, headers, thermo, wind, failed[i, 0],
                                  xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, 0])
         if firsts.size == 1 or status != prog.S_HANDOFF:
-            done[i] = 1
             continue
         for body in range(2):
             y_stage = rebase(t, y, mine[0], mine[1 + body], floats, headers)
             # The upper stage's row keeps the complete rocket's tower clearance.
             _fly_body(pi, pf, firsts[1 + body], t, y_stage, mine, floats, headers, thermo, wind, failed[i, body],
                       xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, body])
-        done[i] = 1
 
 
-def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_stop=None, progress=None, poll_s=0.1):
-    """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,)) of ``draws`` (FlightDraw) flown with the
+SLICE_S = 0.2
+"""Wall time a slice of flights is sized to: between slices progress is reported and a stop obeyed."""
+
+
+def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_stop=None, progress=None):
+    """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
     packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
-    engine runs in a thread of its own (it holds no GIL) while this one calls ``progress(done)`` every
-    ``poll_s`` and stops it when ``should_stop()`` is True."""
+    flights go to the engine in slices of about SLICE_S of work (it holds no GIL meanwhile); after
+    each, ``progress(flights done)`` is called and, when ``should_stop()`` is True, the rest is left."""
     pi, pf = program.arrays()
     n = len(draws)
     two_stage = len(firsts) == 3
@@ -106,29 +106,27 @@ def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_st
     rails = np.stack([np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation)], 1)
     failed = np.array([d.stage_failed if two_stage else (d.failed, False) for d in draws], dtype=np.bool_).reshape(n, 2)
     out = np.full((n, 2 if two_stage else 1, len(BODY_FIELDS)), np.nan)
+    winds = np.ascontiguousarray(winds, dtype=float)
+    wind_z = np.asarray(wind_z, float)
     integ = config.integration
-    done, stop = np.zeros(n, dtype=np.uint8), np.zeros(1, dtype=np.uint8)
-    args = (pi, pf, first, flight.cfgs, flight.floats, flight.headers, flight.air.thermo, np.asarray(wind_z, float),
-            np.ascontiguousarray(winds, dtype=float), xi, eta, xi_cd, rails, failed, integ.rtol, integ.atol,
-            integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, out, done, stop)
-    if should_stop is None and progress is None:
-        fly_many(*args)
-        return out, done
-    errors = []
-
-    def work():
-        try:
-            fly_many(*args)
-        except BaseException as exc:  # noqa: BLE001  handed to the caller's thread
-            errors.append(exc)
-    thread = threading.Thread(target=work, name="monte-carlo-engine", daemon=True)
-    thread.start()
-    while thread.is_alive():
-        thread.join(poll_s)
+    done = np.zeros(n, dtype=bool)
+    # Flights take from a few hundred to thousands of steps: threads take them a few at a time, so
+    # none idles while another finishes a long one.
+    numba.set_parallel_chunksize(2)
+    start, size = 0, 8 * numba.get_num_threads()
+    while start < n:
+        if should_stop is not None and should_stop():
+            break
+        end = min(n, start + size)
+        t0 = time.perf_counter()
+        fly_many(pi, pf, first, flight.cfgs, flight.floats, flight.headers, flight.air.thermo, wind_z, winds[start:end],
+                 xi[start:end], eta[start:end], xi_cd[start:end], rails[start:end], failed[start:end], integ.rtol,
+                 integ.atol, integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, out[start:end])
+        done[start:end] = True
+        elapsed = time.perf_counter() - t0
         if progress is not None:
-            progress(int(done.sum()))
-        if should_stop is not None and not stop[0] and should_stop():
-            stop[0] = 1
-    if errors:
-        raise errors[0]
+            progress(end)
+        start = end
+        size = max(1, min(4 * size, int(size * SLICE_S / max(elapsed, 1e-6))))
+    numba.set_parallel_chunksize(0)
     return out, done

@@ -114,7 +114,7 @@ def run_chunk(spec, indices, should_stop=None, progress=None):
     if any(g.shape != grid.shape or np.any(g != grid) for g, _ in winds):
         raise ValueError("the flights of a chunk must share one wind grid")
     out, done = run_flights(spec.config, program, list(firsts.values()), flight, draws, grid,
-                            np.stack([w for _, w in winds]), should_stop, progress, POLL_S)
+                            np.stack([w for _, w in winds]), should_stop, progress)
     keep = done.astype(bool)
     if not keep.all():
         out, draws, indices = out[keep], [d for d, k in zip(draws, keep) if k], [i for i, k in zip(indices, keep) if k]
@@ -143,8 +143,6 @@ def _chunks(n, size):
 
 
 SCHEDULER_TIMEOUT_S = 5.0
-POLL_S = 0.1
-"""How often a running chunk reports progress and is asked whether to stop."""
 
 
 class SchedulerError(ValueError):
@@ -157,9 +155,9 @@ class Cancelled(Exception):
 
 def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
     """Chunk outcomes in chunk order, from wherever they were computed: on a Dask cluster, or here
-    with ``workers`` threads. Here ``progress(flights done in the chunk)`` is called every POLL_S,
-    and when ``should_stop()`` returns True the threads finish the flights they are in, the chunk's
-    completed flights are yielded and Cancelled is raised."""
+    with ``workers`` threads. Here ``progress(flights done in the chunk)`` is called every fraction of
+    a second (rocket_sim.stochastic.engine.SLICE_S), and when ``should_stop()`` returns True the slice
+    in flight is finished, the chunk's completed flights are yielded and Cancelled is raised."""
     if scheduler is not None:
         from dask.distributed import Client
         try:
@@ -177,7 +175,7 @@ def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
     for chunk in chunks:
         out = run_chunk(spec, chunk, should_stop, progress)
         yield out
-        if out.get("cancelled"):
+        if out.get("cancelled") or (should_stop is not None and should_stop()):
             raise Cancelled
 
 
@@ -191,9 +189,9 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
         on_chunk=None, should_stop=None):
     """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult.
 
-    ``on_chunk(completed, total)`` is called as flights complete (every POLL_S while a chunk is flown,
-    and as each arrives). ``should_stop()`` is polled as often; when it returns True each thread ends
-    the flight it is in and the result holds the flights completed so far, with
+    ``on_chunk(completed, total)`` is called as flights complete (every fraction of a second).
+    ``should_stop()`` is polled as often; when it returns True the flights under way are finished and
+    the result holds the flights completed so far, with
     ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
     flights/s and the time left, and leaves a final line."""
     out_dir = Path(out_dir)
