@@ -96,7 +96,7 @@ def run(repeats=20):
     config = load_rocket(default_rocket_path())
     print(_machine())
     still = Atmosphere(config.site.altitude)
-    forecast = Atmosphere(config.site.altitude, load_forecast(default_forecast_path()))
+    forecast = Atmosphere(config.site.altitude, load_forecast(default_forecast_path(), config.site))
     print(f"rocket: {config.rocket.name} ({default_rocket_path().name}), simple flight, "
           f"rtol {config.integration.rtol:g}, atol {config.integration.atol:g}")
     for label, atmosphere in (("still air", still), ("embedded forecast", forecast)):
@@ -104,10 +104,10 @@ def run(repeats=20):
         kernel()
         times, (status, _, _, _, _, steps, nfev) = _time(kernel, repeats)
         full, result = _time(lambda a=atmosphere: fly(config, a), max(3, repeats // 4))
-        outputs, _ = _time(lambda r=result: r.summary(), 3)
+        outputs, _ = _time(lambda a=atmosphere: fly(config, a).summary(), 3)
         print(f"  {label}: kernel {statistics.median(times) * 1e3:.2f} ms a flight (median of {repeats}; "
               f"{steps} steps, {nfev} derivative evaluations, {nfev / statistics.median(times) / 1e6:.2f} M/s); "
-              f"fly() with its record {statistics.median(full) * 1e3:.1f} ms, outputs and summary "
+              f"fly() with its record {statistics.median(full) * 1e3:.1f} ms, and its time histories and summary "
               f"{statistics.median(outputs) * 1e3:.0f} ms")
     table, atmosphere = table_driven_case()
     kernel = _kernel_flight(table, atmosphere, "parachute_failure")
@@ -146,7 +146,7 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
 
     tolerance = tolerance or mc.MC_TOLERANCE
     config = mc.with_tolerance(load_rocket(default_rocket_path()), tolerance)
-    forecast = load_forecast(default_forecast_path())
+    forecast = load_forecast(default_forecast_path(), config.site)
     spec = mc.MonteCarloSpec(config, n, 1, parse_sigmas([]), forecast, load_wind_model(default_wind_model_path()))
     print(_machine())
     print(f"rocket: {config.rocket.name}, full flights (ascent and descent), embedded forecast and wind model, "

@@ -145,7 +145,11 @@ class Atmosphere:
         """The Air the compiled dynamics read: this atmosphere's state and gravity on its grid, and its
         wind, or ``wind`` = (grid m MSL, (W, 3)) instead (a stochastic flight's)."""
         grid, data = self.table.axis, self.table.data
-        g = np.array([gravity(float(z)) for z in grid])
+        key = id(gravity)
+        if getattr(self, "_gravity", (None,))[0] != key:
+            # g on the grid, kept: a description's flights (a sweep, a benchmark) share their atmosphere
+            self._gravity = (key, np.array([gravity(float(z)) for z in grid]))
+        g = self._gravity[1]
         thermo = np.column_stack([grid, data[:, 0:3], g])
         if wind is None:
             winds = np.column_stack([grid, data[:, 3:6]])
