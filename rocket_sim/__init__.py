@@ -38,7 +38,14 @@ def _kernel_cache():
                 digest.update(source)
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "rocket_sim")
-    numba.config.CACHE_DIR = os.path.join(base, f"kernels-{digest.hexdigest()[:16]}")
+    path = os.path.join(base, f"kernels-{digest.hexdigest()[:16]}")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:  # a read-only home: the temporary directory, still keyed by the sources
+        import tempfile
+        path = os.path.join(tempfile.gettempdir(), f"rocket_sim-{os.getuid()}", os.path.basename(path))
+        os.makedirs(path, exist_ok=True)
+    numba.config.CACHE_DIR = path
 
 
 _kernel_cache()
