@@ -18,16 +18,6 @@ ENU (m/s^2). Quantities a three-degree-of-freedom segment does not model are NaN
 
 
 @dataclass
-class KinematicState:
-    """What one block hands to the next (world frame)."""
-    t: float
-    position: np.ndarray
-    velocity: np.ndarray
-    quaternion: np.ndarray
-    omega: np.ndarray
-
-
-@dataclass
 class FlightEvent:
     name: str
     t: float
