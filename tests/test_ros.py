@@ -207,8 +207,14 @@ def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
 
 
 def run_goal(executor, client, goal, feedback=None):
-    future = client.send_goal_async(goal, feedback_callback=feedback)
-    assert spin_until(executor, future.done, 20) and future.result().accepted
+    # A service request sent while the server has not yet matched this client's response reader gets
+    # no response (DDS drops it; seen once in 12 runs under two busy cores): ask again, as a client
+    # that waits in vain would.
+    for timeout in (20, 40):
+        future = client.send_goal_async(goal, feedback_callback=feedback)
+        if spin_until(executor, future.done, timeout):
+            break
+    assert future.done() and future.result().accepted
     return future.result()
 
 
