@@ -99,3 +99,21 @@ def test_two_stage_both_bodies_land_and_upper_climbs_higher():
     # Momentum is handed over at separation: both bodies start with the stack's velocity.
     b_start = result.bodies["booster"].segments[0].outputs[0, 4:7]
     np.testing.assert_allclose(b_start, sep.velocity, rtol=1e-9)
+
+
+def test_a_rocket_without_a_tower_lifts_off_the_pad_and_flies(paper):
+    # No tower: the pad holds the rocket until thrust exceeds weight, then it flies free. In still air a
+    # vertical rocket flies the same path whether a tower guided it or not.
+    from dataclasses import replace
+
+    from rocket_sim.core.rocket import LaunchTower
+    bare = fly(replace(paper, tower=LaunchTower(length=0.0))).bodies["rocket"]
+    guided = fly(paper).summary()
+    s = fly(replace(paper, tower=LaunchTower(length=0.0))).summary()
+    assert bare.segments[0].phase in ("pad", "powered")  # the pad phase is one instant when thrust lifts at once
+    assert bare.event("liftoff") is not None and bare.event("tower_clear") is None
+    assert s["apogee_m"] == pytest.approx(guided["apogee_m"], rel=1e-3)
+    assert s["flight_time_s"] == pytest.approx(guided["flight_time_s"], rel=1e-3)
+    # Before liftoff the rocket stays on the pad: no position below it at any time.
+    h, _ = bare.history()
+    assert h[:, 3].min() >= -1e-9

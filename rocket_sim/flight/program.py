@@ -129,9 +129,10 @@ def descent_plan(recovery, failed=False):
     return steps
 
 
-def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_altitude=math.inf):
-    """The phases of one body from its start (on the tower when ``tower_length`` > 0) to the ground, or
-    to the staging ``until`` = (event name, time); returns the key of its first phase."""
+def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_altitude=math.inf, on_pad=False):
+    """The phases of one body from its start to the ground, or to the staging ``until`` = (event name,
+    time); returns the key of its first phase. A body ``on_pad`` starts on its tower (``tower_length``
+    m, 0 for none: the pad alone); a stage starts in flight."""
     key = lambda name: f"{prefix}{name}"  # noqa: E731
     ceiling = {CEILING: FAILED} if math.isfinite(max_altitude) else {}
     # The descent: under each parachute in turn, or ballistic (six degrees of freedom) if deployment failed.
@@ -177,9 +178,11 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
         program.add(phase)
     first = climb[0].key
     if tower_length > 0:
-        first = program.add(Phase("tower", RAIL, cfg, {LIFTOFF: None, TOWER_CLEAR: first},
-                                  tower_length=tower_length, key=key("tower")))
-        program.phases[-1].events[LIFTOFF] = first  # non-terminal: recorded only
+        first = program.add(Phase("tower", RAIL, cfg, {LIFTOFF: first, TOWER_CLEAR: first},
+                                  tower_length=tower_length, key=key("tower")))  # liftoff: recorded only
+    elif on_pad:
+        # No tower: the pad holds the rocket until the thrust lifts it, then it flies free.
+        first = program.add(Phase("pad", RAIL, cfg, {LIFTOFF: first}, key=key("pad")))
     return first
 
 
@@ -290,6 +293,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data)
     work = work_arrays(13, N_EVENTS)
     direction = np.empty(N_EVENTS, dtype=np.int64)
+    terminal = TERMINAL.copy()
     n_hist = n_log = steps = nfev = 0
     h = 0.0
     while True:
@@ -312,7 +316,8 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
                 return S_HANDOFF, t, y, n_hist, n_log, steps, nfev
             p = nxt[TIME]
             continue
-        if nxt[APOGEE] != NOT_ARMED and y[9] <= 0.0 and cfg[MODE] != CHUTE:
+        if nxt[APOGEE] != NOT_ARMED and cfg[MODE] != CHUTE and y[9] <= 0.0 and _not_rising(t, y, cfg, floats, headers,
+                                                                                       thermo, wind, dy, aux):
             n_log = _log(log_e, log_p, log_t, log_y, n_log, APOGEE, p, t, y)
             target = pi[p, P_FAILED_NEXT] if failed and pi[p, P_FAILED_NEXT] != NOT_ARMED else nxt[APOGEE]
             if target < 0:
@@ -323,17 +328,22 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
             derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
             if aux[A_RAIL_FORCE] > 0:
                 n_log = _log(log_e, log_p, log_t, log_y, n_log, LIFTOFF, p, t, y)
+                if pf[p, F_TOWER_LENGTH] <= 0:
+                    p = nxt[LIFTOFF]
+                    continue
         event_data[E_DEADLINE], event_data[E_ALTITUDE] = deadline, pf[p, F_ALTITUDE]
         event_data[E_TOWER_LENGTH] = pf[p, F_TOWER_LENGTH]
         for e in range(N_EVENTS):
             direction[e] = DIRECTION[e] if nxt[e] != NOT_ARMED else 2
+        # Lifting off ends the phase on a pad without tower; on a tower it is only recorded.
+        terminal[LIFTOFF] = pf[p, F_TOWER_LENGTH] <= 0
         if n_hist < hist_t.size:
             hist_t[n_hist], hist_p[n_hist] = t, p
             hist_y[n_hist, :] = y
         n_hist += 1
         first_row, first_log = n_hist, n_log
         status, t, y, h, n_hist, n_log, taken, evaluations = integrate(
-            model, t, y, t_max, h, rtol, atol, max_step, max_steps - steps, direction, TERMINAL, work, hist_t, hist_y,
+            model, t, y, t_max, h, rtol, atol, max_step, max_steps - steps, direction, terminal, work, hist_t, hist_y,
             n_hist, log_e, log_t, log_y, n_log)
         steps += taken
         nfev += evaluations
@@ -357,6 +367,16 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
         if target == FAILED:
             return S_CEILING if status == CEILING else S_EARLY_APOGEE, t, y, n_hist, n_log, steps, nfev
         p = target
+
+
+@njit(cache=True)
+def _not_rising(t, y, cfg, floats, headers, thermo, wind, dy, aux):
+    """A body at or past its apogee: moving down, or at rest and not pushed up (a rocket that has just
+    lifted off the pad is at rest and rising)."""
+    if y[9] < 0.0:
+        return True
+    derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
+    return dy[9] <= 0.0
 
 
 @njit(cache=True)

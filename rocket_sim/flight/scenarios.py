@@ -28,13 +28,14 @@ def scenario_program(config, name):
     integ, program = config.integration, Program()
     if name != "two_stage":
         return program, [config.rocket], {"rocket": add_body(program, "", config.rocket, 0, config.tower.length,
-                                                              max_altitude=integ.max_altitude)}
+                                                              max_altitude=integ.max_altitude, on_pad=True)}
     stages = config.stages
     if stages is None:
         raise ScenarioError(f"{config.source}: the two_stage scenario needs a 'stages' section")
     upper = stages.upper.with_ignition(stages.separation_time + stages.upper_ignition_delay)
     firsts = {"complete": add_body(program, "complete:", config.rocket, 0, config.tower.length,
-                                   until=("separation", stages.separation_time), max_altitude=integ.max_altitude),
+                                   until=("separation", stages.separation_time), max_altitude=integ.max_altitude,
+                                   on_pad=True),
               "upper": add_body(program, "upper:", upper, 1, max_altitude=integ.max_altitude),
               "booster": add_body(program, "booster:", stages.booster, 2, max_altitude=integ.max_altitude)}
     return program, [config.rocket, upper, stages.booster], firsts
