@@ -1,7 +1,8 @@
 """Interpolation tables of the parameter database (the paper's Table 3).
 
-Tables are validated once when built and then evaluated on Python floats, since the dynamics
-query them thousands of times per flight on scalars.
+Tables are validated once when built. The description objects evaluate them in Python (describe,
+the static margin); the compiled dynamics read them packed into flat arrays (Packer, table_value,
+column_value), with the same interpolation and clamping.
 """
 from bisect import bisect_right
 
