@@ -121,15 +121,19 @@ def _phase_cfg(flight, phase, chute=(0.0, 0.0)):
     return cfg
 
 
+def _chute(flight, phase, t):
+    """(mass kg, C_D A m^2) under the parachute ``phase`` opens at time t, as the kernel sets them."""
+    cfg = _phase_cfg(flight, phase)
+    return mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0], phase.deploy_cda * flight.xi_cd
+
+
 def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):
     chute = (0.0, 0.0)
     deploys = {(int(p), float(t)): y for kind, p, t, y in logs if kind == prog.DEPLOY}
     for kind, p, t, y in logs:
         phase = program.phases[p]
         if kind == prog.DEPLOY:
-            cfg = _phase_cfg(flight, phase)
-            chute = (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0],
-                     phase.deploy_cda * flight.xi_cd)
+            chute = _chute(flight, phase, t)
         cfg = _phase_cfg(flight, phase, chute)
         v, _ = kinematics(t, y, cfg, flight.floats, flight.headers)
         body.events.append(FlightEvent(program.event_name(kind, p), float(t), y[0:3].copy(), v, body.name))
@@ -142,9 +146,7 @@ def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):
         phase = program.phases[p]
         start = (p, float(hist_t[rows[0]]))
         if start in deploys:
-            cfg = _phase_cfg(flight, phase)
-            chute = (mass_properties(cfg, flight.floats, flight.headers, start[1] - cfg[IGNITION])[0],
-                     phase.deploy_cda * flight.xi_cd)
+            chute = _chute(flight, phase, start[1])
         if rows.size < 2:
             continue  # a phase passed through at once
         t, y = hist_t[rows], hist_y[rows]
