@@ -301,8 +301,9 @@ def test_offline_bag_reads_back_with_independent_readers(tmp_path):
     assert decoded == sum(len(v) for v in messages.values())
 
 
-def wait_for_subscriber(executor, publisher, timeout=30):
-    assert spin_until(executor, lambda: publisher.get_subscription_count() > 0, timeout), "the recorder never subscribed"
+def wait_for_subscriber(executor, *publishers, timeout=30):
+    assert spin_until(executor, lambda: all(p.get_subscription_count() > 0 for p in publishers), timeout), \
+        "the recorder never subscribed"
 
 
 @pytest.mark.slow
@@ -365,7 +366,9 @@ def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_p
     bag = tmp_path / "qos"
     recorder = start("recorder", f"bag:={bag}", "topics:=[/qos_sensor, /qos_latched]")
     try:
-        wait_for_subscriber(executor, sensor)
+        # The recorder subscribes to each topic when it discovers it, in no set order: under load the
+        # latched topic can come a second after the other one.
+        wait_for_subscriber(executor, sensor, latched)
         for k in range(50):
             sensor.publish(Float64(data=float(k)))
             time.sleep(0.01)
