@@ -21,14 +21,14 @@ def stability(rocket, mach=0.3, samples=5):
 
 
 def coefficients(rocket):
-    """Rows (Mach, C_N_alpha per rad, x_cp m, C_A power on, C_A power off)."""
+    """Rows (Mach, C_N_alpha per rad, x_cp m, C_A power on, C_A power off, c_mq about the CP)."""
     aero = rocket.aero
     rows = []
     for mach in MACH_POINTS:
         point = {"alpha": ALPHA_SMALL, "mach": mach, "re": 1e7}
         c_n_alpha = aero.c_n(point) / np.sin(ALPHA_SMALL)
         off = aero.c_a_power_off(point) if aero.c_a_power_off is not None else aero.c_a(point)
-        rows.append((mach, c_n_alpha, aero.x_cp({"alpha": 0.0, "mach": mach}), aero.c_a(point), off))
+        rows.append((mach, c_n_alpha, aero.x_cp({"alpha": 0.0, "mach": mach}), aero.c_a(point), off, aero.c_mq(point)))
     return rows
 
 
@@ -46,7 +46,7 @@ def format_description(config):
         for row in stability(rocket):
             lines.append(f"  {row[0]:8.2f} {row[1]:10.3f} {row[2]:8.3f} {row[3]:8.3f} {row[4]:13.2f}")
         lines.append("  coefficients:")
-        lines.append(f"  {'Mach':>8} {'C_N_alpha':>10} {'CP (m)':>8} {'C_A on':>8} {'C_A off':>8}")
+        lines.append(f"  {'Mach':>8} {'C_N_alpha':>10} {'CP (m)':>8} {'C_A on':>8} {'C_A off':>8} {'C_mq (CP)':>10}")
         for row in coefficients(rocket):
-            lines.append(f"  {row[0]:8.2f} {row[1]:10.2f} {row[2]:8.3f} {row[3]:8.3f} {row[4]:8.3f}")
+            lines.append(f"  {row[0]:8.2f} {row[1]:10.2f} {row[2]:8.3f} {row[3]:8.3f} {row[4]:8.3f} {row[5]:10.0f}")
     return "\n".join(lines)

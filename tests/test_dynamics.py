@@ -143,6 +143,44 @@ def test_weathercocking_frequency_matches_small_angle_theory():
     assert np.max(np.abs(angle)) <= 0.0201  # stable: never grows beyond the initial disturbance
 
 
+def _decay_rate(t, angle):
+    """sigma (1/s) of an oscillation |angle| ~ exp(-sigma t), from a fit to the logarithm of its peaks."""
+    peaks = [i for i in range(1, len(angle) - 1) if abs(angle[i]) >= abs(angle[i - 1]) and abs(angle[i]) > abs(angle[i + 1])]
+    assert len(peaks) >= 6
+    return -np.polyfit(t[peaks], np.log(np.abs(angle[peaks])), 1)[0]
+
+
+@pytest.mark.parametrize("c_mq", [0.0, -2000.0])
+def test_weathercocking_damping_matches_small_angle_theory(c_mq):
+    """The short-period mode with pitch damping: I theta'' = -K alpha - D theta', and the flight path
+    turned by the normal force, alpha' = theta' - Z alpha. Its decay rate is (D / I + Z) / 2, with
+    D = 1/2 rho V A C_N_alpha (X_cp - X_cm)^2 from the rate at the CP (eq. 13), plus the spread of the
+    normal force -rho V A^2 c_mq / pi, and Z = q A C_N_alpha / (m V)."""
+    c_n_alpha, x_cp, x_cm, i_yy, mass, rho, speed = 12.0, 1.7, 1.2, 2.5, 5.0, 1.1, 100.0
+    config = rocket(mass_properties=still_mass(mass=mass, x_cm=x_cm, i_xx=i_yy), c_n_alpha=c_n_alpha, x_cp=x_cp,
+                    c_mq=c_mq)
+    t, angle = _pitch_history(config, uniform_air(density=rho), 6.0, speed=speed)
+    area = config.geometry.a_rb
+    damping = 0.5 * rho * speed * area * c_n_alpha * (x_cp - x_cm) ** 2 - rho * speed * area**2 * c_mq / math.pi
+    turning = 0.5 * rho * speed**2 * area * c_n_alpha / (mass * speed)
+    assert _decay_rate(t, angle) == pytest.approx((damping / i_yy + turning) / 2, rel=0.005)
+
+
+def test_the_forces_do_not_depend_on_the_quaternion_norm():
+    """The integrator's trial states carry |Q| != 1: the rocket they describe is the rotation Q / |Q|.
+    (Eq. (2) applied as printed gave a tilted, rolling rocket an angle of attack of (|Q|^2 - 1) tilt.)"""
+    model = RocketModel(rocket(c_r_slope=5.0, eta=0.02), uniform_air(wind=(5.0, -3.0, 0.0)))
+    y = model.state([0, 0, 500.0], quat.from_two_vectors([0, 0, 1.0], [0.2, 0.1, 0.97] / np.linalg.norm([0.2, 0.1, 0.97])),
+                    [20.0, 10.0, 150.0], [0.01, -0.02, 0.0])
+    scaled = y.copy()
+    scaled[3:7] *= 1.002
+    unit, trial = model.forces(0.0, y), model.forces(0.0, scaled)
+    assert unit.alpha > 0.01
+    not_q = np.r_[0:3, 7:13]
+    np.testing.assert_allclose(trial.dydt[not_q], unit.dydt[not_q], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(trial.aux, unit.aux, rtol=1e-12, atol=1e-15)
+
+
 def test_cp_ahead_of_cm_diverges():
     config = rocket(mass_properties=still_mass(x_cm=1.2), c_n_alpha=12.0, x_cp=0.9)
     t, angle = _pitch_history(config, uniform_air(), 1.5)

@@ -84,6 +84,9 @@ def test_static_margin_of_a_three_component_rocket_by_hand(tmp_path):
     margin = (rocket.aero.x_cp({"alpha": 0.0, "mach": 0.0}) - rocket.mass_properties(0.0)[0][1]) / d
     assert rocket.mass_properties(0.0)[0][1] == pytest.approx(x_cm, rel=1e-4)
     assert margin == pytest.approx((x_cp - x_cm) / d, rel=1e-3)
+    # Pitch damping about the CP: each component's normal force at its own station.
+    c_mq = -2 / d**2 * (2 * (0.2 - x_cp) ** 2 + fins * (x_fins - x_cp) ** 2)
+    assert rocket.aero.c_mq({"mach": 0.0}) == pytest.approx(c_mq, rel=1e-3)
 
 
 def test_thin_cylinder_and_cone_inertia_closed_forms():

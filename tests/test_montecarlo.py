@@ -142,7 +142,9 @@ def test_every_failed_flight_is_counted_with_its_reason(spec, tmp_path):
 
 
 def test_an_unstable_rocket_fails_with_a_reason_instead_of_running_on():
-    # C_N of the wrong sign: in a crosswind the rocket tumbles and spins up without bound.
+    # C_N of the wrong sign is a source of energy, not a rocket: in a crosswind it tumbles and spins
+    # up without bound, or (with pitch damping holding it at an angle of attack) the normal force
+    # pushes it ever faster. Either way the flight must stop with its reason.
     from rocket_sim.core.atmosphere import Atmosphere
     from rocket_sim.flight.blocks import FlightError
     from rocket_sim.flight.scenarios import fly
@@ -150,7 +152,7 @@ def test_an_unstable_rocket_fails_with_a_reason_instead_of_running_on():
     config = load_rocket(default_rocket_path())
     aero = config.rocket.aero
     unstable = replace(config, rocket=replace(config.rocket, aero=replace(aero, c_n=aero.c_n.scaled(-1.0))))
-    with pytest.raises(FlightError, match="underflow|max_steps"):
+    with pytest.raises(FlightError, match="underflow|max_steps|climbed past max_altitude"):
         fly(unstable, Atmosphere(config.site.altitude, load_forecast(default_forecast_path(), config.site)))
 
 

@@ -68,12 +68,21 @@ def test_fit_records_grid_basis_lead_time_and_count(tmp_path):
 
 
 def test_shipped_default_model_is_what_its_recipe_makes():
-    shipped = json.loads((DATA / "wind" / "default_model.json").read_text())
-    remade = make_default_model().to_dict()
-    assert shipped["heights_m"] == remade["heights_m"]
+    """The recipe remakes the shipped model, compared in what the model determines: the wind
+    profiles' mean and covariance and the noise. The weight covariance Sigma itself is not: the
+    overlapping basis functions leave directions along which the likelihood is flat, where another
+    CPU's rounding over 1,500 EM iterations moves Sigma by 4e-4 and the profile covariance by 4e-7."""
+    shipped = load_wind_model(DATA / "wind" / "default_model.json")
+    remade = make_default_model()
+    np.testing.assert_array_equal(shipped.heights, remade.heights)
     for name in ("east", "north"):
-        np.testing.assert_allclose(shipped["components"][name]["sigma"], remade["components"][name]["sigma"], rtol=1e-9)
-        assert shipped["components"][name]["beta"] == pytest.approx(remade["components"][name]["beta"], rel=1e-9)
+        a, b = shipped.components[name], remade.components[name]
+        assert a.converged and b.converged
+        # EM stopped at a relative likelihood change of 1e-8.
+        cov = shipped.covariance(name)
+        np.testing.assert_allclose(remade.covariance(name), cov, atol=1e-5 * np.abs(cov).max())
+        np.testing.assert_allclose(shipped.phi @ b.mu, shipped.phi @ a.mu, atol=1e-5)
+        assert b.beta == pytest.approx(a.beta, rel=1e-5)
 
 
 def test_real_sharppy_soundings_parse_against_their_raw_rows():

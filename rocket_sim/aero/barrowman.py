@@ -12,6 +12,9 @@ cross-section:
   Ma 1.2 the supersonic flat-plate value 4 (A_f / A_ref) / sqrt(Ma^2 - 1) (Ackeret), linear between.
   N fins give N/2 times one fin, times the fin-body interference 1 + r / (s + r). The centre of pressure
   is a quarter of the mean aerodynamic chord behind its leading edge.
+- Pitch damping about the centre of pressure: each component's normal force at its own x_i sees the
+  rotation's velocity omega (x_i - X_cp) there, so c_mq = -(2 / d^2) sum C_N_alpha,i (x_i - X_cp)^2
+  (small angles; rocket_sim.core.rocket.Aerodynamics says how the model adds the part about the CM).
 - Roll: C_R = N C_N_alpha,1 alpha_f about the fins' mean-aerodynamic-chord radius r_f = r + y_mac; the
   rocket model turns roll rate into fin angle of attack, which gives the roll damping.
 """
@@ -77,6 +80,15 @@ def contributions(airframe, mach):
     for fins in airframe.fins:
         parts.append((*fin_set_normal_force(fins, a_ref, mach), 0.0, 0.0))
     return parts
+
+
+def pitch_damping(airframe, mach):
+    """c_mq about the small-angle centre of pressure at a Mach number (per unit omega d / (2 V))."""
+    slope, x_cp, _, _ = np.array(contributions(airframe, mach)).T
+    if slope.sum() == 0:
+        return 0.0
+    centre = (slope * x_cp).sum() / slope.sum()
+    return -2.0 / (4.0 * airframe.reference_area / math.pi) * (slope * (x_cp - centre) ** 2).sum()
 
 
 def normal_force(airframe, alpha, mach):

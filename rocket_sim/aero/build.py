@@ -1,10 +1,11 @@
 """Components to the paper's parameter tables, so the dynamics stay unchanged: C_N(alpha, Ma),
-X_cp(alpha, Ma), C_R(alpha_f, Ma), C_A(Ma) power on and off, and the geometry the model needs."""
+X_cp(alpha, Ma), C_R(alpha_f, Ma), C_A(Ma) power on and off, the pitch damping c_mq(Ma), and the
+geometry the model needs."""
 import math
 
 import numpy as np
 
-from rocket_sim.aero.barrowman import normal_force, roll_arm, single_fin_slope
+from rocket_sim.aero.barrowman import normal_force, pitch_damping, roll_arm, single_fin_slope
 from rocket_sim.aero.drag import axial_curve
 from rocket_sim.core.rocket import Aerodynamics, Geometry
 from rocket_sim.core.tables import Table
@@ -61,4 +62,5 @@ def aerodynamics(airframe, axial=None, scale=1.0, motor_radius=0.0):
         axial = (Table({"mach": MACH_GRID}, on), Table({"mach": MACH_GRID}, off))
     c_a, c_a_off = (t.scaled(scale) if t is not None else None for t in axial)
     c_n, x_cp = normal_force_tables(airframe)
-    return Aerodynamics(c_a=c_a, c_n=c_n, x_cp=x_cp, c_r=roll_table(airframe), c_a_power_off=c_a_off)
+    c_mq = Table({"mach": MACH_GRID}, [pitch_damping(airframe, m) for m in MACH_GRID])
+    return Aerodynamics(c_a=c_a, c_n=c_n, x_cp=x_cp, c_r=roll_table(airframe), c_a_power_off=c_a_off, c_mq=c_mq)

@@ -9,15 +9,20 @@ from numba import njit
 
 @njit(cache=True)
 def rotation_matrix(s, vx, vy, vz):
-    """Rotation matrix of a unit quaternion, eq. (2), as a row-major 9-tuple.
+    """Rotation matrix of the quaternion normalised, Q / |Q|, eq. (2), as a row-major 9-tuple.
 
     R maps body-frame vectors to world-frame vectors: x_world = R x_body.
+    The integrator's trial states are not unit quaternions (the projection comes after a step), and
+    eq. (2) as printed, applied to one of norm^2 1 + e, is (1 + e) R - e I: the identity part tilts the
+    body frame by e times the rocket's tilt, an angle of attack that is not there, which a rocket
+    rolling at 50 rad/s feels as a torque that changes within a step (its steps were 4x shorter).
     """
     xx, yy, zz, xy, xz, yz, sx, sy, sz = vx * vx, vy * vy, vz * vz, vx * vy, vx * vz, vy * vz, s * vx, s * vy, s * vz
+    k = 2.0 / (s * s + xx + yy + zz)
     return (
-        1.0 - 2.0 * (yy + zz), 2.0 * (xy - sz), 2.0 * (xz + sy),
-        2.0 * (xy + sz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - sx),
-        2.0 * (xz - sy), 2.0 * (yz + sx), 1.0 - 2.0 * (xx + yy),
+        1.0 - k * (yy + zz), k * (xy - sz), k * (xz + sy),
+        k * (xy + sz), 1.0 - k * (xx + zz), k * (yz - sx),
+        k * (xz - sy), k * (yz + sx), 1.0 - k * (xx + yy),
     )
 
 

@@ -20,6 +20,13 @@ class Aerodynamics:
     c_a, c_n : axes among ("re", "alpha", "mach").  c_r : among ("re", "alpha_f", "mach").
     x_cp : among ("alpha", "mach"), m from the nose tip.  c_a_power_off replaces c_a once the
     motor has stopped; None keeps c_a.
+    c_mq : among ("mach",): the pitch (and yaw) damping coefficient about the centre of pressure,
+    per unit of the nondimensional rate omega d / (2 V), reference area a_rb and length d (the
+    diameter): the damping moment is 1/2 rho V^2 a_rb d c_mq omega d / (2 V), negative c_mq damping.
+    About the centre of mass the damping is larger by C_N_alpha (X_cp - X_cm)^2 (2 / d^2), the parallel
+    axis part, which the model already has from the rotational velocity at the CP (eq. 13); c_mq is
+    the spread of the normal force along the body, which one force at X_cp cannot express: for
+    components at x_i, -(2 / d^2) sum C_N_alpha,i (x_i - X_cp)^2.
     A c_a without an "alpha" axis is its small-angle value; the model scales it by cos(alpha)
     so that a rocket flying backwards is pushed forwards.
     """
@@ -29,6 +36,7 @@ class Aerodynamics:
     c_r: Table = field(default_factory=lambda: Table.constant(0.0))
     c_a_power_off: Table = None
     n_fin_points: int = 4
+    c_mq: Table = field(default_factory=lambda: Table.constant(0.0))
 
 
 @dataclass(frozen=True)

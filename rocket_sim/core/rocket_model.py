@@ -45,7 +45,7 @@ RAIL, FREE, CHUTE = 0, 1, 2
 
 (IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
  XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
- XI_THRUST, CHUTE_MASS, CHUTE_CDA, CFG_SIZE) = range(33)
+ XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, CFG_SIZE) = range(34)
 """Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal)."""
 
 (A_MASS, A_MDOT, A_THRUST, A_ALPHA, A_ALPHA_F, A_MACH, A_RE, A_QBAR, A_X_CM, A_X_CP, A_FX, A_FY, A_FZ, A_TX, A_TY,
@@ -69,6 +69,7 @@ def pack_rocket(config, packer, site_altitude=0.0, rail=None):
     cfg[XCP_ALPHA] = "alpha" in aero.x_cp.axis_names
     cfg[T_CA], cfg[T_CN], cfg[T_XCP], cfg[T_CR] = (packer.table(t) for t in (aero.c_a, aero.c_n, aero.x_cp, aero.c_r))
     cfg[T_CA_OFF] = -1 if aero.c_a_power_off is None else packer.table(aero.c_a_power_off)
+    cfg[T_CMQ] = packer.table(aero.c_mq)
     cfg[T_THRUST], cfg[T_MASS] = packer.columns(config.thrust), packer.columns(config.mass_properties)
     cfg[[XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA, XI_THRUST]] = 1.0
     return cfg
@@ -191,8 +192,10 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         fn = qa * table_value(floats, headers, int(cfg[T_CN]), point) * cfg[XI_CN] / perp if perp > 0 else 0.0
         fnx, fny = -fn * cx, -fn * cy
         roll = 0.5 * rho * v_f * v_f * cfg[A_RB] * table_value(floats, headers, int(cfg[T_CR]), point) * cfg[XI_CR] * cfg[R_F]
+        # Pitch damping beyond the CP's own rate: 1/2 rho V^2 A d c_mq omega d / (2 V), d^2 = 4 A / pi.
+        damp = c_da - rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CMQ]), point) * cfg[XI_CN]
         # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
-        tx, ty, tz = arm * fny - c_da * wbx, -arm * fnx - c_da * wby, roll
+        tx, ty, tz = arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
 
     fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
     fwz -= mass * g

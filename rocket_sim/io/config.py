@@ -40,6 +40,7 @@ COEFFICIENT_AXES = {
     "c_n": ("re", "alpha", "mach"),
     "c_r": ("re", "alpha_f", "mach"),
     "x_cp": ("alpha", "mach"),
+    "c_mq": ("mach",),
 }
 ALPHA_GRID = np.linspace(0.0, math.pi, 91)
 
@@ -264,8 +265,9 @@ def _aerodynamics(sec):
     if not isinstance(n_fin, int) or isinstance(n_fin, bool) or not 1 <= n_fin <= MAX_FIN_POINTS:
         raise sec.error("n_fin_points", f"expected a whole number from 1 to {MAX_FIN_POINTS}, got {n_fin!r}")
     sec.finish()
-    if tables["c_r"] is None:
-        tables["c_r"] = Table.constant(0.0)
+    for name in ("c_r", "c_mq"):
+        if tables[name] is None:
+            tables[name] = Table.constant(0.0)
     return Aerodynamics(**tables, n_fin_points=n_fin)
 
 

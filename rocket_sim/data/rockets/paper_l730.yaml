@@ -19,6 +19,9 @@
 #   nose and fins about +0.25 at Mach 1.05-1.1, falling off supersonically.
 # - Roll: C_R = N C_N_alpha,1 alpha_f = 4 x 3.47 alpha_f; r_f at the fins' mean aerodynamic chord,
 #   0.070 m from the axis. The fins are not canted (eta 0); the Monte Carlo makes eta stochastic.
+# - Pitch damping about the CP from the same two normal forces at their own stations:
+#   c_mq = -(2 / d^2) (2.0 (0.177 - 2.088)^2 + 9.27 (2.500 - 2.088)^2) = -3074 per unit omega d / (2 V);
+#   with the rate at the CP the model adds, 2.5-3.7 times (dry to full) the damping of one force at X_cp.
 # - Recovery: after nose-cone separation the rocket and nose tumble on the shock cord; C_D A 0.065 m^2
 #   gives about 30 m/s at sea level, the rate typical of such recoveries. Main: 1.22 m canopy, C_D 1.4,
 #   about 6 m/s.
@@ -47,6 +50,7 @@ aerodynamics:
   c_n_alpha: 11.27
   x_cp: 2.088
   c_r_alpha_f: 13.9
+  c_mq: -3074.0
 recovery:
   failure_probability: 0.0
   parachutes:

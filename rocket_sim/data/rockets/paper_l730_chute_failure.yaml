@@ -25,6 +25,7 @@ aerodynamics:
   c_n_alpha: 11.27
   x_cp: 2.088
   c_r_alpha_f: 13.9
+  c_mq: -3074.0
 recovery:
   failure_probability: 1.0
   parachutes:
