@@ -479,7 +479,8 @@ def test_parameters_of_a_running_flight_sim_are_applied_or_refused_with_a_reason
 def test_avionics_replay_publishes_a_real_log(ros):
     node, executor = ros
     received = []
-    sub = node.create_subscription(Imu, "/imu/data", lambda m: received.append(m), 1000)
+    # A queue that holds the whole log: a subscriber slowed by a busy machine then loses nothing.
+    sub = node.create_subscription(Imu, "/imu/data", lambda m: received.append(m), 10_000)
     log_path = ROOT / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "raven_flight_data.csv"
     replay = start("avionics_replay", f"log:={log_path}", "rate_factor:=5.0", "wait_for_subscribers:=1")
     try:
@@ -491,7 +492,7 @@ def test_avionics_replay_publishes_a_real_log(ros):
         node.destroy_subscription(sub)
     from rocket_sim.io.logs import load_log
     log = load_log(log_path)
-    assert len(received) >= 0.98 * log.accel_time.size
+    assert len(received) == log.accel_time.size
     peak = max(m.linear_acceleration.z for m in received)
     assert peak == pytest.approx(np.max(log.specific_force[:, 2]))
 

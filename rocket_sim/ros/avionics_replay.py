@@ -9,8 +9,8 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from rocket_sim.io.logs import load_log
-from rocket_sim.ros.log_bag import AVIONICS_TYPES, REPLAY_QOS, bag_to_log, log_messages
-from rocket_sim.ros.messages import EVENTS_QOS, stamp
+from rocket_sim.ros.log_bag import AVIONICS_TYPES, bag_to_log, log_messages, replay_qos
+from rocket_sim.ros.messages import stamp
 from rocket_sim.ros.params import NodeParameterError, declare, integer, number, run_node
 
 
@@ -34,15 +34,16 @@ class AvionicsReplay(Node):
             self.get_logger().warn(warning)
         self.p = p
         self.stopping = threading.Event()
-        self.clock = self.create_publisher(Clock, "/clock", REPLAY_QOS)
-        self.streams = {topic: self.create_publisher(kind, topic, EVENTS_QOS if topic == "/flight_events" else REPLAY_QOS)
+        self.messages = log_messages(self.log)
+        self.clock = self.create_publisher(Clock, "/clock", replay_qos(self.messages))
+        self.streams = {topic: self.create_publisher(kind, topic, replay_qos(self.messages, topic))
                         for topic, kind in AVIONICS_TYPES.items()}
 
     def replay(self):
         wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
         while wanted and self.streams["/imu/data"].get_subscription_count() < wanted and time.monotonic() < deadline:
             time.sleep(0.02)
-        messages = log_messages(self.log)
+        messages = self.messages
         rate, start, t0 = self.p["rate_factor"], time.monotonic(), messages[0][0]
         for t, topic, msg in messages:
             if self.stopping.is_set():

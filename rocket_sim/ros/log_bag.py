@@ -17,10 +17,19 @@ from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.io.bag import BagWriter, open_bag
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.flight_log import FlightLog
-from rocket_sim.ros.messages import EVENTS_QOS, event_message, header, offered_qos, type_name
+from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, header, offered_qos, type_name
 
-REPLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
+
+def replay_qos(messages, topic=None):
+    """The QoS a log's ``topic`` (None: /clock, one tick per message) is published with: reliable, with
+    a history that holds the whole log (as flight_sim's telemetry holds a whole flight), so that a
+    subscriber that falls behind a replay at 5x catches up instead of losing samples."""
+    if topic == "/flight_events":
+        return EVENTS_QOS
+    count = len(messages) if topic is None else sum(1 for _, t, _ in messages if t == topic)
+    return QoSProfile(depth=min(MAX_DEPTH, max(100, count)), reliability=ReliabilityPolicy.RELIABLE)
+
 
 def log_messages(log, frame="base_link", world="map"):
     """Time-ordered (t, topic, message) of a FlightLog, t from its first sample."""
@@ -69,7 +78,7 @@ def log_to_bag(log, directory):
         raise InputError(log.source, "", f"cannot make a bag of this log: {exc}") from None
     with BagWriter(directory, atomic=True, compress=True) as bag:
         for topic, kind in AVIONICS_TYPES.items():
-            bag.add_topic(topic, type_name(kind), [offered_qos(EVENTS_QOS if kind is FlightEvent else REPLAY_QOS)])
+            bag.add_topic(topic, type_name(kind), [offered_qos(replay_qos(messages, topic))])
         for t, topic, msg in messages:
             bag.write(topic, msg, round(t * 1e9))
     return bag.directory
