@@ -92,7 +92,9 @@ def ros2(workspace):
     if not (VENV / "bin" / "ros2").exists():
         out = subprocess.run(["bash", str(CLI), str(VENV)], capture_output=True, text=True, timeout=600)
         assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    return workspace
+    yield workspace
+    # ros2 topic and ros2 action start a daemon that outlives them; the tests leave no process behind.
+    sourced(workspace, "ros2 daemon stop", timeout=60)
 
 
 def test_ros2_pkg_executables_and_interface_show(ros2):
