@@ -50,8 +50,7 @@ def _fly(args):
         raise InputError(args.bag, "", "the bag directory exists and is not empty")
     if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
         raise InputError(args.out, "", "--out names a file; it must be a directory (made if absent)")
-    config = load_rocket(args.config or default_rocket_path())
-    atmosphere = load_atmosphere(args.wind or config.weather, config.site)
+    config, atmosphere = _description(args.config, args.wind)
     result = fly(config, atmosphere, scenario=args.scenario)
     written = []
     if args.out:
@@ -72,6 +71,42 @@ def _fly(args):
         print(format_summary(result))
         for path in written:
             print(f"wrote {path}")
+    return 0
+
+
+def _description(path, wind=None):
+    """(FlightConfig, Atmosphere) of a rocket description: YAML, or an OpenRocket design (.ork) flown
+    in its first stored simulation's conditions; ``wind`` (a profile file) replaces the weather."""
+    if path and Path(path).suffix.lower() == ".ork":
+        from rocket_sim.io.openrocket import atmosphere, load_ork
+        config, imported = load_ork(path)
+        for warning in imported.warnings:
+            print(f"rocket-sim: {Path(path).name}: {warning}", file=sys.stderr)
+        return config, load_atmosphere(wind, config.site) if wind else atmosphere(imported)
+    config = load_rocket(path or default_rocket_path())
+    return config, load_atmosphere(wind or config.weather, config.site)
+
+
+def _import(args):
+    from rocket_sim.io.config import rocket_from_data
+    from rocket_sim.io.openrocket import import_ork, to_yaml, wind_profile
+    out = Path(args.output)
+    if out.exists() and out.is_dir():
+        raise InputError(out, "", "-o names a directory; give the YAML file to write")
+    imported = import_ork(args.file, args.motor, args.simulation, args.drag)
+    rocket_from_data(imported.data, Path(args.file), Path(args.file).resolve().parent)  # valid before written
+    profile, text = wind_profile(imported)
+    written = []
+    if profile is not None:
+        wind = out.with_name(f"{out.stem}_wind.csv")
+        imported.data["launch"]["weather"] = wind.name
+        imported.notes[("launch", "weather")] = f"the simulation's steady wind, {imported.wind[0]:g} m/s"
+        written.append(write_text(wind, text))
+    written.insert(0, write_text(out, to_yaml(imported)))
+    for warning in imported.warnings:
+        print(f"rocket-sim: {Path(args.file).name}: {warning}", file=sys.stderr)
+    for path in written:
+        print(f"wrote {path}")
     return 0
 
 
@@ -100,7 +135,7 @@ def _launch(args):
 
 def _describe(args):
     from rocket_sim.describe import format_description
-    config = load_rocket(args.config or default_rocket_path())
+    config, _ = _description(args.config)
     print(format_description(config))
     if args.plot:
         from rocket_sim.io.plots import plot_profile
@@ -113,6 +148,15 @@ def _describe(args):
 
 
 def _validate(args):
+    if args.openrocket:
+        from rocket_sim.validation import format_openrocket, openrocket
+        rows = openrocket(args.openrocket, args.simulation)
+        print(json.dumps(rows) if args.json else format_openrocket(rows))
+        if args.out:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            print(f"wrote {write_text(Path(args.out) / (Path(args.openrocket).stem + '.json'), json.dumps(rows, indent=2))}",
+                  file=sys.stderr if args.json else sys.stdout)
+        return 0
     from rocket_sim.validation import ndrt_2020, plot_ndrt
     figures, result, log = ndrt_2020()
     if args.json:
@@ -145,7 +189,8 @@ def build_parser():
     parser = argparse.ArgumentParser(prog="rocket-sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("fly", help="fly one deterministic flight and print its summary")
-    p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
+    p.add_argument("config", nargs="?", help="rocket description YAML or OpenRocket design .ork (default: the "
+                                             "embedded demo rocket)")
     p.add_argument("--wind", metavar="PROFILE", help="atmosphere/wind profile, CSV or YAML")
     p.add_argument("--scenario", choices=sorted(SCENARIOS), help="default: two_stage with stages, else simple")
     p.add_argument("--out", metavar="DIR", help="write CSV time histories, events and summary.json here")
@@ -169,10 +214,24 @@ def build_parser():
     p.add_argument("--plot", action="store_true", help="draw the rocket's profile with CP and CM")
     p.add_argument("--out", metavar="DIR", default="out/describe")
     p.set_defaults(func=_describe)
-    p = sub.add_parser("validate", help="fly NDRT 2020 and compare with its flight log (Raven, ERA5 weather)")
+    p = sub.add_parser("validate", help="fly NDRT 2020 and compare with its flight log (Raven, ERA5 weather); "
+                                        "or --openrocket FILE.ork against OpenRocket's stored simulations")
     p.add_argument("--out", metavar="DIR", help="write the figures (JSON) and the overlay plot here")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--openrocket", metavar="FILE.ork", help="instead: this project against the design's stored "
+                                                            "OpenRocket simulations")
+    p.add_argument("--simulation", metavar="NAME", help="with --openrocket: only this stored simulation")
     p.set_defaults(func=_validate)
+    p = sub.add_parser("import", help="write an OpenRocket design (.ork) as a rocket description YAML")
+    p.add_argument("file", metavar="FILE.ork")
+    p.add_argument("-o", "--output", required=True, metavar="ROCKET.yaml")
+    p.add_argument("--motor", metavar="FILE.eng", help="the motor's RASP file (default: rebuilt from the "
+                                                       "simulation's Thrust and Motor mass)")
+    p.add_argument("--simulation", metavar="NAME", help="stored simulation for the motor and the launch "
+                                                        "conditions (default: the first with data)")
+    p.add_argument("--drag", choices=("estimate", "openrocket"), default="estimate",
+                   help="this project's drag estimate (default) or the simulation's OpenRocket drag curve")
+    p.set_defaults(func=_import)
     add_stochastic_parsers(sub)
     add_compare_parsers(sub)
     add_bag_parsers(sub)

@@ -65,3 +65,75 @@ def plot_ndrt(figures, result, log, path):
     return plot_log_overlay(result, log, figures["launch_time_in_log_s"], path,
                             title=f"NDRT 2020: apogee {figures['apogee_simulated_m']:.0f} m simulated, "
                                   f"{figures['apogee_measured_m']:.0f} m measured")
+
+
+OPENROCKET_ROWS = (
+    ("mass_kg", "mass at launch", "Mass"),
+    ("x_cm_m", "CG at launch", "CG location"),
+    ("x_cp_m", "CP (OpenRocket's first, at its alpha and Mach)", "CP location"),
+    ("margin_cal", "stability margin there", "Stability margin calibers"),
+    ("apogee_m", "apogee", "maxaltitude"),
+    ("time_to_apogee_s", "time to apogee", "timetoapogee"),
+    ("rod_speed_mps", "rod clearance velocity", "launchrodvelocity"),
+    ("max_speed_mps", "maximum velocity", "maxvelocity"),
+)
+"""Figures of ``openrocket``: key, label, and OpenRocket's series (first sample) or flightdata name."""
+
+
+def openrocket(path, simulation=None):
+    """This project against OpenRocket on one design: for each stored simulation (or the one named),
+    the same design, motor (rebuilt from that simulation) and launch conditions, flown with this
+    project's drag estimate and with OpenRocket's own axial drag coefficient. Rows of dicts:
+    simulation, figure, openrocket, ours, ours_with_openrocket_drag (apogee and after), and the
+    percent differences."""
+    from rocket_sim.io.openrocket import atmosphere, load_ork, read_ork, simulations
+    names = [simulation] if simulation else [s.name for s in simulations(read_ork(path)) if s.series]
+    rows = []
+    for name in names:
+        flown = {}
+        for drag in ("estimate", "openrocket"):
+            config, imported = load_ork(path, simulation=name, drag=drag)
+            flown[drag] = (config, imported, fly(config, atmosphere(imported)).summary())
+        config, imported, summary = flown["estimate"]
+        sim, rocket = imported.simulation, config.rocket
+        series = sim.series
+        k = int(np.flatnonzero(np.isfinite(series["CP location"]))[0])
+        (mass, x_cm, *_), _ = rocket.mass_properties(0.0)
+        (_, x_cm_k, *_), _ = rocket.mass_properties(series["Time"][k])
+        x_cp = float(rocket.aero.x_cp({"alpha": series["Angle of attack"][k], "mach": series["Mach number"][k]}))
+        ours = {"mass_kg": mass, "x_cm_m": x_cm, "x_cp_m": x_cp,
+                "margin_cal": (x_cp - x_cm_k) / rocket.geometry.diameter, "apogee_m": summary["apogee_m"],
+                "time_to_apogee_s": summary["time_to_apogee_s"], "rod_speed_mps": summary["tower_clear_speed_mps"],
+                "max_speed_mps": summary["max_speed_mps"]}
+        with_drag = flown["openrocket"][2]
+        for key, label, source in OPENROCKET_ROWS:
+            theirs = float(series[source][0 if key in ("mass_kg", "x_cm_m") else k]) if source in series \
+                else sim.summary.get(source)
+            row = {"simulation": name, "figure": key, "label": label, "openrocket": theirs, "ours": float(ours[key])}
+            summary_key = {"apogee_m": "apogee_m", "time_to_apogee_s": "time_to_apogee_s",
+                           "rod_speed_mps": "tower_clear_speed_mps", "max_speed_mps": "max_speed_mps"}.get(key)
+            if summary_key:
+                row["ours_with_openrocket_drag"] = float(with_drag[summary_key])
+            for column in ("ours", "ours_with_openrocket_drag"):
+                if column in row and theirs:
+                    row[column.replace("ours", "difference_percent")] = 100 * (row[column] / theirs - 1)
+            rows.append(row)
+        rows.append({"simulation": name, "figure": "warnings", "warnings": imported.warnings})
+    return rows
+
+
+def format_openrocket(rows):
+    lines = [f"  {'figure':<48} {'OpenRocket':>11} {'rocket_sim':>11} {'diff %':>7} {'with OR drag':>13} {'diff %':>7}"]
+    for row in rows:
+        if row["figure"] == "warnings":
+            lines += [f"  note: {w}" for w in row["warnings"]]
+            continue
+        if row["figure"] == "mass_kg":
+            lines.append(f"simulation {row['simulation']!r}")
+        extra = ""
+        if "ours_with_openrocket_drag" in row:
+            difference = row.get("difference_percent_with_openrocket_drag", float("nan"))
+            extra = f" {row['ours_with_openrocket_drag']:13.3f} {difference:7.2f}"
+        lines.append(f"  {row['label']:<48} {row['openrocket']:11.3f} {row['ours']:11.3f} "
+                     f"{row.get('difference_percent', float('nan')):7.2f}{extra}")
+    return "\n".join(lines)

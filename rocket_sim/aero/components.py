@@ -235,9 +235,11 @@ class Airframe:
                 raise GeometryError(f"{cur.name}: fore radius {cur.fore_radius:g} m does not meet {prev.name}'s "
                                     f"aft radius {prev.aft_radius:g} m")
         for fin in self.fins:
-            root_end = fin.position + fin.outline[:, 0].max()
+            # The root must be on the body; a swept tip may overhang the tail (OpenRocket allows it).
+            root = fin.outline[fin.outline[:, 1] <= 1e-9, 0]
+            root_end = fin.position + root.max()
             if fin.position < 0 or root_end > self.length + 1e-6:
-                raise GeometryError(f"{fin.name}: the fins ({fin.position:g} to {root_end:g} m) are not on the "
+                raise GeometryError(f"{fin.name}: the fins' root ({fin.position:g} to {root_end:g} m) is not on the "
                                     f"airframe (0 to {self.length:g} m)")
 
     @property

@@ -429,12 +429,19 @@ def _drag(sec, base):
             raise sec.error("estimate", "expected true")
         axial = None
     elif given == ["c_d"]:
-        constant = Table.constant(sec.number("c_d", positive=True))
-        axial = (constant, None)
+        # A number, or a table over Mach; c_d_power_off (the same forms) once the motor has stopped.
+        axial = tuple(_drag_table(sec, k) for k in ("c_d", "c_d_power_off"))
     else:
         axial = load_drag_curve(base / sec.raw("file"))
     sec.finish()
     return axial, scale
+
+
+def _drag_table(sec, name):
+    table = _table(sec, name, ("mach",))
+    if table is not None and not np.all(np.asarray(table.values) > 0):
+        raise sec.error(name, "drag coefficients must be positive")
+    return table
 
 
 def _launch(sec, base):
@@ -495,9 +502,13 @@ def load_rocket(path):
     Raises InputError (file, key, problem) on any bad input.
     """
     path = Path(path)
-    data = read_yaml(path, "rocket description")
+    return rocket_from_data(read_yaml(path, "rocket description"), path, path.resolve().parent)
+
+
+def rocket_from_data(data, path, base):
+    """A FlightConfig from a description already read (``data``, as the YAML's mapping), whose
+    messages name ``path`` and whose relative file names are under ``base``."""
     top = Section(path, "", data if data is not None else {})
-    base = path.resolve().parent
     rocket = _configuration(top, base, path.stem)
     tower, site, weather = _launch(top.section("launch"), base)
     integration = _integration(top.section("integration"))

@@ -1,0 +1,681 @@
+"""OpenRocket designs (.ork) as this project's components-form rocket description.
+
+An .ork file is a zip holding ``rocket.ork`` (or that XML itself): the component tree, each component
+with its material (OpenRocket's own densities) and mass or CG overrides, and stored simulations whose
+``<flightdata>`` holds OpenRocket's summary and whose ``<databranch>`` holds its time series.
+
+The import turns the tree into ``components`` (nose cone, body tubes and transitions as shells with
+their wall mass; fin sets; every inner part, launch lug, rail button, recovery device and mass
+component as a point mass at its centre), ``recovery`` (parachutes and streamers) and ``launch``
+(from the chosen simulation's conditions), and says for every value where it came from. OpenRocket
+stores only a motor's designation: the thrust curve comes from a RASP file given, or is rebuilt from
+the chosen simulation's Thrust and Motor mass series. Components this project cannot model yet (pods,
+tube fins, parallel boosters, clusters) are refused with one line naming the component.
+"""
+import io
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+import yaml
+
+from rocket_sim.aero.components import Shell
+from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.io.errors import InputError, check_input_file
+
+MAX_ORK_XML_BYTES = 100 * 1024 * 1024
+"""The largest rocket.ork a design may unpack to (real ones with many simulations: a few MB)."""
+SHELLS = ("nosecone", "bodytube", "transition")
+FIN_SETS = ("trapezoidfinset", "ellipticalfinset", "freeformfinset")
+POINT_PARTS = ("innertube", "tubecoupler", "centeringring", "bulkhead", "engineblock", "launchlug", "railbutton",
+               "masscomponent", "parachute", "streamer", "shockcord")
+REFUSED = {"podset": "pods", "tubefinset": "tube fins", "parallelstage": "parallel boosters",
+           "boosterset": "parallel boosters"}
+SHAPES = {"conical": "conical", "ogive": "ogive", "ellipsoid": "elliptical", "power": "power_series",
+          "parabolic": "parabolic", "haack": "haack"}
+"""OpenRocket's nose-cone and transition shapes -> this project's (the same shape parameters)."""
+ELLIPSE_POINTS = 24
+STREAMER_CD = 0.8
+"""A streamer whose C_D OpenRocket computes ("auto"): a typical value, said in a warning."""
+
+
+@dataclass
+class StoredSimulation:
+    """One of the design's stored simulations: OpenRocket's summary (``flightdata`` attributes, SI),
+    its conditions, the first data branch's series (name -> (n,) array) and events (type, time)."""
+    name: str
+    configid: str
+    summary: dict
+    conditions: dict
+    series: dict
+    events: list
+
+
+@dataclass
+class Imported:
+    """A design as this project's description: ``data`` (what load_rocket reads), ``notes`` (key path
+    tuple -> where the value came from), ``warnings``, the chosen simulation and the wind it flew in."""
+    source: str
+    data: dict
+    notes: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    simulation: StoredSimulation = None
+    wind: tuple = None
+    """(speed m/s, direction deg it blows from), the chosen simulation's average wind."""
+
+
+def read_ork(path):
+    """The root element of an .ork file (a zip holding rocket.ork, or the XML itself)."""
+    path = check_input_file(path, "OpenRocket design")
+    try:
+        raw = path.read_bytes()
+        if zipfile.is_zipfile(io.BytesIO(raw)):
+            with zipfile.ZipFile(io.BytesIO(raw)) as z:
+                names = [n for n in z.namelist() if n.endswith(".ork")]
+                if not names:
+                    raise InputError(path, "", "the zip holds no rocket.ork: not an OpenRocket design")
+                info = z.getinfo(names[0])
+                if info.file_size > MAX_ORK_XML_BYTES:
+                    raise InputError(path, names[0], f"unpacks to {info.file_size:,} bytes, more than "
+                                                     f"{MAX_ORK_XML_BYTES:,}")
+                raw = z.read(names[0])
+        root = ElementTree.fromstring(raw)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise InputError(path, "", f"cannot read the OpenRocket design ({exc})") from None
+    except ElementTree.ParseError as exc:
+        raise InputError(path, f"line {exc.position[0]}", f"not OpenRocket XML ({exc})") from None
+    if root.tag != "openrocket" or root.find("rocket") is None:
+        raise InputError(path, "", "not an OpenRocket design (no <openrocket><rocket>)")
+    return root
+
+
+def _float(text):
+    """A number of OpenRocket's XML, or None for none and for "auto" (a radius OpenRocket takes from the
+    neighbouring component; the number it may write after "auto" is the last one typed, not that)."""
+    if text is None:
+        return None
+    parts = text.split()
+    if not parts or parts[0] == "auto":
+        return None
+    value = float(parts[0])
+    if not math.isfinite(value):
+        raise ValueError(f"{text!r} is not a finite number")
+    return value
+
+
+def simulations(root):
+    """The stored simulations that hold data."""
+    out = []
+    for sim in root.findall("simulations/simulation"):
+        data = sim.find("flightdata")
+        if data is None:
+            continue
+        summary = {k: _float(v) for k, v in data.attrib.items()}
+        conditions = {c.tag: (c.text or "").strip() for c in sim.find("conditions") or []}
+        series, events = {}, []
+        branch = data.find("databranch")
+        if branch is not None:
+            names = branch.get("types", "").split(",")
+            rows = [[float(v) for v in p.text.split(",")] for p in branch.findall("datapoint")]
+            if rows:
+                values = np.array(rows)
+                series = {name: values[:, k] for k, name in enumerate(names) if k < values.shape[1]}
+            events = [(e.get("type"), float(e.get("time"))) for e in branch.findall("event")]
+        out.append(StoredSimulation(sim.findtext("name", ""), conditions.get("configid", ""), summary, conditions,
+                                    series, events))
+    return out
+
+
+@dataclass
+class _Part:
+    """A component placed: its element, fore end x0 (m from the nose tip) and length."""
+    element: object
+    x0: float
+    length: float
+
+
+class _Importer:
+    def __init__(self, path, root):
+        self.path, self.root = path, root
+        self.components, self.notes, self.warnings = [], {}, []
+        self.chutes = []
+        self.motor_mounts = []
+
+    def error(self, element, problem):
+        return InputError(self.path, f"<{element.tag}> {element.findtext('name', '')!r}", problem)
+
+    def num(self, element, tag, default=None, required=False):
+        try:
+            value = _float(element.findtext(tag))
+        except ValueError as exc:
+            raise self.error(element, f"<{tag}>: {exc}") from None
+        if value is None:
+            if required and default is None:
+                raise self.error(element, f"<{tag}> is missing")
+            return default
+        return value
+
+    def density(self, element, tag="material"):
+        m = element.find(tag)
+        if m is None or m.get("density") is None:
+            return 0.0, ""
+        return float(m.get("density")), f"{(m.text or '').strip()} {float(m.get('density')):g} {_UNITS[m.get('type', 'bulk')]}"
+
+    def add(self, entry, notes):
+        k = len(self.components)
+        self.components.append(entry)
+        for key, note in notes.items():
+            self.notes[("components", k, key)] = note
+
+    # The tree.
+    def stage(self, stage, x):
+        bodies = [c for c in stage.findall("subcomponents/*")]
+        for comp in bodies:
+            if comp.tag in REFUSED:
+                raise self.error(comp, f"{REFUSED[comp.tag]} are not supported yet; remove them or describe the "
+                                       "rocket by hand")
+            if comp.tag not in SHELLS:
+                raise self.error(comp, "an unexpected component directly in a stage")
+        radii = self.radii(bodies)
+        previous = None
+        for comp, (fore, aft) in zip(bodies, radii):
+            length = self.num(comp, "length", required=True)
+            offset = comp.find("axialoffset")
+            method = offset.get("method", "after") if offset is not None else "after"
+            shift = _float(offset.text) if offset is not None else 0.0
+            x0 = shift if method == "absolute" else x + (shift or 0.0)
+            part = _Part(comp, x0, length)
+            previous = self.shell(part, fore, aft)
+            self.children(comp, part, previous)
+            x = x0 + length
+        return x
+
+    def radii(self, bodies):
+        """(fore, aft) radius of each body, "auto" ones from the neighbours as OpenRocket takes them: a
+        fore radius from the previous body's aft, an aft radius from the next body's fore."""
+        tags = {"nosecone": (None, "aftradius"), "bodytube": ("radius", "radius"),
+                "transition": ("foreradius", "aftradius")}
+        given = [[0.0 if f is None else self.num(c, f), self.num(c, a)] for c in bodies for f, a in [tags[c.tag]]]
+        for _ in range(len(bodies)):
+            for k, (c, r) in enumerate(zip(bodies, given)):
+                if c.tag == "bodytube" and (r[0] is None) != (r[1] is None):
+                    r[0] = r[1] = r[0] if r[0] is not None else r[1]
+                if r[0] is None and k > 0 and given[k - 1][1] is not None:
+                    r[0] = given[k - 1][1]
+                if r[1] is None and k + 1 < len(bodies) and given[k + 1][0] is not None:
+                    r[1] = given[k + 1][0]
+        for c, r in zip(bodies, given):
+            if r[0] is None or r[1] is None:
+                raise self.error(c, "an 'auto' radius with no neighbour to take it from")
+        return given
+
+    def shell(self, part, fore, aft):
+        comp = part.element
+        name = comp.findtext("name", comp.tag)
+        density, material = self.density(comp)
+        filled = comp.findtext("thickness", "").strip() == "filled"
+        thickness = 0.0 if filled else self.num(comp, "thickness", 0.0)
+        notes = {"name": f"<{comp.tag}>", "length": "<length>", "position": "placed after the previous body"}
+        if comp.tag == "nosecone":
+            entry = {"type": "nose_cone", "name": name, "radius": aft}
+            notes["radius"] = "<aftradius>"
+        elif comp.tag == "bodytube":
+            entry = {"type": "body_tube", "name": name, "radius": aft}
+            notes["radius"] = "<radius>" if _float(comp.findtext("radius")) is not None else "auto: the neighbour's"
+        else:
+            entry = {"type": "transition", "name": name, "fore_radius": fore, "aft_radius": aft}
+            notes["fore_radius"], notes["aft_radius"] = "<foreradius>", "<aftradius>"
+        if comp.find("motormount") is not None:
+            self.motor_mounts.append((comp, part))
+        if comp.tag != "bodytube":
+            shape = comp.findtext("shape", "conical")
+            if shape not in SHAPES:
+                raise self.error(comp, f"shape {shape!r} is not supported (known: {', '.join(SHAPES)})")
+            entry["shape"] = SHAPES[shape]
+            notes["shape"] = f"<shape> {shape}"
+            if comp.find("shapeparameter") is not None and shape != "conical":
+                entry["parameter"] = self.num(comp, "shapeparameter")
+                notes["parameter"] = "<shapeparameter>"
+            if comp.findtext("isflipped") == "true":
+                raise self.error(comp, "a flipped (tail) cone is not supported yet")
+        entry["length"], entry["position"] = part.length, part.x0
+        surface, volume = _surface(fore, aft, part.length, entry.get("shape", "conical"))
+        if filled:
+            entry["mass"], notes["mass"] = density * volume, f"{material}, solid"
+            entry["x_cm"] = round(_centroid(fore, aft, part, entry.get("shape", "conical")), 6)
+            notes["x_cm"] = "its volume's centroid"
+        else:
+            entry["mass"] = density * thickness * surface
+            notes["mass"] = f"{material}, wall {thickness * 1000:.2f} mm (thin shell)"
+        # Shoulders are tubes inside the next body: a point mass at their centre.
+        for end, sign in (("aft", 1), ("fore", -1)):
+            s_len = self.num(comp, f"{end}shoulderlength", 0.0)
+            if s_len > 0:
+                s_r, s_t = self.num(comp, f"{end}shoulderradius", 0.0), self.num(comp, f"{end}shoulderthickness", 0.0)
+                s_mass = density * math.pi * (s_r**2 - max(s_r - s_t, 0.0) ** 2) * s_len
+                at = part.x0 + part.length + s_len / 2 if sign > 0 else part.x0 - s_len / 2
+                self.add({"type": "mass", "name": f"{name} {end} shoulder", "mass": s_mass, "position": at},
+                         {"mass": f"{material}: its {end} shoulder, a tube", "position": "the shoulder's middle"})
+        self.apply_overrides(comp, entry, notes, part)
+        self.add(entry, notes)
+        return {"aft": aft, "inner": max(aft - thickness, 0.0) if not filled else 0.0}
+
+    def children(self, parent, part, body, inner=None):
+        inner_radius = body["inner"] if inner is None else inner
+        kids = parent.findall("subcomponents/*")
+        tube_radius = max((self.num(k, "outerradius", 0.0) for k in kids if k.tag == "innertube"), default=0.0)
+        for comp in kids:
+            if comp.tag in REFUSED:
+                raise self.error(comp, f"{REFUSED[comp.tag]} are not supported yet; remove them or describe the "
+                                       "rocket by hand")
+            if comp.tag in FIN_SETS:
+                self.fins(comp, part, body)
+            elif comp.tag in POINT_PARTS:
+                self.part(comp, part, body, inner_radius, tube_radius)
+            else:
+                raise self.error(comp, "this component type is not supported yet")
+
+    def place(self, comp, parent, length):
+        offset = comp.find("axialoffset")
+        method = offset.get("method", "top") if offset is not None else "top"
+        shift = _float(offset.text) if offset is not None else 0.0
+        shift = shift or 0.0
+        if method == "absolute":
+            return shift
+        if method == "middle":
+            return parent.x0 + (parent.length - length) / 2 + shift
+        if method == "bottom":
+            return parent.x0 + parent.length - length + shift
+        if method == "after":
+            return parent.x0 + parent.length + shift
+        return parent.x0 + shift
+
+    def fins(self, comp, parent, body):
+        name = comp.findtext("name", comp.tag)
+        count = int(self.num(comp, "fincount", required=True))
+        thickness = self.num(comp, "thickness", 0.003)
+        density, material = self.density(comp)
+        notes = {"count": "<fincount>", "thickness": "<thickness>", "cant_deg": "<cant>", "body_radius": "the body's radius"}
+        entry = {"type": "fins", "name": name, "count": count}
+        if comp.tag == "trapezoidfinset":
+            root, tip = self.num(comp, "rootchord", required=True), self.num(comp, "tipchord", required=True)
+            span, sweep = self.num(comp, "height", required=True), self.num(comp, "sweeplength", 0.0)
+            entry.update(root_chord=root, tip_chord=tip, span=span, sweep=sweep)
+            notes.update(root_chord="<rootchord>", tip_chord="<tipchord>", span="<height>", sweep="<sweeplength>")
+            area, length = (root + tip) / 2 * span, root
+        else:
+            if comp.tag == "ellipticalfinset":
+                root, span = self.num(comp, "rootchord", required=True), self.num(comp, "height", required=True)
+                xs = root * (1 - np.cos(np.linspace(0, math.pi, ELLIPSE_POINTS))) / 2
+                points = [(float(x), float(span * math.sqrt(max(0.0, 1 - (2 * x / root - 1) ** 2)))) for x in xs]
+                notes["points"] = f"<rootchord> x <height> half ellipse, {ELLIPSE_POINTS} points"
+            else:
+                points = [(float(p.get("x")), float(p.get("y"))) for p in comp.findall("finpoints/point")]
+                notes["points"] = "<finpoints>"
+            pts = np.array(points)
+            length = float(pts[:, 0].max() - pts[:, 0].min())
+            area = float(abs(np.trapezoid(pts[:, 1], pts[:, 0])))
+            entry["points"] = [[round(x, 9), round(y, 9)] for x, y in points]
+        x0 = self.place(comp, parent, length)
+        entry.update(position=x0, thickness=thickness, cant_deg=self.num(comp, "cant", 0.0),
+                     body_radius=body["aft"])
+        notes["position"] = f"<axialoffset method={comp.find('axialoffset').get('method', 'top')!r}>"
+        tab = self.num(comp, "tabheight", 0.0) * self.num(comp, "tablength", 0.0)
+        entry["mass"] = density * thickness * (area + tab) * count
+        notes["mass"] = f"{material}, {count} x ({area * 1e4:.1f} cm^2 + tab {tab * 1e4:.1f} cm^2) x {thickness * 1000:.2f} mm"
+        if comp.findtext("crosssection") not in (None, "square"):
+            notes["thickness"] += f" ({comp.findtext('crosssection')} cross-section: drag only in OpenRocket)"
+        self.apply_overrides(comp, entry, notes, _Part(comp, x0, length))
+        self.add(entry, notes)
+
+    def part(self, comp, parent, body, inner_radius, tube_radius):
+        name = comp.findtext("name", comp.tag)
+        tag = comp.tag
+        density, material = self.density(comp)
+        length = self.num(comp, "length", 0.0)
+        how = ""
+        if tag in ("innertube", "tubecoupler", "launchlug", "engineblock"):
+            outer = self.num(comp, "outerradius", inner_radius) if tag != "launchlug" else self.num(comp, "radius", 0.0)
+            wall = self.num(comp, "thickness", 0.0)
+            mass = density * math.pi * (outer**2 - max(outer - wall, 0.0) ** 2) * length
+            how = f"{material}, tube {outer * 2000:.1f} mm x {wall * 1000:.2f} mm x {length * 1000:.0f} mm"
+            mass *= int(self.num(comp, "instancecount", 1))
+            if tag == "innertube" and comp.find("motormount") is not None:
+                self.motor_mounts.append((comp, _Part(comp, self.place(comp, parent, length), length)))
+        elif tag in ("centeringring", "bulkhead"):
+            outer = self.num(comp, "outerradius", inner_radius)
+            inside = 0.0 if tag == "bulkhead" else self.num(comp, "innerradius", tube_radius)
+            mass = density * math.pi * (outer**2 - inside**2) * length * int(self.num(comp, "instancecount", 1))
+            how = f"{material}, disc {outer * 2000:.1f}/{inside * 2000:.1f} mm x {length * 1000:.1f} mm"
+        elif tag == "railbutton":
+            od, id_ = self.num(comp, "outerdiameter", 0.0), self.num(comp, "innerdiameter", 0.0)
+            height, base, flange = (self.num(comp, k, 0.0) for k in ("height", "baseheight", "flangeheight"))
+            one = math.pi / 4 * (od**2 * (base + flange) + id_**2 * max(height - base - flange, 0.0))
+            n = int(self.num(comp, "instancecount", 1))
+            mass, how = density * one * n, f"{material}, {n} buttons"
+            length = self.num(comp, "instanceseparation", 0.0) * (n - 1)
+        elif tag == "masscomponent":
+            mass, how = self.num(comp, "mass", 0.0), "<mass>"
+            length = self.num(comp, "packedlength", 0.0)
+        elif tag == "shockcord":
+            mass = density * self.num(comp, "cordlength", 0.0)
+            how = f"{material} x <cordlength> {self.num(comp, 'cordlength', 0.0):g} m"
+            length = self.num(comp, "packedlength", 0.0)
+        else:  # parachute, streamer
+            length = self.num(comp, "packedlength", 0.0)
+            mass, how = self.recovery(comp, density, material)
+        x0 = self.place(comp, parent, length)
+        placed = _Part(comp, x0, length)
+        entry = {"type": "mass", "name": name, "mass": mass, "position": x0 + length / 2}
+        notes = {"mass": how, "position": "the middle of it"}
+        self.apply_overrides(comp, entry, notes, placed)
+        self.add(entry, notes)
+        if tag in ("tubecoupler", "innertube"):
+            self.children(comp, placed, body, inner=max(self.num(comp, "outerradius", inner_radius)
+                                                         - self.num(comp, "thickness", 0.0), 0.0))
+
+    def recovery(self, comp, density, material):
+        name = comp.findtext("name", comp.tag)
+        if comp.tag == "parachute":
+            d = self.num(comp, "diameter", required=True)
+            area = math.pi * d * d / 4
+            line = self.density(comp, "linematerial")[0] * self.num(comp, "linecount", 0.0) * self.num(comp, "linelength", 0.0)
+            mass, how = density * area + line, f"{material} canopy + shroud lines"
+        else:
+            area = self.num(comp, "striplength", required=True) * self.num(comp, "stripwidth", required=True)
+            mass, how = density * area, f"{material} strip"
+        c_d = self.num(comp, "cd")
+        if c_d is None:
+            c_d = STREAMER_CD
+            self.warnings.append(f"{name}: C_D is computed by OpenRocket ('auto'); {c_d} assumed")
+        event = comp.findtext("deployevent", "apogee")
+        delay = self.num(comp, "deploydelay", 0.0)
+        if event == "altitude":
+            trigger = {"altitude": self.num(comp, "deployaltitude", required=True)}
+        elif event in ("apogee", "ejection"):
+            trigger = "apogee"
+            if event == "ejection":
+                self.warnings.append(f"{name}: deployed by the motor's ejection charge in OpenRocket (burnout + "
+                                     "delay); imported as deploying at apogee")
+        elif event == "never":
+            return mass, how
+        else:
+            raise self.error(comp, f"deploy event {event!r} is not supported yet (apogee, altitude, ejection)")
+        self.chutes.append({"name": name, "c_d": c_d, "area": area, "deploy": trigger, "delay": delay, "event": event})
+        return mass, how
+
+    def apply_overrides(self, comp, entry, notes, part):
+        if comp.findtext("overridesubcomponentsmass") == "true":
+            return  # applied to the whole subtree afterwards (override_subtree)
+        mass = self.num(comp, "overridemass")
+        if mass is not None:
+            entry["mass"], notes["mass"] = mass, "<overridemass>"
+        cg = self.num(comp, "overridecg")
+        if cg is not None and comp.findtext("overridesubcomponentscg") != "true":
+            key = "x_cm" if entry["type"] != "mass" else "position"
+            entry[key], notes[key] = part.x0 + cg, "<overridecg> from its fore end"
+
+
+_UNITS = {"bulk": "kg/m^3", "surface": "kg/m^2", "line": "kg/m"}
+
+
+def _surface(fore, aft, length, shape):
+    """(lateral surface m^2, volume m^3) of a body of revolution of this project's shapes."""
+    x, r = Shell("s", 0.0, length, fore, aft, shape).stations()
+    return (float(np.trapezoid(2 * math.pi * r * np.sqrt(1 + np.gradient(r, x) ** 2), x)),
+            float(np.trapezoid(math.pi * r * r, x)))
+
+
+def _centroid(fore, aft, part, shape):
+    x, r = Shell("s", part.x0, part.length, fore, aft, shape).stations()
+    return float(np.trapezoid(r * r * x, x) / np.trapezoid(r * r, x))
+
+
+def _scale_subtree(components, first, mass, notes, why):
+    """Scale the masses of components[first:] so that they sum to ``mass`` (a stage or an assembly
+    whose mass OpenRocket overrides: its CG stays where its parts put it)."""
+    total = sum(c["mass"] for c in components[first:])
+    if total <= 0:
+        return
+    for k in range(first, len(components)):
+        components[k]["mass"] *= mass / total
+        notes[("components", k, "mass")] = f"{notes.get(('components', k, 'mass'), '')}; scaled by {mass / total:.4f}: {why}"
+
+
+def _motor_from_series(sim, motor_el):
+    """A thrust table and masses rebuilt from a simulation's Thrust and Motor mass series."""
+    t, thrust, motor_mass = sim.series["Time"], sim.series["Thrust"], sim.series["Motor mass"]
+    ok = np.isfinite(t) & np.isfinite(thrust)
+    t, thrust = t[ok], thrust[ok]
+    burning = np.flatnonzero(thrust > 0)
+    if burning.size < 2:
+        return None
+    last = min(burning[-1] + 1, t.size - 1)
+    times = np.r_[t[: last + 1]]
+    values = np.r_[thrust[: last + 1]]
+    values[-1] = 0.0
+    keep = np.r_[True, np.diff(times) > 0]
+    start = float(np.nanmax(motor_mass[:1]))
+    end = float(np.nanmin(motor_mass))
+    return {"name": motor_el.findtext("designation", "motor"), "thrust": {"t": times[keep].round(6).tolist(),
+                                                                          "values": values[keep].round(4).tolist()},
+            "propellant_mass": round(start - end, 6), "total_mass": round(start, 6),
+            "length": _float(motor_el.findtext("length")), "diameter": _float(motor_el.findtext("diameter"))}
+
+
+def drag_curves(sim, bin_width=0.01):
+    """OpenRocket's axial drag coefficient of a stored simulation over Mach, powered and coasting,
+    as drag tables ({mach, values}; None where the ascent has no such samples): the median of each
+    Mach bin of the ascent (its samples rounded to 3 decimals as OpenRocket stores them)."""
+    s = sim.series
+    if not {"Time", "Mach number", "Axial drag coefficient", "Thrust"} <= set(s):
+        return None, None
+    t, mach, c_a, thrust = s["Time"], s["Mach number"], s["Axial drag coefficient"], s["Thrust"]
+    apogee = next((time for kind, time in sim.events if kind == "apogee"), t[-1])
+    ok = (t > 0) & (t <= apogee) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02)
+    out = []
+    for powered in (True, False):
+        pick = ok & ((thrust > 0) if powered else (thrust <= 0))
+        if pick.sum() < 2:
+            out.append(None)
+            continue
+        bins = np.round(mach[pick] / bin_width).astype(int)
+        grid = np.unique(bins)
+        values = [float(np.median(c_a[pick][bins == b])) for b in grid]
+        out.append({"mach": (grid * bin_width).round(4).tolist(), "values": np.round(values, 4).tolist()})
+    return tuple(out)
+
+
+def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
+    """An OpenRocket design as an Imported description. ``motor_file``: a RASP .eng file for the
+    motor; else the motor is rebuilt from the chosen simulation (``simulation``: its name; default the
+    first that holds data). ``drag``: "estimate" (this project's, from the components) or
+    "openrocket" (the chosen simulation's axial drag coefficient over Mach)."""
+    path = Path(path)
+    root = read_ork(path)
+    rocket = root.find("rocket")
+    stages = rocket.findall("subcomponents/stage")
+    if len(stages) != 1:
+        raise InputError(path, "<stage>", f"{len(stages)} stages: only single-stage designs are imported yet")
+    imp = _Importer(path, root)
+    stage = stages[0]
+    end = imp.stage(stage, 0.0)
+    notes = imp.notes
+    stage_mass = imp.num(stage, "overridemass")
+    if stage_mass is not None and stage.findtext("overridesubcomponentsmass") == "true":
+        _scale_subtree(imp.components, 0, stage_mass, notes, f"the stage's <overridemass> {stage_mass:g} kg")
+    for c in imp.components:
+        c["mass"] = round(c["mass"], 9)
+    sims = simulations(root)
+    chosen = None
+    if simulation is not None:
+        chosen = next((s for s in sims if s.name == simulation), None)
+        if chosen is None:
+            raise InputError(path, "--simulation", f"no stored simulation {simulation!r} (stored: "
+                                                  f"{', '.join(repr(s.name) for s in sims) or 'none'})")
+    elif sims:
+        chosen = sims[0]
+    data = {"name": rocket.findtext("name", path.stem), "components": imp.components}
+    notes[("name",)] = "<rocket><name>"
+    # The motor: mount, designation, thrust.
+    if not imp.motor_mounts:
+        raise InputError(path, "<innertube>", "no motor mount in the design")
+    mount_el, mount = imp.motor_mounts[0]
+    motors = mount_el.findall("motormount/motor")
+    configid = chosen.configid if chosen else (motors[0].get("configid") if motors else None)
+    motor_el = next((m for m in motors if m.get("configid") == configid), motors[0] if motors else None)
+    if motor_el is None:
+        raise InputError(path, "<motormount>", "no motor in the design's motor mount")
+    designation = f"{motor_el.findtext('manufacturer', '')} {motor_el.findtext('designation', '')}".strip()
+    overhang = imp.num(mount_el.find("motormount"), "overhang", 0.0)
+    length = _float(motor_el.findtext("length")) or 0.0
+    position = mount.x0 + mount.length + overhang - length
+    if motor_file is not None:
+        data["motor"] = {"file": str(Path(motor_file).resolve()), "position": round(position, 6)}
+        notes[("motor", "file")] = f"given for {designation}"
+    else:
+        if chosen is None or not {"Time", "Thrust", "Motor mass"} <= set(chosen.series):
+            raise InputError(path, "motor", f"OpenRocket stores only the motor's designation ({designation}) and "
+                                            "no simulation holds its Thrust and Motor mass: give --motor FILE.eng")
+        data["motor"] = _motor_from_series(chosen, motor_el)
+        if data["motor"] is None:
+            raise InputError(path, "motor", f"the simulation {chosen.name!r} records no thrust: give --motor FILE.eng")
+        data["motor"]["position"] = round(position, 6)
+        notes[("motor", "thrust")] = (f"{designation}: rebuilt from simulation {chosen.name!r}'s Thrust series "
+                                      f"(sampled at OpenRocket's time steps)")
+        notes[("motor", "propellant_mass")] = "its Motor mass series: first minus last"
+        imp.warnings.append(f"motor {designation}: thrust curve rebuilt from the stored simulation {chosen.name!r}")
+    notes[("motor", "position")] = "forward end: the motor mount's aft end + <overhang> - the motor's <length>"
+    if drag == "openrocket":
+        on, off = drag_curves(chosen) if chosen else (None, None)
+        if on is None and off is None:
+            raise InputError(path, "--drag", "no stored simulation holds OpenRocket's Axial drag coefficient")
+        data["drag"] = {"c_d": on or off, "c_d_power_off": off or on}
+        notes[("drag", "c_d")] = f"OpenRocket's Axial drag coefficient in {chosen.name!r}, powered (Mach bins of 0.01)"
+        notes[("drag", "c_d_power_off")] = "the same, coasting"
+    else:
+        data["drag"] = {"estimate": True}
+        notes[("drag", "estimate")] = "this project's drag estimate from the components"
+    data["recovery"] = {"parachutes": _parachutes(imp.chutes, notes)}
+    data["launch"] = _launch(chosen, notes) if chosen else {}
+    imp_result = Imported(str(path), data, notes, imp.warnings, chosen)
+    if chosen:
+        speed = _float(chosen.conditions.get("windaverage")) or 0.0
+        direction = math.degrees(_float(chosen.conditions.get("winddirection")) or 0.0)
+        imp_result.wind = (speed, direction)
+        if chosen.conditions.get("windmodeltype", "Average").lower() != "average" and speed:
+            imp.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
+                                f"model; flown in its average wind, {speed:g} m/s")
+        if float(chosen.conditions.get("windturbulence") or 0) > 0 and speed:
+            imp.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
+                                f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
+    if end <= 0:
+        raise InputError(path, "<stage>", "the design has no body")
+    return imp_result
+
+
+def wind_profile(imported, top=100_000.0):
+    """A Profile of the chosen simulation's steady average wind (m above the site, as CSV text too),
+    or None in still air."""
+    if not imported.wind or not imported.wind[0]:
+        return None, None
+    speed, direction = imported.wind
+    east, north = -speed * math.sin(math.radians(direction)), -speed * math.cos(math.radians(direction))
+    site = imported.data["launch"]["site"]["altitude"]
+    profile = Profile(np.array([site - 1000.0, site + top]), np.full(2, east), np.full(2, north),
+                      source=f"{imported.source}: simulation {imported.simulation.name!r} wind")
+    text = f"height,wind_east,wind_north\n0,{east:.6f},{north:.6f}\n{top:g},{east:.6f},{north:.6f}\n"
+    return profile, text
+
+
+def atmosphere(imported):
+    """The standard atmosphere over the launch site, in the chosen simulation's wind."""
+    return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), wind_profile(imported)[0])
+
+
+def _parachutes(chutes, notes):
+    """Deployment order (apogee first, then altitudes from the highest): OpenRocket keeps every
+    deployed device open, this project's next parachute replaces the previous one's C_D A, so each
+    carries the sum of those open."""
+    ordered = sorted(chutes, key=lambda c: (0, 0.0) if c["deploy"] == "apogee" else (1, -c["deploy"]["altitude"]))
+    out, open_cda, names = [], 0.0, []
+    for c in ordered:
+        open_cda += c["c_d"] * c["area"]
+        names.append(f"{c['name']} ({c['c_d']:g} x {c['area']:.4f} m^2)")
+        if out and out[-1]["deploy"] == c["deploy"] and out[-1]["delay"] == c["delay"]:
+            out[-1]["area"] = round(open_cda, 6)
+            out[-1]["name"] += " + " + c["name"]
+        else:
+            out.append({"name": c["name"], "c_d": 1.0, "area": round(open_cda, 6), "deploy": c["deploy"],
+                        "delay": c["delay"]})
+        notes[("recovery", "parachutes", len(out) - 1, "area")] = "C_D A open: " + " + ".join(names)
+    return out
+
+
+def _launch(sim, notes):
+    c = sim.conditions
+    rod = _float(c.get("launchrodlength")) or 0.0
+    angle = _float(c.get("launchrodangle")) or 0.0
+    direction = _float(c.get("launchroddirection")) or 0.0
+    if c.get("launchintowind") == "true" and angle > 0:
+        direction = math.degrees(_float(c.get("winddirection")) or 0.0)
+    tower = {"length": rod, "elevation_deg": round(90.0 - angle, 6), "azimuth_deg": round(direction % 360, 6)}
+    site = {"latitude": _float(c.get("launchlatitude")) or 0.0, "longitude": _float(c.get("launchlongitude")) or 0.0,
+            "altitude": _float(c.get("launchaltitude")) or 0.0}
+    for key, tag in (("length", "launchrodlength"), ("elevation_deg", "90 - launchrodangle"),
+                     ("azimuth_deg", "launchroddirection")):
+        notes[("launch", "tower", key)] = f"simulation {sim.name!r}: <{tag}>"
+    for key in site:
+        notes[("launch", "site", key)] = f"simulation {sim.name!r}: <launch{key}>"
+    return {"tower": tower, "site": site}
+
+
+def to_yaml(imported):
+    """The description as YAML, each value with a comment saying where it came from."""
+    lines = [f"# Imported from the OpenRocket design {Path(imported.source).name} by rocket-sim import.",
+             "# Each value's comment says where it came from; masses come from OpenRocket's materials."]
+    if imported.simulation:
+        lines.append(f"# Launch conditions and (unless --motor) the motor from its simulation {imported.simulation.name!r}.")
+    lines += [f"# warning: {w}" for w in imported.warnings]
+    _emit(imported.data, (), 0, lines, imported.notes)
+    return "\n".join(lines) + "\n"
+
+
+def _scalar(value):
+    if isinstance(value, float):
+        value = round(value, 9)  # 0.33301000000000003 is 0.33301
+    return yaml.safe_dump(value, default_flow_style=True, width=10_000).strip().removesuffix("...").strip()
+
+
+def _emit(value, key_path, indent, lines, notes, prefix=""):
+    pad = " " * indent
+    if isinstance(value, dict):
+        first = True
+        for key, item in value.items():
+            lead = prefix if first else " " * len(prefix)
+            first = False
+            here = key_path + (key,)
+            if isinstance(item, dict) or (isinstance(item, list) and item and isinstance(item[0], dict)):
+                lines.append(f"{pad}{lead}{key}:")
+                _emit(item, here, indent + len(prefix) + 2, lines, notes)
+            else:
+                note = notes.get(here)
+                text = f"{pad}{lead}{key}: {_scalar(item)}"
+                lines.append(f"{text}  # {note}" if note else text)
+    else:
+        for k, item in enumerate(value):
+            _emit(item, key_path + (k,), indent, lines, notes, prefix="- ")
+
+
+def load_ork(path, motor_file=None, simulation=None, drag="estimate"):
+    """(FlightConfig, Imported) of an OpenRocket design, through the same validation as a YAML file."""
+    from rocket_sim.io.config import rocket_from_data
+    imported = import_ork(path, motor_file, simulation, drag)
+    return rocket_from_data(imported.data, Path(path), Path(path).resolve().parent), imported
+
+
+__all__ = ["Imported", "StoredSimulation", "atmosphere", "drag_curves", "import_ork", "load_ork", "read_ork",
+           "simulations", "to_yaml", "wind_profile"]

@@ -1,0 +1,185 @@
+"""OpenRocket designs: each component type against a hand calculation, and the shipped real designs
+against the simulations OpenRocket stored in them."""
+import math
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rocket_sim.cli import main
+from rocket_sim.io.config import load_rocket
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.openrocket import import_ork, load_ork
+from rocket_sim.validation import openrocket
+
+DESIGNS = Path(__file__).resolve().parents[1] / "rocket_sim" / "data" / "openrocket"
+GRP, CARD, NYLON, LINE = 1850.0, 680.0, 0.067, 0.0023
+
+
+def _material(density, kind="bulk"):
+    return f'<material type="{kind}" density="{density}">m</material>'
+
+
+def _offset(method, value):
+    return f'<axialoffset method="{method}">{value}</axialoffset>'
+
+
+def design(children_of_tube="", nose_extra="", stage_extra="", tube_radius="auto", sims=""):
+    """A small .ork XML: a conical nose cone (0.2 m, radius 0.025, 1 mm GRP) and a 0.8 m tube holding
+    ``children_of_tube``; a motor mount inner tube for a 0.1 m motor."""
+    return f"""<?xml version='1.0' encoding='utf-8'?>
+<openrocket version="1.10" creator="test"><rocket><name>hand</name><subcomponents>
+<stage><name>Sustainer</name>{stage_extra}<subcomponents>
+  <nosecone><name>Nose</name>{_material(GRP)}<length>0.2</length><thickness>0.001</thickness>
+    <shape>conical</shape><aftradius>0.025</aftradius>{nose_extra}</nosecone>
+  <bodytube><name>Tube</name>{_material(CARD)}<length>0.8</length><thickness>0.001</thickness>
+    <radius>{tube_radius}</radius><subcomponents>
+    <innertube><name>Mount</name>{_offset("bottom", "0.0")}{_material(CARD)}<length>0.1</length>
+      <outerradius>0.0125</outerradius><thickness>0.0005</thickness>
+      <motormount><overhang>0.01</overhang><motor configid="c1"><designation>X100</designation>
+      <diameter>0.024</diameter><length>0.1</length></motor></motormount></innertube>
+    {children_of_tube}
+  </subcomponents></bodytube>
+</subcomponents></stage></subcomponents></rocket>
+<simulations>{sims}</simulations></openrocket>"""
+
+
+def write(tmp_path, xml, name="hand.ork", zipped=True):
+    path = tmp_path / name
+    if zipped:
+        with zipfile.ZipFile(path, "w") as z:
+            z.writestr("rocket.ork", xml)
+    else:
+        path.write_text(xml)
+    return path
+
+
+MOTOR = DESIGNS / ".." / "motors" / "Cesaroni_2765L730-P.eng"
+
+
+def component(imported, name):
+    return next(c for c in imported.data["components"] if c["name"] == name)
+
+
+def test_shells_and_fins_have_their_materials_mass(tmp_path):
+    fins = (f'<trapezoidfinset><name>Fins</name>{_offset("bottom", "0.0")}{_material(GRP)}<fincount>3</fincount>'
+            "<thickness>0.003</thickness><rootchord>0.1</rootchord><tipchord>0.05</tipchord><height>0.06</height>"
+            "<sweeplength>0.04</sweeplength><cant>1.5</cant></trapezoidfinset>")
+    imported = import_ork(write(tmp_path, design(fins)), MOTOR)
+    nose, tube, fin = component(imported, "Nose"), component(imported, "Tube"), component(imported, "Fins")
+    # A cone's lateral surface pi r s, a tube's wall annulus, and three plates.
+    assert nose["mass"] == pytest.approx(GRP * 0.001 * math.pi * 0.025 * math.hypot(0.025, 0.2), rel=1e-3)
+    assert tube["radius"] == 0.025  # "auto": the nose cone's aft radius
+    assert tube["mass"] == pytest.approx(CARD * 0.001 * 2 * math.pi * 0.025 * 0.8, rel=1e-6)
+    assert fin["mass"] == pytest.approx(GRP * 0.003 * 3 * (0.1 + 0.05) / 2 * 0.06, rel=1e-9)
+    assert fin["position"] == pytest.approx(1.0 - 0.1) and fin["cant_deg"] == 1.5 and fin["body_radius"] == 0.025
+    # The motor: aft end at the mount's aft end plus the overhang.
+    assert imported.data["motor"]["position"] == pytest.approx(1.0 + 0.01 - 0.1)
+
+
+def test_inner_parts_are_point_masses_where_openrocket_places_them(tmp_path):
+    parts = (f'<centeringring><name>Ring</name>{_offset("bottom", "-0.05")}{_material(GRP)}<length>0.004</length>'
+             "<outerradius>auto</outerradius><innerradius>auto</innerradius></centeringring>"
+             f'<tubecoupler><name>Coupler</name>{_offset("top", "0.1")}{_material(GRP)}<length>0.1</length>'
+             "<outerradius>auto</outerradius><thickness>0.002</thickness><subcomponents>"
+             f'<bulkhead><name>Bulkhead</name>{_offset("middle", "0.0")}{_material(GRP)}<length>0.005</length>'
+             "<outerradius>auto</outerradius></bulkhead></subcomponents></tubecoupler>"
+             f'<masscomponent><name>Avionics</name>{_offset("absolute", "0.5")}<mass>0.2</mass>'
+             "<packedlength>0.06</packedlength></masscomponent>"
+             f'<parachute><name>Main</name>{_offset("top", "0.3")}{_material(NYLON, "surface")}<cd>1.5</cd>'
+             f'<diameter>0.9</diameter><linecount>8</linecount><linelength>0.8</linelength>'
+             f'<linematerial type="line" density="{LINE}">l</linematerial><packedlength>0.08</packedlength>'
+             "<deployevent>altitude</deployevent><deployaltitude>200</deployaltitude><deploydelay>0.5</deploydelay>"
+             "</parachute>"
+             f'<shockcord><name>Cord</name>{_offset("top", "0.2")}{_material(0.01, "line")}<cordlength>3.0</cordlength>'
+             "<packedlength>0.05</packedlength></shockcord>"
+             f'<railbutton><name>Buttons</name>{_offset("top", "0.4")}{_material(1400.0)}<instancecount>2</instancecount>'
+             "<instanceseparation>0.3</instanceseparation><outerdiameter>0.01</outerdiameter>"
+             "<innerdiameter>0.008</innerdiameter><height>0.01</height><baseheight>0.002</baseheight>"
+             "<flangeheight>0.002</flangeheight></railbutton>")
+    imported = import_ork(write(tmp_path, design(parts)), MOTOR)
+    inner = 0.025 - 0.001  # the tube's inner radius: what "auto" outer radii take
+    ring = component(imported, "Ring")
+    assert ring["mass"] == pytest.approx(GRP * math.pi * (inner**2 - 0.0125**2) * 0.004)  # inner: the mount tube
+    assert ring["position"] == pytest.approx(0.2 + 0.8 - 0.004 - 0.05 + 0.002)
+    coupler = component(imported, "Coupler")
+    assert coupler["mass"] == pytest.approx(GRP * math.pi * (inner**2 - (inner - 0.002) ** 2) * 0.1)
+    assert coupler["position"] == pytest.approx(0.2 + 0.1 + 0.05)
+    bulkhead = component(imported, "Bulkhead")
+    assert bulkhead["mass"] == pytest.approx(GRP * math.pi * (inner - 0.002) ** 2 * 0.005)
+    assert bulkhead["position"] == pytest.approx(0.35)  # the middle of the coupler
+    assert component(imported, "Avionics")["position"] == pytest.approx(0.53)  # absolute: from the nose tip
+    chute = component(imported, "Main")
+    assert chute["mass"] == pytest.approx(NYLON * math.pi * 0.45**2 + LINE * 8 * 0.8)
+    assert chute["position"] == pytest.approx(0.2 + 0.3 + 0.04)
+    assert component(imported, "Cord")["mass"] == pytest.approx(0.03)
+    button = math.pi / 4 * (0.01**2 * 0.004 + 0.008**2 * 0.006)
+    assert component(imported, "Buttons")["mass"] == pytest.approx(1400.0 * 2 * button)
+    assert imported.data["recovery"]["parachutes"] == [
+        {"name": "Main", "c_d": 1.0, "area": pytest.approx(1.5 * math.pi * 0.45**2), "deploy": {"altitude": 200.0},
+         "delay": 0.5}]
+
+
+def test_overrides_replace_a_mass_a_cg_and_scale_a_stage(tmp_path):
+    part = (f'<masscomponent><name>Ballast</name>{_offset("top", "0.1")}<mass>0.1</mass><packedlength>0.02</packedlength>'
+            "<overridemass>0.3</overridemass><overridecg>0.015</overridecg></masscomponent>")
+    imported = import_ork(write(tmp_path, design(part)), MOTOR)
+    ballast = component(imported, "Ballast")
+    assert ballast["mass"] == 0.3 and ballast["position"] == pytest.approx(0.2 + 0.1 + 0.015)
+    whole = import_ork(write(tmp_path, design(part, stage_extra="<overridemass>2.0</overridemass>"
+                                                  "<overridesubcomponentsmass>true</overridesubcomponentsmass>")), MOTOR)
+    masses = [c["mass"] for c in whole.data["components"]]
+    assert sum(masses) == pytest.approx(2.0, rel=1e-5)
+    # Scaled alike: the stage's CG stays where its parts put it.
+    alone = [c["mass"] for c in imported.data["components"]]
+    np.testing.assert_allclose(np.array(masses) / np.array(alone), 2.0 / sum(alone), rtol=1e-4)
+
+
+def test_refusals_name_the_component_in_one_line(tmp_path):
+    tube_fins = "<tubefinset><name>Tube fin set</name></tubefinset>"
+    with pytest.raises(InputError, match="'Tube fin set': tube fins are not supported yet"):
+        import_ork(write(tmp_path, design(tube_fins)), MOTOR)
+    with pytest.raises(InputError, match="give --motor FILE.eng"):
+        import_ork(write(tmp_path, design()))
+    with pytest.raises(InputError, match="2 stages: only single-stage designs"):
+        import_ork(DESIGNS / "Two stage high power rocket.ork")
+    junk = tmp_path / "junk.ork"
+    junk.write_bytes(b"PK\x03\x04 not really a zip")
+    with pytest.raises(InputError, match="junk.ork"):
+        import_ork(junk)
+    with pytest.raises(InputError, match="not OpenRocket XML"):
+        import_ork(write(tmp_path, "<openrocket><rocket>", zipped=False))
+    assert main(["fly", str(DESIGNS / "Tube fin rocket.ork")]) == 2
+
+
+def test_import_writes_a_commented_description_that_flies_like_the_design(tmp_path, capsys):
+    ork = DESIGNS / "Dual parachute deployment.ork"
+    assert main(["import", str(ork), "-o", str(tmp_path / "dual.yaml")]) == 0
+    text = (tmp_path / "dual.yaml").read_text()
+    assert "# <rootchord>" in text and "Fiberglass 1850 kg/m^3" in text and "weather: dual_wind.csv" in text
+    written = load_rocket(tmp_path / "dual.yaml")
+    direct, _ = load_ork(ork)
+    assert written.rocket.mass_properties(0.0)[0] == pytest.approx(direct.rocket.mass_properties(0.0)[0], rel=1e-5)
+    assert written.tower.length == pytest.approx(3.048)
+
+
+@pytest.mark.slow
+def test_dual_deploy_against_openrocket_stored_simulations():
+    """Every simulation stored in the design: mass and CG within 1 %, CP within 2 % (its first finite
+    value, at OpenRocket's angle of attack and Mach), apogee within 1 % with OpenRocket's drag curve
+    (the design, motor and launch as OpenRocket flew them). This project's own drag estimate flies
+    higher in every one (2.6-13 %): it has no drag of the rail buttons, and a lower skin friction
+    than OpenRocket's for this finish."""
+    rows = openrocket(DESIGNS / "Dual parachute deployment.ork")
+    figures = [r for r in rows if r["figure"] != "warnings"]
+    assert len({r["simulation"] for r in figures}) == 6
+    for row in figures:
+        bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0, "margin_cal": 2.0}.get(row["figure"])
+        if bound:
+            assert abs(row["difference_percent"]) < bound, row
+        if row["figure"] == "apogee_m":
+            assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
+            assert row["difference_percent"] > 0, row
+        if row["figure"] == "max_speed_mps":
+            assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
