@@ -248,8 +248,24 @@ def build_parser():
     return parser
 
 
+def _one_line_warnings():
+    """Input warnings as one stderr line each, 'rocket-sim: warning: FILE: KEY: WHAT WAS DONE'."""
+    import warnings
+
+    from rocket_sim.io.errors import InputWarning
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InputWarning):
+            print(f"rocket-sim: warning: {message}", file=sys.stderr)
+        else:
+            shown(message, category, filename, lineno, file, line)
+    warnings.showwarning = show
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    _one_line_warnings()
     try:
         return args.func(args)
     except (InputError, ScenarioError, FlightError, SigmaError, SchedulerError) as exc:

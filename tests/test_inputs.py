@@ -140,7 +140,8 @@ def test_thrust_table_motor_equals_the_eng_file(rocket_dir):
     ("L730 54 649 0 1.351 2.247 CTI\n0 10\n", "needs at least two thrust points"),
     ("L730 54 649 0 3.0 2.247 CTI\n0 10\n1 0\n", "propellant mass 3.0 kg must be between 0 and the total"),
     ("L730 54 649 0 1.351 2.247 CTI\n0 10\n1 5\n0.5 0\n", "times must start at or after 0 and never decrease"),
-    ("; only comments\n", "no RASP header line found"),
+    ("; only comments\n", "needs at least two thrust points, found 0"),
+    ("0 10\n1 0\n", "the file gives no propellant_mass, total_mass, length, diameter: give motor.propellant_mass"),
 ])
 def test_malformed_eng_file(tmp_path, text, message):
     path = tmp_path / "bad.eng"
@@ -158,13 +159,90 @@ def test_the_real_l730_file_parses():
     assert motor.burn_time == pytest.approx(3.77, abs=0.01)
 
 
+L730_RSE = """<engine-database><engine-list>
+<engine code="L730" mfg="Cesaroni" dia="54." len="649." initWt="2247." propWt="1351.">
+<data>{samples}</data></engine></engine-list></engine-database>"""
+
+
+def test_motor_files_as_people_have_them_give_the_same_motor(rocket_dir):
+    """RockSim .rse (grams, mm), a headerless .eng and a time,thrust CSV with the masses and sizes in
+    the description: the same motor as the RASP file, whose values they carry."""
+    reference = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    samples = list(zip(reference.time.tolist(), reference.thrust.tolist()))
+    rse = rocket_dir / "l730.rse"
+    rse.write_text(L730_RSE.format(samples="".join(f'<eng-data t="{t}" f="{f}" m="0" cg="0"/>' for t, f in samples)))
+    bare = rocket_dir / "l730_bare.eng"
+    bare.write_text("".join(f"{t} {f}\n" for t, f in samples))
+    table = rocket_dir / "l730.csv"
+    table.write_text("time,thrust\n" + "".join(f"{t},{f}\n" for t, f in samples))
+    sizes = {"propellant_mass": 1.351, "total_mass": 2.247, "length": 0.649, "diameter": 0.054}
+    reference_rocket = load_rocket(PAPER).rocket
+    for name, extra in (("l730.rse", {}), ("l730_bare.eng", sizes), ("l730.csv", sizes)):
+        data = paper_data()
+        data["motor"] = {"file": name, "position": 1.951, **extra}
+        rocket = load_rocket(write(rocket_dir, data)).rocket
+        for t in (0.0, 0.3, 1.7, 3.5, 5.0):
+            np.testing.assert_allclose(np.concatenate(rocket.thrust(t)), np.concatenate(reference_rocket.thrust(t)),
+                                       rtol=1e-12, err_msg=name)
+            assert rocket.mass_properties(t)[0] == pytest.approx(reference_rocket.mass_properties(t)[0], rel=1e-12)
+    data = paper_data()
+    data["motor"] = {"file": "l730_bare.eng", "position": 1.951}
+    with pytest.raises(InputError, match="l730_bare.eng: the file gives no propellant_mass, total_mass, length, "
+                                         "diameter: give motor.propellant_mass"):
+        load_rocket(write(rocket_dir, data))
+    # The description's values replace the file's.
+    data["motor"] = {"file": "../motors/Cesaroni_2765L730-P.eng", "position": 1.951, "total_mass": 2.5}
+    assert load_rocket(write(rocket_dir, data)).rocket.mass_properties(0.0)[0][0] == pytest.approx(
+        reference_rocket.mass_properties(0.0)[0][0] + 0.253)
+
+
+def test_a_mass_table_from_a_csv_file_equals_the_same_table_inline(rocket_dir):
+    t, mass, x_cm = [0.0, 2.0, 4.0], [6.0, 5.2, 4.6], [1.5, 1.45, 1.4]
+    inertia, roll = [2.5, 2.3, 2.2], [0.01, 0.009, 0.008]
+    data = paper_data()
+    data["mass"] = {"table": {"t": t, "mass": mass, "x_cm": x_cm, "i_xx": inertia, "i_zz": roll}}
+    inline = load_rocket(write(rocket_dir, data)).rocket
+    (rocket_dir / "mass.csv").write_text("t,mass,x_cm,i_xx,i_zz\n" + "".join(
+        f"{a},{b},{c},{d},{e}\n" for a, b, c, d, e in zip(t, mass, x_cm, inertia, roll)))
+    data["mass"] = {"table": "mass.csv"}
+    from_csv = load_rocket(write(rocket_dir, data)).rocket
+    for time in (0.0, 1.0, 3.9):
+        assert from_csv.mass_properties(time)[0] == pytest.approx(inline.mass_properties(time)[0], rel=1e-15)
+    (rocket_dir / "mass.csv").write_text("t,mass,x_cm,i_xx,i_zz,wet\n0,6,1.5,2.5,0.01,1\n1,5,1.5,2.4,0.01,1\n")
+    with pytest.raises(InputError, match="mass.csv: wet: unknown key"):
+        load_rocket(write(rocket_dir, data))
+
+
+def test_negative_thrust_from_a_load_cell_is_clipped_with_a_warning(tmp_path):
+    from rocket_sim.io.errors import InputWarning
+    path = tmp_path / "static_fire.eng"
+    path.write_text("X100 38 150 0 0.1 0.3 test\n0 -0.4\n0.1 80\n1.0 60\n1.2 -0.2\n1.3 0\n")
+    with pytest.warns(InputWarning, match="static_fire.eng: 2 negative thrust sample"):
+        motor = load_eng(path)
+    assert motor.thrust.min() == 0.0 and motor.total_impulse == pytest.approx(
+        np.trapezoid(np.clip([-0.4, 80, 60, -0.2, 0], 0, None), [0, 0.1, 1.0, 1.2, 1.3]))
+
+
+def test_drag_curves_without_a_header_or_out_of_order(tmp_path):
+    from rocket_sim.io.drag_curve import load_drag_curve
+    from rocket_sim.io.errors import InputWarning
+    plain = tmp_path / "plain.csv"
+    plain.write_text("0.0,0.5\n0.5,0.52\n0.9,0.7\n")
+    on, off = load_drag_curve(plain)
+    assert off is None and on({"mach": 0.7}) == pytest.approx(0.61)
+    shuffled = tmp_path / "shuffled.csv"
+    shuffled.write_text("mach,c_d\n0.9,0.7\n0.0,0.5\n0.5,0.50\n0.5,0.54\n")
+    with pytest.warns(InputWarning, match="shuffled.csv: mach: Mach numbers out of order, sorted; 1 repeated"):
+        on, _ = load_drag_curve(shuffled)
+    assert on({"mach": 0.5}) == pytest.approx(0.52) and on({"mach": 0.9}) == pytest.approx(0.7)
+
+
 @pytest.mark.parametrize("text, message", [
     ("altitude,wind_east\n0,1\n", "wind_east: missing column: give wind_east and wind_north"),
     ("altitude,wind_east,wind_north\n0,1,2\n100,nan,2\n", "wind_east: contains NaN"),
     ("altitude,wind_east,wind_north\n0,1,2\n100,1\n", "row 3: has 2 fields, the header has 3"),
     ("altitude,wind_east,wind_north\n0,1,2\n0,1,2\n", "profile altitude must be strictly increasing"),
     ("altitude,wind_east,wind_north,humidity\n0,1,2,3\n", "humidity: unknown column"),
-    ("altitude,wind_east,wind_north\n500,1,2\n900,1,2\n", "must reach the ground"),
 ])
 def test_bad_profiles(tmp_path, text, message):
     path = tmp_path / "wind.csv"
@@ -173,6 +251,20 @@ def test_bad_profiles(tmp_path, text, message):
         with pytest.raises(InputError) as err:
             load(path, LaunchSite(altitude=100.0))
         assert message in str(err.value) and "wind.csv" in str(err.value)
+
+
+def test_a_profile_above_the_pad_is_held_down_to_the_ground_with_a_warning(tmp_path):
+    from rocket_sim.io.errors import InputWarning
+    path = tmp_path / "wind.csv"
+    path.write_text("altitude,wind_east,wind_north,temperature\n500,3,-2,280\n900,5,1,278\n")
+    with pytest.warns(InputWarning, match=r"wind.csv: altitude: the profile starts at 500.0 m MSL, 400.0 m above"):
+        atmosphere = load_atmosphere(path, LaunchSite(altitude=100.0))
+    standard = load_atmosphere(None, LaunchSite(altitude=100.0))
+    ground = atmosphere(0.0)
+    assert ground[3:5] == pytest.approx([3.0, -2.0])  # the lowest wind, held
+    # The lowest level's deviation from the standard atmosphere (280 K at 500 m), held.
+    t_std_500 = 288.15 - 0.0065 * 500
+    assert ground[1] == pytest.approx(standard(0.0)[1] + 280 - t_std_500, abs=0.01)
 
 
 def test_profile_forms_agree(tmp_path):

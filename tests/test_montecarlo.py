@@ -299,13 +299,14 @@ def test_montecarlo_bad_sigma_is_a_one_line_error(tmp_path):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
-def test_montecarlo_forecast_above_the_site_is_refused_before_flying(tmp_path):
-    # The first real sounding starts at 165 m MSL; the demo rocket's pad is lower.
+def test_montecarlo_forecast_above_the_site_is_held_to_the_ground_with_one_warning(tmp_path):
+    # The first real sounding starts at 165 m MSL; the demo rocket's pad is at sea level.
     sounding = ROOT / "rocket_sim" / "data" / "soundings" / "00021400.LZK"
     out = run_cli("montecarlo", "-n", "4", "--forecast", str(sounding), "--out", str(tmp_path / "o"), cwd=ROOT)
-    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
-    assert "00021400.LZK: altitude: the wind profile starts at 165.0 m MSL" in out.stderr
-    assert not (tmp_path / "o" / "flights.csv").exists()
+    assert out.returncode == 0, out.stderr
+    warnings = [line for line in out.stderr.splitlines() if "rocket-sim: warning:" in line]
+    assert len(warnings) == 1 and "00021400.LZK: altitude: the profile starts at 165.0 m MSL" in warnings[0]
+    assert len(read(tmp_path / "o" / "flights.csv")["index"]) == 4
 
 
 def test_a_flight_past_the_altitude_limit_fails_in_both_engines(spec, tmp_path):

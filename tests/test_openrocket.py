@@ -142,8 +142,6 @@ def test_refusals_name_the_component_in_one_line(tmp_path):
         import_ork(write(tmp_path, design(tube_fins)), MOTOR)
     with pytest.raises(InputError, match="give --motor FILE.eng"):
         import_ork(write(tmp_path, design()))
-    with pytest.raises(InputError, match="2 stages: only single-stage designs"):
-        import_ork(DESIGNS / "Two stage high power rocket.ork")
     junk = tmp_path / "junk.ork"
     junk.write_bytes(b"PK\x03\x04 not really a zip")
     with pytest.raises(InputError, match="junk.ork"):
@@ -182,4 +180,29 @@ def test_dual_deploy_against_openrocket_stored_simulations():
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
             assert row["difference_percent"] > 0, row
         if row["figure"] == "max_speed_mps":
+            assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
+
+
+@pytest.mark.slow
+def test_two_stages_become_this_projects_stages():
+    """The stack flies on the booster's motor carrying the loaded upper motor, separates and ignites
+    when OpenRocket's simulation did; mass within 1 %, CP within 2 %, the upper stage's apogee within
+    1 % of OpenRocket's with its drag curve."""
+    config, imported = load_ork(DESIGNS / "Two stage high power rocket.ork")
+    stages = config.stages
+    assert stages.separation_time == pytest.approx(1.535) and stages.upper_ignition_delay == pytest.approx(0.0)
+    # The parts at ignition make up the stack: its mass and (the booster from its own fore end) its CG.
+    (m, x, *_), _ = config.rocket.mass_properties(0.0)
+    (m_u, x_u, *_), _ = stages.upper.mass_properties(0.0)
+    (m_b, x_b, *_), _ = stages.booster.mass_properties(0.0)
+    x_sep = sum(c["length"] for c in imported.data["stages"]["upper"]["components"] if c["type"] != "mass"
+                and c["type"] != "fins")
+    assert m == pytest.approx(m_u + m_b, rel=1e-9)
+    assert x == pytest.approx((m_u * x_u + m_b * (x_b + x_sep)) / m, rel=1e-6)
+    rows = openrocket(DESIGNS / "Two stage high power rocket.ork")
+    for row in (r for r in rows if r["figure"] != "warnings"):
+        bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0}.get(row["figure"])
+        if bound:
+            assert abs(row["difference_percent"]) < bound, row
+        if row["figure"] == "apogee_m":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row

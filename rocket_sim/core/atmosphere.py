@@ -102,10 +102,6 @@ class Atmosphere:
             zero = np.zeros_like(grid)
             columns = (rho_std, t_std, p_std, zero, zero, zero)
         else:
-            if profile.altitude[0] > self.site_altitude + 1.0:
-                raise ValueError(
-                    f"the wind profile starts at {profile.altitude[0]:.1f} m MSL, above the launch site at "
-                    f"{self.site_altitude:.1f} m: it must reach the ground")
             grid = np.union1d(grid, profile.altitude)
             columns = self._overlay(grid, profile, *standard_atmosphere(grid))
         self.table = ColumnTable(grid, dict(zip(self.COLUMNS, columns)), axis_name="altitude")

@@ -31,8 +31,8 @@ from rocket_sim.core.rocket import (
 from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.drag_curve import load_drag_curve
-from rocket_sim.io.eng import load_eng
-from rocket_sim.io.errors import InputError, read_yaml
+from rocket_sim.io.eng import SIZES, load_motor
+from rocket_sim.io.errors import InputError, csv_columns, read_input, read_yaml
 
 COEFFICIENT_AXES = {
     "c_a": ("re", "alpha", "mach"),
@@ -151,7 +151,10 @@ def _motor(sec, base):
     if sec.has("file") == sec.has("thrust"):
         raise sec.error("file", "give exactly one of 'file' (a RASP .eng motor file) and 'thrust' (a table)")
     if sec.has("file"):
-        motor = load_eng(base / sec.raw("file"))
+        given = {k: sec.number(k, positive=k != "propellant_mass", minimum=0.0) for k in SIZES if sec.has(k)}
+        if sec.has("name"):
+            given["name"] = str(sec.raw("name"))
+        motor = load_motor(base / sec.raw("file"), given)
     else:
         curve = sec.section("thrust")
         t, thrust = (_numbers(curve, k, curve.raw(k, required=True)) for k in ("t", "values"))
@@ -204,10 +207,25 @@ def _dry(sec):
     return dry
 
 
-def _mass(sec, motor, position, x_nozzle, parent, components_dry=None):
-    """Mass properties: a table, or a dry rocket (``mass.dry``, else the components' sum) plus the motor."""
+def _csv_columns(path, what):
+    """A CSV file with a header as a Section of number lists, named by the file and its columns."""
+    columns = csv_columns(path, read_input(path, what), what)
+    for name, cells in columns.items():
+        for number, value in enumerate(cells, start=2):
+            try:
+                cells[number - 2] = float(value)
+            except ValueError:
+                raise InputError(path, f"row {number}: {name}", f"{value!r} is not a number") from None
+    return Section(path, "", columns)
+
+
+def _mass(sec, motor, position, x_nozzle, parent, components_dry=None, base=None):
+    """Mass properties: a table (inline or a CSV file), or a dry rocket (``mass.dry``, else the
+    components' sum) plus the motor."""
     if sec is not None and sec.has("table"):
-        table = _mass_table(sec.section("table"), x_nozzle)
+        raw = sec.raw("table")
+        tab = _csv_columns(base / raw, "mass table") if isinstance(raw, str) else sec.section("table")
+        table = _mass_table(tab, x_nozzle)
         sec.finish()
         return table
     if sec is not None:
@@ -312,7 +330,7 @@ def _configuration(sec, base, name_default):
     return RocketConfiguration(
         name=str(sec.raw("name", name_default)),
         thrust=_thrust(motor),
-        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec),
+        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec, base=base),
         aero=_aerodynamics(sec.section("aerodynamics", required=True)),
         geometry=geometry,
         recovery=_recovery(sec.section("recovery")),
@@ -342,7 +360,7 @@ def _component_configuration(sec, base, name_default, motor, position):
     return RocketConfiguration(
         name=str(sec.raw("name", name_default)),
         thrust=_thrust(motor),
-        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec, components_dry),
+        mass_properties=_mass(sec.section("mass"), motor, position, nozzle, sec, components_dry, base),
         aero=build.aerodynamics(airframe, axial, scale, motor_radius),
         geometry=build.geometry(airframe, x_accel),
         recovery=_recovery(sec.section("recovery")),

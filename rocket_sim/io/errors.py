@@ -14,6 +14,16 @@ class InputError(ValueError):
         super().__init__(f"{self.path}: {where}: {problem}" if where else f"{self.path}: {problem}")
 
 
+class InputWarning(UserWarning):
+    """Input taken, but not as written (a profile held down to the ground, thrust samples clipped):
+    'FILE: KEY: WHAT WAS DONE'. The command line prints it on stderr as one line."""
+
+
+def warn(path, where, what):
+    import warnings
+    warnings.warn(InputWarning(f"{path}: {where}: {what}" if where else f"{path}: {what}"), stacklevel=3)
+
+
 MAX_INPUT_BYTES = 200 * 1024 * 1024
 """The largest input file read (flight logs of hours at kHz rates are tens of MB)."""
 MAX_YAML_NODES = 1_000_000
@@ -47,6 +57,23 @@ def read_input(path, what, errors="strict"):
         raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
         raise InputError(path, f"byte {exc.start}", f"{what} is not UTF-8 text") from None
+
+
+def csv_columns(path, text, what):
+    """The columns (header name -> list of the text of its cells) of a CSV input with a header line;
+    blank lines and '#' comments skipped. InputError for no header or a row of the wrong length."""
+    import csv
+    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
+    if not rows:
+        raise InputError(path, "", f"empty {what}")
+    header = [h.strip() for h in rows[0]]
+    columns = {name: [] for name in header}
+    for number, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise InputError(path, f"row {number}", f"has {len(row)} fields, the header has {len(header)}")
+        for name, value in zip(header, row):
+            columns[name].append(value)
+    return columns
 
 
 class _Loader(yaml.SafeLoader):

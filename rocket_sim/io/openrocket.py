@@ -52,6 +52,8 @@ class StoredSimulation:
     conditions: dict
     series: dict
     events: list
+    branches: list = field(default_factory=list)
+    """Every data branch: (name, series) (a two-stage flight's booster after separation)."""
 
 
 @dataclass
@@ -115,17 +117,16 @@ def simulations(root):
             continue
         summary = {k: _float(v) for k, v in data.attrib.items()}
         conditions = {c.tag: (c.text or "").strip() for c in sim.find("conditions") or []}
-        series, events = {}, []
-        branch = data.find("databranch")
-        if branch is not None:
+        branches = []
+        for branch in data.findall("databranch"):
             names = branch.get("types", "").split(",")
             rows = [[float(v) for v in p.text.split(",")] for p in branch.findall("datapoint")]
-            if rows:
-                values = np.array(rows)
-                series = {name: values[:, k] for k, name in enumerate(names) if k < values.shape[1]}
-            events = [(e.get("type"), float(e.get("time"))) for e in branch.findall("event")]
+            values = np.array(rows) if rows else np.zeros((0, len(names)))
+            branches.append((branch.get("name", ""), {n: values[:, k] for k, n in enumerate(names) if k < values.shape[1]}))
+        first = data.find("databranch")
+        events = [(e.get("type"), float(e.get("time"))) for e in first.findall("event")] if first is not None else []
         out.append(StoredSimulation(sim.findtext("name", ""), conditions.get("configid", ""), summary, conditions,
-                                    series, events))
+                                    branches[0][1] if branches else {}, events, branches))
     return out
 
 
@@ -445,37 +446,42 @@ def _scale_subtree(components, first, mass, notes, why):
         notes[("components", k, "mass")] = f"{notes.get(('components', k, 'mass'), '')}; scaled by {mass / total:.4f}: {why}"
 
 
-def _motor_from_series(sim, motor_el):
-    """A thrust table and masses rebuilt from a simulation's Thrust and Motor mass series."""
-    t, thrust, motor_mass = sim.series["Time"], sim.series["Thrust"], sim.series["Motor mass"]
-    ok = np.isfinite(t) & np.isfinite(thrust)
-    t, thrust = t[ok], thrust[ok]
+def _motor_from_series(series, motor_el, start=0.0, stop=math.inf, mass_after=0.0):
+    """A thrust table and masses rebuilt from a simulation's Thrust and Motor mass series, over its
+    flight times [start, stop) (a stage's motor), its time from ``start``; ``mass_after``: the mass
+    of the motors still aboard after this one (an upper stage's, in a booster's series)."""
+    t, thrust, motor_mass = series["Time"], series["Thrust"], series["Motor mass"]
+    pick = np.isfinite(t) & np.isfinite(thrust) & (t >= start - 1e-9) & (t < stop)
+    t, thrust, motor_mass = t[pick] - start, thrust[pick], motor_mass[pick]
     burning = np.flatnonzero(thrust > 0)
     if burning.size < 2:
         return None
     last = min(burning[-1] + 1, t.size - 1)
-    times = np.r_[t[: last + 1]]
-    values = np.r_[thrust[: last + 1]]
+    times, values = t[: last + 1].copy(), thrust[: last + 1].copy()
     values[-1] = 0.0
     keep = np.r_[True, np.diff(times) > 0]
-    start = float(np.nanmax(motor_mass[:1]))
-    end = float(np.nanmin(motor_mass))
+    total = float(motor_mass[0]) - mass_after
+    burnt = float(motor_mass[0] - np.nanmin(motor_mass))
     return {"name": motor_el.findtext("designation", "motor"), "thrust": {"t": times[keep].round(6).tolist(),
                                                                           "values": values[keep].round(4).tolist()},
-            "propellant_mass": round(start - end, 6), "total_mass": round(start, 6),
+            "propellant_mass": round(min(burnt, total), 6), "total_mass": round(total, 6),
             "length": _float(motor_el.findtext("length")), "diameter": _float(motor_el.findtext("diameter"))}
 
 
-def drag_curves(sim, bin_width=0.01):
+def drag_curves(sim, bin_width=0.01, start=0.0, stop=math.inf, series=None):
     """OpenRocket's axial drag coefficient of a stored simulation over Mach, powered and coasting,
     as drag tables ({mach, values}; None where the ascent has no such samples): the median of each
-    Mach bin of the ascent (its samples rounded to 3 decimals as OpenRocket stores them)."""
-    s = sim.series
+    Mach bin of the ascent between flight times ``start`` and ``stop`` (its samples rounded to 3
+    decimals as OpenRocket stores them). ``series``: another data branch (a booster's)."""
+    s = sim.series if series is None else series
     if not {"Time", "Mach number", "Axial drag coefficient", "Thrust"} <= set(s):
         return None, None
     t, mach, c_a, thrust = s["Time"], s["Mach number"], s["Axial drag coefficient"], s["Thrust"]
-    apogee = next((time for kind, time in sim.events if kind == "apogee"), t[-1])
-    ok = (t > 0) & (t <= apogee) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02)
+    apogee = min(stop, next((time for kind, time in sim.events if kind == "apogee"), t[-1]))
+    ok = (t > start) & (t <= apogee) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02)
+    if series is not None:  # a booster's branch: its whole flight up to its own apogee
+        vz = s.get("Vertical velocity", np.ones_like(t))
+        ok = (t > start) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02) & (vz > 0)
     out = []
     for powered in (True, False):
         pick = ok & ((thrust > 0) if powered else (thrust <= 0))
@@ -489,92 +495,177 @@ def drag_curves(sim, bin_width=0.01):
     return tuple(out)
 
 
-def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
-    """An OpenRocket design as an Imported description. ``motor_file``: a RASP .eng file for the
-    motor; else the motor is rebuilt from the chosen simulation (``simulation``: its name; default the
-    first that holds data). ``drag``: "estimate" (this project's, from the components) or
-    "openrocket" (the chosen simulation's axial drag coefficient over Mach)."""
-    path = Path(path)
-    root = read_ork(path)
-    rocket = root.find("rocket")
-    stages = rocket.findall("subcomponents/stage")
-    if len(stages) != 1:
-        raise InputError(path, "<stage>", f"{len(stages)} stages: only single-stage designs are imported yet")
-    imp = _Importer(path, root)
-    stage = stages[0]
-    end = imp.stage(stage, 0.0)
-    notes = imp.notes
-    stage_mass = imp.num(stage, "overridemass")
-    if stage_mass is not None and stage.findtext("overridesubcomponentsmass") == "true":
-        _scale_subtree(imp.components, 0, stage_mass, notes, f"the stage's <overridemass> {stage_mass:g} kg")
-    for c in imp.components:
-        c["mass"] = round(c["mass"], 9)
-    sims = simulations(root)
-    chosen = None
+def _choose(path, sims, simulation):
     if simulation is not None:
         chosen = next((s for s in sims if s.name == simulation), None)
         if chosen is None:
             raise InputError(path, "--simulation", f"no stored simulation {simulation!r} (stored: "
                                                   f"{', '.join(repr(s.name) for s in sims) or 'none'})")
-    elif sims:
-        chosen = sims[0]
-    data = {"name": rocket.findtext("name", path.stem), "components": imp.components}
-    notes[("name",)] = "<rocket><name>"
-    # The motor: mount, designation, thrust.
+        return chosen
+    return sims[0] if sims else None
+
+
+def _stage(path, root, stage, x):
+    """The importer of one stage, its components placed from x (m from the nose tip)."""
+    imp = _Importer(path, root)
+    end = imp.stage(stage, x)
+    if end <= x:
+        raise InputError(path, f"<stage> {stage.findtext('name', '')!r}", "the stage has no body")
+    mass = imp.num(stage, "overridemass")
+    if mass is not None and stage.findtext("overridesubcomponentsmass") == "true":
+        _scale_subtree(imp.components, 0, mass, imp.notes, f"the stage's <overridemass> {mass:g} kg")
+    for c in imp.components:
+        c["mass"] = round(c["mass"], 9)
+    return imp, end
+
+
+def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mass_after=0.0):
+    """(motor entry, notes, the motor element) of a stage's motor mount, its position from ``shift``."""
     if not imp.motor_mounts:
-        raise InputError(path, "<innertube>", "no motor mount in the design")
+        raise InputError(path, "<innertube>", "no motor mount in the stage")
     mount_el, mount = imp.motor_mounts[0]
     motors = mount_el.findall("motormount/motor")
     configid = chosen.configid if chosen else (motors[0].get("configid") if motors else None)
     motor_el = next((m for m in motors if m.get("configid") == configid), motors[0] if motors else None)
     if motor_el is None:
-        raise InputError(path, "<motormount>", "no motor in the design's motor mount")
+        raise InputError(path, "<motormount>", "no motor in the motor mount")
     designation = f"{motor_el.findtext('manufacturer', '')} {motor_el.findtext('designation', '')}".strip()
     overhang = imp.num(mount_el.find("motormount"), "overhang", 0.0)
     length = _float(motor_el.findtext("length")) or 0.0
-    position = mount.x0 + mount.length + overhang - length
+    position = round(mount.x0 + mount.length + overhang - length - shift, 6)
+    notes = {("position",): "forward end: the motor mount's aft end + <overhang> - the motor's <length>"}
     if motor_file is not None:
-        data["motor"] = {"file": str(Path(motor_file).resolve()), "position": round(position, 6)}
-        notes[("motor", "file")] = f"given for {designation}"
+        notes[("file",)] = f"given for {designation}"
+        return {"file": str(Path(motor_file).resolve()), "position": position}, notes, motor_el
+    if chosen is None or not {"Time", "Thrust", "Motor mass"} <= set(chosen.series):
+        raise InputError(path, "motor", f"OpenRocket stores only the motor's designation ({designation}) and "
+                                        "no simulation holds its Thrust and Motor mass: give --motor FILE.eng")
+    entry = _motor_from_series(chosen.series, motor_el, *window, mass_after=mass_after)
+    if entry is None:
+        raise InputError(path, "motor", f"the simulation {chosen.name!r} records no thrust: give --motor FILE.eng")
+    entry["position"] = position
+    notes[("thrust",)] = f"{designation}: rebuilt from simulation {chosen.name!r}'s Thrust series (its time steps)"
+    notes[("propellant_mass",)] = "its Motor mass series over the burn"
+    imp.warnings.append(f"motor {designation}: thrust curve rebuilt from the stored simulation {chosen.name!r}")
+    return entry, notes, motor_el
+
+
+def _drag(path, chosen, drag, window=(0.0, math.inf), series=None):
+    if drag != "openrocket":
+        return {"estimate": True}, {("estimate",): "this project's drag estimate from the components"}
+    on, off = drag_curves(chosen, start=window[0], stop=window[1], series=series) if chosen else (None, None)
+    if on is None and off is None:
+        raise InputError(path, "--drag", "no stored simulation holds OpenRocket's Axial drag coefficient")
+    return ({"c_d": on or off, "c_d_power_off": off or on},
+            {("c_d",): f"OpenRocket's Axial drag coefficient in {chosen.name!r}, powered (Mach bins of 0.01)",
+             ("c_d_power_off",): "the same, coasting"})
+
+
+def _put(notes, prefix, entries):
+    for key, note in entries.items():
+        notes[prefix + key] = note
+
+
+def _part(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf), mass_after=0.0, series=None,
+          prefix=()):
+    """One configuration of the description (components, motor, drag, recovery) and its notes."""
+    notes = {}
+    components = [dict(c) for c in imp.components]
+    for c in components:
+        for key in ("position", "x_cm"):
+            if key in c:
+                c[key] = round(c[key] - shift, 9)
+    _put(notes, prefix, {k: v for k, v in imp.notes.items()})
+    motor, motor_notes, motor_el = _motor(path, imp, chosen, motor_file, shift, window, mass_after)
+    _put(notes, prefix + ("motor",), motor_notes)
+    drag_entry, drag_notes = _drag(path, chosen, drag, window, series)
+    _put(notes, prefix + ("drag",), drag_notes)
+    recovery_notes = {}
+    data = {"components": components, "motor": motor, "drag": drag_entry,
+            "recovery": {"parachutes": _parachutes(imp.chutes, recovery_notes)}}
+    _put(notes, prefix, recovery_notes)
+    return data, notes, motor_el
+
+
+def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
+    """An OpenRocket design as an Imported description. ``motor_file``: a RASP .eng file for the
+    motor (single-stage designs); else each motor is rebuilt from the chosen simulation
+    (``simulation``: its name; default the first that holds data). ``drag``: "estimate" (this
+    project's, from the components) or "openrocket" (the chosen simulation's axial drag coefficient
+    over Mach). Two stages become this project's stages: the complete stack, the upper stage and the
+    booster, separated and ignited when the simulation did."""
+    path = Path(path)
+    root = read_ork(path)
+    rocket = root.find("rocket")
+    stages = rocket.findall("subcomponents/stage")
+    if not 1 <= len(stages) <= 2:
+        raise InputError(path, "<stage>", f"{len(stages)} stages: designs of one or two stages are imported")
+    chosen = _choose(path, simulations(root), simulation)
+    name = rocket.findtext("name", path.stem)
+    if len(stages) == 1:
+        imp, _ = _stage(path, root, stages[0], 0.0)
+        part, notes, _ = _part(imp, path, chosen, motor_file, drag)
+        data, warnings = {"name": name, **part}, imp.warnings
     else:
-        if chosen is None or not {"Time", "Thrust", "Motor mass"} <= set(chosen.series):
-            raise InputError(path, "motor", f"OpenRocket stores only the motor's designation ({designation}) and "
-                                            "no simulation holds its Thrust and Motor mass: give --motor FILE.eng")
-        data["motor"] = _motor_from_series(chosen, motor_el)
-        if data["motor"] is None:
-            raise InputError(path, "motor", f"the simulation {chosen.name!r} records no thrust: give --motor FILE.eng")
-        data["motor"]["position"] = round(position, 6)
-        notes[("motor", "thrust")] = (f"{designation}: rebuilt from simulation {chosen.name!r}'s Thrust series "
-                                      f"(sampled at OpenRocket's time steps)")
-        notes[("motor", "propellant_mass")] = "its Motor mass series: first minus last"
-        imp.warnings.append(f"motor {designation}: thrust curve rebuilt from the stored simulation {chosen.name!r}")
-    notes[("motor", "position")] = "forward end: the motor mount's aft end + <overhang> - the motor's <length>"
-    if drag == "openrocket":
-        on, off = drag_curves(chosen) if chosen else (None, None)
-        if on is None and off is None:
-            raise InputError(path, "--drag", "no stored simulation holds OpenRocket's Axial drag coefficient")
-        data["drag"] = {"c_d": on or off, "c_d_power_off": off or on}
-        notes[("drag", "c_d")] = f"OpenRocket's Axial drag coefficient in {chosen.name!r}, powered (Mach bins of 0.01)"
-        notes[("drag", "c_d_power_off")] = "the same, coasting"
-    else:
-        data["drag"] = {"estimate": True}
-        notes[("drag", "estimate")] = "this project's drag estimate from the components"
-    data["recovery"] = {"parachutes": _parachutes(imp.chutes, notes)}
+        data, notes, warnings = _two_stage(path, root, stages, chosen, motor_file, drag, name)
+    notes[("name",)] = "<rocket><name>"
     data["launch"] = _launch(chosen, notes) if chosen else {}
-    imp_result = Imported(str(path), data, notes, imp.warnings, chosen)
+    imported = Imported(str(path), data, notes, list(dict.fromkeys(warnings)), chosen)
     if chosen:
         speed = _float(chosen.conditions.get("windaverage")) or 0.0
         direction = math.degrees(_float(chosen.conditions.get("winddirection")) or 0.0)
-        imp_result.wind = (speed, direction)
+        imported.wind = (speed, direction)
         if chosen.conditions.get("windmodeltype", "Average").lower() != "average" and speed:
-            imp.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
-                                f"model; flown in its average wind, {speed:g} m/s")
+            imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
+                            f"model; flown in its average wind, {speed:g} m/s")
         if float(chosen.conditions.get("windturbulence") or 0) > 0 and speed:
-            imp.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
-                                f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
-    if end <= 0:
-        raise InputError(path, "<stage>", "the design has no body")
-    return imp_result
+            imported.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
+                            f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
+    return imported
+
+
+def _two_stage(path, root, stages, chosen, motor_file, drag, name):
+    if motor_file is not None:
+        raise InputError(path, "--motor", "a two-stage design's motors come from its stored simulation")
+    if chosen is None or not chosen.branches or len(chosen.branches) < 2:
+        raise InputError(path, "<simulations>", "a two-stage design needs a stored simulation of both stages")
+    upper_imp, x_sep = _stage(path, root, stages[0], 0.0)
+    booster_imp, _ = _stage(path, root, stages[1], x_sep)
+    events = dict(reversed(chosen.events))  # the first of each kind
+    ignitions = sorted(t for kind, t in chosen.events if kind == "ignition")
+    if "stageseparation" not in events or len(ignitions) < 2:
+        raise InputError(path, f"simulation {chosen.name!r}", "records no stage separation and second ignition")
+    t_sep, t_ign = events["stageseparation"], ignitions[1]
+    after = chosen.series["Motor mass"][np.searchsorted(chosen.series["Time"], t_sep, side="right")]
+    upper, upper_notes, upper_motor = _part(upper_imp, path, chosen, None, drag, window=(t_ign, math.inf),
+                                            prefix=("stages", "upper"))
+    booster, booster_notes, booster_motor = _part(booster_imp, path, chosen, None, drag, shift=x_sep,
+                                                  window=(0.0, t_sep), mass_after=float(after),
+                                                  series=chosen.branches[1][1], prefix=("stages", "booster"))
+    notes = {**upper_notes, **booster_notes}
+    # The stack: both stages' components, the booster's motor, the upper motor as a mass aboard.
+    stack = [dict(c) for c in upper_imp.components + booster_imp.components]
+    um = upper["motor"]
+    stack.append({"type": "mass", "name": f"upper stage motor {um['name']}", "mass": um["total_mass"],
+                  "position": round(um["position"] + um["length"] / 2, 6)})
+    for k, _ in enumerate(upper_imp.components):
+        for key in ("mass", "position", "length"):
+            if ("stages", "upper", "components", k, key) in notes:
+                notes[("components", k, key)] = notes[("stages", "upper", "components", k, key)]
+    notes[("components", len(stack) - 1, "mass")] = "the upper stage's motor, loaded, until it ignites"
+    stack_motor, motor_notes, _ = _motor(path, booster_imp, chosen, None, window=(0.0, t_sep), mass_after=float(after))
+    _put(notes, ("motor",), motor_notes)
+    stack_drag, drag_notes = _drag(path, chosen, drag, (0.0, t_sep))
+    _put(notes, ("drag",), drag_notes)
+    upper["name"], booster["name"] = stages[0].findtext("name", "upper"), stages[1].findtext("name", "booster")
+    data = {"name": name, "components": stack, "motor": stack_motor, "drag": stack_drag,
+            "stages": {"separation_time": round(t_sep, 6), "upper_ignition_delay": round(max(t_ign - t_sep, 0.0), 6),
+                       "upper": upper, "booster": booster}}
+    notes[("stages", "separation_time")] = f"simulation {chosen.name!r}: its stageseparation event"
+    notes[("stages", "upper_ignition_delay")] = "its second ignition event, after the separation"
+    booster_imp.warnings.append(f"booster: flown from the separation with its own components, the positions "
+                                f"from its fore end ({x_sep:g} m from the nose tip)")
+    return data, notes, upper_imp.warnings + booster_imp.warnings
 
 
 def wind_profile(imported, top=100_000.0):

@@ -6,7 +6,6 @@ Columns (CSV header or YAML keys, each a list): ``altitude`` (m above mean sea l
 ``wind_speed`` (m/s) and ``wind_direction_deg`` (where the wind blows from, clockwise from north);
 optionally ``wind_up`` (m/s), ``temperature`` (K), ``pressure`` (Pa), ``density`` (kg/m^3).
 """
-import csv
 from importlib import resources
 from pathlib import Path
 
@@ -15,7 +14,7 @@ import numpy as np
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.io import soundings
 from rocket_sim.io.era5 import load_era5_profile
-from rocket_sim.io.errors import InputError, parse_yaml, read_input
+from rocket_sim.io.errors import InputError, csv_columns, parse_yaml, read_input, warn
 
 OPTIONAL = ("wind_up", "temperature", "pressure", "density")
 KNOWN = ("altitude", "height", "wind_east", "wind_north", "wind_speed", "wind_direction_deg") + OPTIONAL
@@ -33,17 +32,7 @@ def _read_columns(path, text):
         if not isinstance(data, dict):
             raise InputError(path, "", "expected a mapping of column name to list of values")
         return {str(k): v for k, v in data.items()}
-    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#")))
-    if not rows:
-        raise InputError(path, "", "empty profile")
-    header = [h.strip() for h in rows[0]]
-    columns = {name: [] for name in header}
-    for number, row in enumerate(rows[1:], start=2):
-        if len(row) != len(header):
-            raise InputError(path, f"row {number}", f"has {len(row)} fields, the header has {len(header)}")
-        for name, value in zip(header, row):
-            columns[name].append(value)
-    return columns
+    return csv_columns(path, text, "profile")
 
 
 def load_profile(path, site_altitude=0.0):
@@ -112,6 +101,10 @@ def load_forecast(path, site):
         Atmosphere(site.altitude, profile)
     except ValueError as exc:
         raise InputError(path, "altitude", str(exc)) from None
+    if profile.altitude[0] > site.altitude + 1.0:
+        warn(path, "altitude", f"the profile starts at {profile.altitude[0]:.1f} m MSL, "
+                               f"{profile.altitude[0] - site.altitude:.1f} m above the launch site: its lowest wind, "
+                               "and its deviation from the standard atmosphere, are held down to the ground")
     return profile
 
 
