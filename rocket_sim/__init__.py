@@ -9,12 +9,13 @@ controlled high power rockets". Conventions (used throughout, SI units):
 - Positions along the body (x_cm, x_cp, x_f, accelerometer) are measured from the nose tip, aft positive.
 - Wind W is the air's velocity; the rocket's air-relative velocity is V = X_dot - W.
 
-A flight in a few lines::
+A flight in a few lines (rocket_sim.api)::
 
-    from rocket_sim import load_rocket, fly
-    config = load_rocket("launch_configs/rockets/paper_l730.yaml")
-    result = fly(config)
+    import rocket_sim as rs
+    config = rs.load_rocket("launch_configs/rockets/paper_l730.yaml")  # or rs.rocket({...}) from a mapping
+    result = rs.fly(config)             # in the description's launch.weather, if it names one
     print(result.summary())
+    table = rs.columns(result)          # named columns with units; table.to_pandas()
 """
 __version__ = "0.1.0"
 
@@ -50,7 +51,10 @@ def _kernel_cache():
 
 _kernel_cache()
 
-from rocket_sim.flight.scenarios import SCENARIOS, fly  # noqa: E402
+from rocket_sim.api import Columns, columns, fly, montecarlo, rocket  # noqa: E402
+from rocket_sim.flight.scenarios import SCENARIOS  # noqa: E402
 from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
+from rocket_sim.io.openrocket import load_ork  # noqa: E402
 
-__all__ = ["__version__", "SCENARIOS", "default_rocket_path", "fly", "load_rocket"]
+__all__ = ["__version__", "Columns", "SCENARIOS", "columns", "default_rocket_path", "fly", "load_ork", "load_rocket",
+           "montecarlo", "rocket"]
