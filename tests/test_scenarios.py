@@ -8,6 +8,7 @@ import pytest
 from rocket_sim import fly, load_rocket
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.flight.scenarios import ScenarioError
+from rocket_sim.io.errors import InputError
 
 ROCKETS = Path(__file__).resolve().parent.parent / "launch_configs" / "rockets"
 
@@ -117,3 +118,61 @@ def test_a_rocket_without_a_tower_lifts_off_the_pad_and_flies(paper):
     # Before liftoff the rocket stays on the pad: no position below it at any time.
     h, _ = bare.history()
     assert h[:, 3].min() >= -1e-9
+
+
+@pytest.mark.parametrize("law", ["constant", "inverse_square"])
+def test_gravity_law_of_the_description_in_vacuum(law, tmp_path):
+    """launch.gravity: after burnout a vertical coast in vacuum rises v^2 / (2 g) with g held at the
+    pad's value, and, with the paper's inverse square law, to where the energy per mass
+    v^2 / 2 = G M (1 / r_b - 1 / r_top) is spent."""
+    import yaml
+    from conftest import vacuum
+
+    from rocket_sim.core.constants import G_UNIVERSAL, M_EARTH, R_EARTH, gravity
+    paper = ROCKETS / "paper_l730.yaml"
+    data = yaml.safe_load(paper.read_text())
+    data["motor"]["file"] = str((paper.parent / data["motor"]["file"]).resolve())
+    data["launch"]["gravity"] = law
+    path = tmp_path / "r.yaml"
+    path.write_text(yaml.safe_dump(data))
+    config = load_rocket(path)
+    result = fly(config, vacuum())
+    body = result.bodies["rocket"]
+    burnout, apogee = body.event("burnout"), body.event("apogee")
+    v, z = burnout.velocity[2], burnout.position[2]
+    if law == "constant":
+        expected = z + v**2 / (2 * gravity(0.0))
+    else:
+        mu = G_UNIVERSAL * M_EARTH
+        expected = 1 / (1 / (R_EARTH + z) - v**2 / (2 * mu)) - R_EARTH
+    assert apogee.position[2] == pytest.approx(expected, rel=1e-7)
+
+
+def test_an_air_start_falls_as_the_closed_form_in_vacuum(tmp_path):
+    """launch.initial: released at 1000 m moving east at 30 m/s, nose down, after its motor has
+    burnt (t = 10 s), in vacuum with constant g: it lands sqrt(2 h / g) later, 30 m/s times that east."""
+    import yaml
+    from conftest import vacuum
+
+    from rocket_sim.core.constants import gravity
+    from rocket_sim.stochastic import montecarlo as mc
+    from rocket_sim.stochastic.sampling import parse_sigmas
+    paper = ROCKETS / "paper_l730.yaml"
+    data = yaml.safe_load(paper.read_text())
+    data["motor"]["file"] = str((paper.parent / data["motor"]["file"]).resolve())
+    data["launch"] = {"gravity": "constant", "initial": {"time": 10.0, "position": [0.0, 0.0, 1000.0],
+                                                         "velocity": [30.0, 0.0, 0.0], "elevation_deg": -90.0,
+                                                         "body_rates": [0.0, 0.0, 2.0]}}
+    path = tmp_path / "drop.yaml"
+    path.write_text(yaml.safe_dump(data))
+    config = load_rocket(path)
+    landed = fly(config, vacuum()).bodies["rocket"].event("landed")
+    fall = math.sqrt(2 * 1000.0 / gravity(0.0))
+    assert landed.t == pytest.approx(10.0 + fall, rel=1e-6)
+    assert landed.position[:2] == pytest.approx([30.0 * fall, 0.0], abs=1e-3)
+    with pytest.raises(ScenarioError, match="launch.initial: the Monte Carlo flies from the pad only"):
+        mc.run(mc.MonteCarloSpec(config, 2, 1, parse_sigmas([])), tmp_path / "mc")
+    data["launch"]["tower"] = {"length": 3.0}
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(InputError, match="launch.initial: give either 'tower'"):
+        load_rocket(path)

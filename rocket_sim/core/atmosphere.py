@@ -141,7 +141,8 @@ class Atmosphere:
         """The Air the compiled dynamics read: this atmosphere's state and gravity on its grid, and its
         wind, or ``wind`` = (grid m MSL, (W, 3)) instead (a stochastic flight's)."""
         grid, data = self.table.axis, self.table.data
-        key = id(gravity)
+        # Keyed by the law itself (equal laws share the table): an id() could be a freed one's, reused.
+        key = gravity
         if getattr(self, "_gravity", (None,))[0] != key:
             # g on the grid, kept: a description's flights (a sweep, a benchmark) share their atmosphere
             self._gravity = (key, np.array([gravity(float(z)) for z in grid]))

@@ -1,4 +1,5 @@
 """Physical constants of the dynamic models (the paper's Table 1, with its mu_0 typo corrected)."""
+from dataclasses import dataclass
 
 GAMMA_AIR = 1.4
 """Ratio of specific heats of air."""
@@ -25,6 +26,23 @@ def gravity(altitude_msl):
     """
     r = R_EARTH + altitude_msl
     return G_UNIVERSAL * M_EARTH / (r * r)
+
+
+@dataclass(frozen=True)
+class ConstantGravity:
+    """g (m/s^2) the same at every altitude: the option for comparisons with tools that hold it."""
+    g: float
+
+    def __call__(self, altitude_msl):
+        return self.g
+
+
+GRAVITY_MODELS = ("inverse_square", "constant")
+"""A description's ``launch.gravity``: the paper's eq. (27), or its value at the pad held constant."""
+
+
+def gravity_model(name, site_altitude):
+    return gravity if name == "inverse_square" else ConstantGravity(gravity(site_altitude))
 
 
 def dynamic_viscosity(temperature):

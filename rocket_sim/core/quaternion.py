@@ -52,6 +52,14 @@ def derivative(s, vx, vy, vz, wx, wy, wz):
     )
 
 
+def multiply(a, b):
+    """The Hamilton product a b (the rotation b, then a) of quaternions [s, v]."""
+    s1, x1, y1, z1 = a
+    s2, x2, y2, z2 = b
+    return np.array([s1 * s2 - x1 * x2 - y1 * y2 - z1 * z2, s1 * x2 + x1 * s2 + y1 * z2 - z1 * y2,
+                     s1 * y2 - x1 * z2 + y1 * s2 + z1 * x2, s1 * z2 + x1 * y2 - y1 * x2 + z1 * s2])
+
+
 def from_two_vectors(a, b):
     """The unit quaternion of the shortest rotation taking unit vector a onto unit vector b."""
     ax, ay, az = a

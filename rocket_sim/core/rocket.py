@@ -125,6 +125,21 @@ class LaunchTower:
 
 
 @dataclass(frozen=True)
+class InitialState:
+    """A flight that starts in the air (an air start, a drop test) instead of on the pad: at ``time``
+    (s, flight time; the motor's ignition is on the same clock), position (m ENU from the pad),
+    velocity (m/s ENU), the roll axis at ``elevation`` above the horizon and ``azimuth`` clockwise
+    from north (rad), turned by ``roll`` about it (rad), and body_rates (rad/s, body x, y, z)."""
+    time: float = 0.0
+    position: tuple = (0.0, 0.0, 0.0)
+    velocity: tuple = (0.0, 0.0, 0.0)
+    elevation: float = math.pi / 2
+    azimuth: float = 0.0
+    roll: float = 0.0
+    body_rates: tuple = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class LaunchSite:
     """latitude, longitude (deg), altitude (m above mean sea level), launch time (aware datetime or None)."""
     latitude: float = 0.0
@@ -169,3 +184,7 @@ class FlightConfig:
     scenario: str = None
     weather: str = None
     source: str = "<memory>"
+    gravity: str = "inverse_square"
+    """The gravity law (rocket_sim.core.constants.GRAVITY_MODELS)."""
+    initial: InitialState = None
+    """Where a flight that does not start on the pad starts."""

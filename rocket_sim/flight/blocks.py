@@ -17,6 +17,7 @@ from rocket_sim.core.rocket_model import (
     CHUTE_CDA,
     CHUTE_MASS,
     ETA,
+    FREE,
     IGNITION,
     MODE,
     RAIL,
@@ -86,6 +87,21 @@ def pad_state(flight, cfg_index=0):
     q = quat.from_vertical(*flight.rail)
     zero = np.zeros(3)
     return 0.0, state(0.0, zero, q, zero, zero, flight.cfgs[cfg_index], flight.floats, flight.headers)
+
+
+def initial_state(flight, initial, cfg_index=0):
+    """The state of a flight that starts in the air (rocket_sim.core.rocket.InitialState): (t, y)."""
+    ce = np.cos(initial.elevation)
+    axis = (ce * np.sin(initial.azimuth), ce * np.cos(initial.azimuth), np.sin(initial.elevation))
+    # The roll axis onto its direction (nose down too, for a drop test), after the roll about it.
+    roll = np.array([np.cos(initial.roll / 2), 0.0, 0.0, np.sin(initial.roll / 2)])
+    q = quat.multiply(quat.from_two_vectors(np.array([0.0, 0.0, 1.0]), np.array(axis)), roll)
+    r = np.array(quat.rotation_matrix(*q)).reshape(3, 3)
+    omega = r @ np.asarray(initial.body_rates, float)
+    cfg = flight.cfgs[cfg_index].copy()
+    cfg[MODE] = FREE
+    return initial.time, state(initial.time, np.asarray(initial.position, float), q, np.asarray(initial.velocity, float),
+                               omega, cfg, flight.floats, flight.headers)
 
 
 def run_body(body, program, first, flight, integration, t0, y0, failed=False):
@@ -176,4 +192,4 @@ def check(status, body, y, integration, source):
     raise FlightError(f"{source}: {body.name}: {reasons[status]}")
 
 
-__all__ = ["Flight", "FlightError", "RAIL", "pad_state", "run_body"]
+__all__ = ["Flight", "FlightError", "RAIL", "initial_state", "pad_state", "run_body"]

@@ -4,9 +4,9 @@ Each scenario builds its program (rocket_sim.flight.program.add_body) and flies 
 kernel; the Monte Carlo engine flies the same programs (``scenario_program``).
 """
 from rocket_sim.core.atmosphere import Atmosphere
-from rocket_sim.core.constants import gravity as paper_gravity
+from rocket_sim.core.constants import gravity_model
 from rocket_sim.core.rocket_model import rebase
-from rocket_sim.flight.blocks import Flight, FlightError, check, pad_state, run_body
+from rocket_sim.flight.blocks import Flight, FlightError, check, initial_state, pad_state, run_body
 from rocket_sim.flight.program import Program, add_body
 from rocket_sim.flight.result import Body, FlightEvent, FlightResult
 
@@ -26,22 +26,30 @@ def scenario_program(config, name):
     """(Program, configurations, first phase of each body): one body for the single-stage scenarios;
     for two_stage the complete rocket to separation ("complete"), then "upper" and "booster"."""
     integ, program = config.integration, Program()
+    # A flight that starts in the air (launch.initial) has no tower and no pad.
+    on_pad = config.initial is None
+    tower = config.tower.length if on_pad else 0.0
     if name != "two_stage":
-        return program, [config.rocket], {"rocket": add_body(program, "", config.rocket, 0, config.tower.length,
-                                                              max_altitude=integ.max_altitude, on_pad=True)}
+        return program, [config.rocket], {"rocket": add_body(program, "", config.rocket, 0, tower,
+                                                              max_altitude=integ.max_altitude, on_pad=on_pad)}
     stages = config.stages
     if stages is None:
         raise ScenarioError(f"{config.source}: the two_stage scenario needs a 'stages' section")
     upper = stages.upper.with_ignition(stages.separation_time + stages.upper_ignition_delay)
-    firsts = {"complete": add_body(program, "complete:", config.rocket, 0, config.tower.length,
+    firsts = {"complete": add_body(program, "complete:", config.rocket, 0, tower,
                                    until=("separation", stages.separation_time), max_altitude=integ.max_altitude,
-                                   on_pad=True),
+                                   on_pad=on_pad),
               "upper": add_body(program, "upper:", upper, 1, max_altitude=integ.max_altitude),
               "booster": add_body(program, "booster:", stages.booster, 2, max_altitude=integ.max_altitude)}
     return program, [config.rocket, upper, stages.booster], firsts
 
 
-def fly(config, atmosphere=None, scenario=None, rng=None, gravity=paper_gravity, values=None, failed=None):
+def start(flight, config):
+    """(t, y) where the flight starts: on the pad, or the description's launch.initial."""
+    return pad_state(flight) if config.initial is None else initial_state(flight, config.initial)
+
+
+def fly(config, atmosphere=None, scenario=None, rng=None, gravity=None, values=None, failed=None):
     """Fly one deterministic flight (or, with ``rng``, draw the parachute-failure decision).
 
     Parameters
@@ -53,6 +61,8 @@ def fly(config, atmosphere=None, scenario=None, rng=None, gravity=paper_gravity,
         One of SCENARIOS; by default the description's own ``scenario``, else "two_stage" when it has
         stages, else "simple".
     rng : numpy.random.Generator, optional
+    gravity : callable, optional
+        g (m/s^2) of the altitude above sea level (m); by default the description's law.
     values : dict, optional
         A Monte Carlo draw's noise (rocket_sim.stochastic.sampling), applied in the kernel.
     failed : bool or dict of body name -> bool, optional
@@ -68,6 +78,7 @@ def fly(config, atmosphere=None, scenario=None, rng=None, gravity=paper_gravity,
         if len(chutes) < 2 or not chutes[0].at_apogee or chutes[-1].at_apogee:
             raise ScenarioError(f"{config.source}: dual_deploy needs a parachute at apogee followed by one at an "
                                 f"altitude; recovery has {[c.name for c in chutes]}")
+    gravity = gravity or gravity_model(config.gravity, config.site.altitude)
     air = atmosphere.air(gravity) if isinstance(atmosphere, Atmosphere) else atmosphere
     program, configs, firsts = scenario_program(config, name)
     flight = Flight.pack(configs, air, config.tower, values)
@@ -76,12 +87,12 @@ def fly(config, atmosphere=None, scenario=None, rng=None, gravity=paper_gravity,
         if failed is None:
             failed = name == "parachute_failure" or deployment_fails(config.rocket.recovery, rng)
         body = Body("rocket")
-        t0, y0 = pad_state(flight)
+        t0, y0 = start(flight, config)
         status, _, y = run_body(body, program, firsts["rocket"], flight, integ, t0, y0, failed)
         check(status, body, y, integ, config.source)
         return FlightResult(name, {"rocket": body}, config=config, nfev=body.nfev)
     complete = Body("upper")
-    t0, y0 = pad_state(flight)
+    t0, y0 = start(flight, config)
     status, t, y = run_body(complete, program, firsts["complete"], flight, integ, t0, y0)
     check(status, complete, y, integ, config.source)
     booster = Body("booster")

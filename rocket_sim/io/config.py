@@ -14,12 +14,14 @@ import numpy as np
 from rocket_sim.aero import build
 from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMass, Shell
 from rocket_sim.aero.mass import dry_mass
+from rocket_sim.core.constants import GRAVITY_MODELS
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.rocket import (
     MASS_COLUMNS,
     Aerodynamics,
     FlightConfig,
     Geometry,
+    InitialState,
     Integration,
     LaunchSite,
     LaunchTower,
@@ -464,9 +466,16 @@ def _drag_table(sec, name):
 
 def _launch(sec, base):
     if sec is None:
-        return LaunchTower(), LaunchSite(), None
-    tower_sec, site_sec = sec.section("tower"), sec.section("site")
+        return LaunchTower(), LaunchSite(), None, GRAVITY_MODELS[0], None
+    tower_sec, site_sec, initial_sec = sec.section("tower"), sec.section("site"), sec.section("initial")
+    if initial_sec is not None and tower_sec is not None:
+        raise sec.error("initial", "give either 'tower' (a flight from the pad) or 'initial' (one that starts in the "
+                                   "air), not both")
+    initial = _initial(initial_sec) if initial_sec is not None else None
     weather = sec.raw("weather")
+    gravity = sec.raw("gravity", GRAVITY_MODELS[0])
+    if gravity not in GRAVITY_MODELS:
+        raise sec.error("gravity", f"expected one of {', '.join(GRAVITY_MODELS)}, got {gravity!r}")
     when = sec.raw("time")
     if when is not None:
         try:
@@ -491,7 +500,28 @@ def _launch(sec, base):
         site = LaunchSite(lat, site_sec.number("longitude", default=0.0), site_sec.number("altitude", default=0.0),
                           when)
         site_sec.finish()
-    return tower, site, (str(base / weather) if weather is not None else None)
+    return tower, site, (str(base / weather) if weather is not None else None), gravity, initial
+
+
+def _vector(sec, name):
+    values = _numbers(sec, name, sec.raw(name, [0.0, 0.0, 0.0]))
+    if values.shape != (3,):
+        raise sec.error(name, f"expected 3 numbers, got {values.size}")
+    return tuple(float(v) for v in values)
+
+
+def _initial(sec):
+    elevation = sec.number("elevation_deg", default=90.0)
+    if not -90 <= elevation <= 90:
+        raise sec.error("elevation_deg", f"must be within [-90, 90] degrees, got {elevation:g}")
+    initial = InitialState(time=sec.number("time", default=0.0, minimum=0.0), position=_vector(sec, "position"),
+                           velocity=_vector(sec, "velocity"), elevation=math.radians(elevation),
+                           azimuth=math.radians(sec.number("azimuth_deg", default=0.0)),
+                           roll=math.radians(sec.number("roll_deg", default=0.0)), body_rates=_vector(sec, "body_rates"))
+    if initial.position[2] < 0:
+        raise sec.error("position", f"the start must not be below the pad (z = {initial.position[2]:g} m)")
+    sec.finish()
+    return initial
 
 
 def _whole(sec, name, default, low, high):
@@ -528,7 +558,7 @@ def rocket_from_data(data, path, base):
     messages name ``path`` and whose relative file names are under ``base``."""
     top = Section(path, "", data if data is not None else {})
     rocket = _configuration(top, base, path.stem)
-    tower, site, weather = _launch(top.section("launch"), base)
+    tower, site, weather, gravity, initial = _launch(top.section("launch"), base)
     integration = _integration(top.section("integration"))
     stages = None
     st = top.section("stages")
@@ -545,4 +575,5 @@ def rocket_from_data(data, path, base):
     if scenario is not None and scenario not in SCENARIOS:
         raise top.error("scenario", f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     top.finish()
-    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather, source=str(path))
+    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather, source=str(path),
+                        gravity=gravity, initial=initial)

@@ -15,9 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.core.constants import gravity_model
 from rocket_sim.flight.blocks import Flight
 from rocket_sim.flight.program import STATUS_NAMES
-from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
+from rocket_sim.flight.scenarios import ScenarioError, deployment_fails, fly, scenario_program
 from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
 from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, stage_rng, stochastic_wind
 from rocket_sim.stochastic.statistics import ADDED, LandingAccumulator, mahalanobis_squared
@@ -84,7 +85,7 @@ class MonteCarloSpec:
 
     def air(self):
         """The forecast's air (thermodynamic state and gravity) that every flight shares."""
-        return self.forecast_atmosphere().air()
+        return self.forecast_atmosphere().air(gravity_model(self.config.gravity, self.config.site.altitude))
 
     def wind(self, draw):
         return stochastic_wind(self.forecast, self.config.site.altitude, self.wind_model, draw)
@@ -194,6 +195,9 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     the result holds the flights completed so far, with
     ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
     flights/s and the time left, and leaves a final line."""
+    if spec.config.initial is not None:
+        raise ScenarioError(f"{spec.config.source}: launch.initial: the Monte Carlo flies from the pad only (its "
+                            "engine starts every flight on its tower); fly the air start alone")
     out_dir = Path(out_dir)
     made = not out_dir.exists()
     out_dir.mkdir(parents=True, exist_ok=True)
