@@ -44,7 +44,7 @@ setup(
     # rclpy and the message packages come from ROS (apt, or the ros-jazzy-* wheels of requirements.txt).
     install_requires=["numpy>=1.26", "scipy>=1.11", "numba>=0.60", "pyyaml>=6", "fluids>=1.0.25", "matplotlib>=3.7", "tqdm>=4.66",
                       "pymap3d>=3.0", "mcap>=1.1", "rosbags>=0.10"],
-    extras_require={"dask": ["dask[distributed]>=2024.1"]},
+    extras_require={"dask": ["dask[distributed]>=2024.1"], "pandas": ["pandas>=2.0"]},
     zip_safe=False,
     maintainer="rocket_sim developers",
     maintainer_email="rocket-sim@example.org",

@@ -15,8 +15,9 @@ LIBRARIES = {
     "rosbags": ("python3-rosbags-pip", "rosbags"),
     # No rosdep key: installed with pip, as the README says.
     "fluids": (None, "fluids"),
-    # Optional (rocket-sim montecarlo --scheduler), an extra of setup.py.
+    # Optional (rocket-sim montecarlo --scheduler; Columns.to_pandas), extras of setup.py.
     "dask": (None, None),
+    "pandas": (None, None),
 }
 
 

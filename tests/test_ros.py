@@ -108,7 +108,9 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
     z = np.array([m.pose.position.z for m in received["pose"]])
     # A sample every 20 ms: one second (the default pad_time) at rest before ignition, the flight, and
     # one at the landing; ROS time 0 is the first pad sample.
-    assert len(t) == published == 50 + np.arange(0.0, expected["flight_time_s"], 0.02).size + 1
+    assert published == 50 + np.arange(0.0, expected["flight_time_s"], 0.02).size + 1, log
+    counts = {k: len(v) for k, v in received.items()}
+    assert len(t) == published, f"received {counts} of {published}; flight_sim's log:\n{log}"
     assert t[0] == 0.0 and t[50] == pytest.approx(1.0, abs=1e-9)
     assert np.median(np.diff(t)) == pytest.approx(0.02, rel=1e-6)
     assert np.all(np.diff(t) > 0)

@@ -33,7 +33,6 @@ from rocket_sim.ros.messages import (
 )
 from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty, number, run_node, vector
 
-ACK_TIMEOUT_S = 10.0
 MAX_REAL_TIME_FACTOR = 1000.0
 
 
@@ -71,8 +70,10 @@ class FlightSim(Node):
             "exit_when_done": (True, "shut the node down when the autostarted flight has landed"),
             "wait_for_subscribers": (0, "before publishing, wait (up to 10 s) until every topic has this many "
                                         "reliable subscribers (a recorder that must miss nothing)", integer(0, 1000)),
+            "ack_timeout": (60.0, "after the flight, seconds at most to stay until every reliable subscriber has "
+                                  "every message (one that fell behind)", number(0.0, 3600.0)),
         }, dynamic=("scenario", "real_time_factor", "accel_noise", "accel_bias", "gyro_noise", "noise_seed",
-                    "pad_time", "weather_timeout", "wait_for_subscribers"),
+                    "pad_time", "weather_timeout", "wait_for_subscribers", "ack_timeout"),
             refuse={"use_sim_time": "flight_sim publishes /clock itself and runs on the wall clock"})
         if self.get_parameter("use_sim_time").value:
             raise NodeParameterError("parameter 'use_sim_time': flight_sim publishes /clock itself and runs on "
@@ -188,9 +189,14 @@ class FlightSim(Node):
                                    f"publish {len(self.streams)} topics at {p['publish_rate']:g} Hz that fast")
         self.get_logger().info(f"published {len(times)} samples of {times[-1] - t0:.1f} s in {wall:.2f} s "
                                f"({reached:.1f}x real time)")
-        # Reliable delivery: stay until every subscriber has every message (a recorder that fell behind).
-        for publisher in [*self.streams.values(), self.events]:
-            publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
+        # Reliable delivery: stay until every subscriber has every message (a recorder that fell behind
+        # on a busy machine); the node's end would drop what its writers still hold.
+        deadline = time.monotonic() + p["ack_timeout"]
+        behind = [publisher.topic_name for publisher in [*self.streams.values(), self.events]
+                  if not publisher.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))]
+        if behind:
+            self.get_logger().warn(f"after {p['ack_timeout']:g} s (ack_timeout) a subscriber still lacks messages of "
+                                   f"{', '.join(behind)}")
 
     def _on_fly(self, request, response):
         if self._busy.locked():
