@@ -136,10 +136,45 @@ def test_overrides_replace_a_mass_a_cg_and_scale_a_stage(tmp_path):
     np.testing.assert_allclose(np.array(masses) / np.array(alone), 2.0 / sum(alone), rtol=1e-4)
 
 
+def test_elliptical_and_free_form_fins_lugs_streamers_and_transitions(tmp_path):
+    parts = (f'<ellipticalfinset><name>Ellipse</name>{_offset("bottom", "0.0")}{_material(GRP)}<fincount>4</fincount>'
+             "<thickness>0.002</thickness><rootchord>0.12</rootchord><height>0.05</height></ellipticalfinset>"
+             f'<freeformfinset><name>Free</name>{_offset("top", "0.3")}{_material(GRP)}<fincount>3</fincount>'
+             '<thickness>0.002</thickness><finpoints><point x="0.0" y="0.0"/><point x="0.02" y="0.04"/>'
+             '<point x="0.06" y="0.04"/><point x="0.08" y="0.0"/></finpoints></freeformfinset>'
+             f'<launchlug><name>Lug</name>{_offset("middle", "0.0")}{_material(CARD)}<length>0.05</length>'
+             "<radius>0.005</radius><thickness>0.0005</thickness></launchlug>"
+             f'<streamer><name>Streamer</name>{_offset("top", "0.1")}{_material(0.05, "surface")}'
+             "<striplength>1.2</striplength><stripwidth>0.1</stripwidth><cd>0.6</cd>"
+             "<deployevent>apogee</deployevent><packedlength>0.03</packedlength></streamer>")
+    transition = (f"<transition><name>Boattail</name>{_material(GRP)}<length>0.1</length><thickness>0.001</thickness>"
+                  "<shape>conical</shape><foreradius>auto</foreradius><aftradius>0.02</aftradius></transition>")
+    xml = design(parts).replace("</bodytube>\n</subcomponents></stage>", f"</bodytube>{transition}</subcomponents></stage>")
+    imported = import_ork(write(tmp_path, xml), MOTOR)
+    ellipse, free = component(imported, "Ellipse"), component(imported, "Free")
+    # A half ellipse of root c and height s has area pi c s / 4; the 24-point outline is within 1 %.
+    assert ellipse["mass"] == pytest.approx(GRP * 0.002 * 4 * math.pi * 0.12 * 0.05 / 4, rel=0.01)
+    assert free["mass"] == pytest.approx(GRP * 0.002 * 3 * (0.08 + 0.04) / 2 * 0.04, rel=1e-9)
+    assert free["position"] == pytest.approx(0.2 + 0.3)
+    lug = component(imported, "Lug")
+    assert lug["mass"] == pytest.approx(CARD * math.pi * (0.005**2 - 0.0045**2) * 0.05)
+    assert lug["position"] == pytest.approx(0.2 + 0.4)
+    assert component(imported, "Streamer")["mass"] == pytest.approx(0.05 * 1.2 * 0.1)
+    assert imported.data["recovery"]["parachutes"][0]["area"] == pytest.approx(0.6 * 1.2 * 0.1)
+    tail = component(imported, "Boattail")
+    assert (tail["fore_radius"], tail["aft_radius"]) == (0.025, 0.02)  # auto: the tube's radius
+    slant = math.hypot(0.1, 0.005)
+    assert tail["mass"] == pytest.approx(GRP * 0.001 * math.pi * (0.025 + 0.02) * slant, rel=1e-3)
+
+
 def test_refusals_name_the_component_in_one_line(tmp_path):
     tube_fins = "<tubefinset><name>Tube fin set</name></tubefinset>"
     with pytest.raises(InputError, match="'Tube fin set': tube fins are not supported yet"):
         import_ork(write(tmp_path, design(tube_fins)), MOTOR)
+    cluster = design().replace("<outerradius>0.0125</outerradius>",
+                               "<outerradius>0.0125</outerradius><clusterconfiguration>3-ring</clusterconfiguration>")
+    with pytest.raises(InputError, match="'Mount': a motor cluster \\(3-ring\\) is not supported yet"):
+        import_ork(write(tmp_path, cluster), MOTOR)
     with pytest.raises(InputError, match="give --motor FILE.eng"):
         import_ork(write(tmp_path, design()))
     junk = tmp_path / "junk.ork"

@@ -117,6 +117,8 @@ def simulations(root):
             continue
         summary = {k: _float(v) for k, v in data.attrib.items()}
         conditions = {c.tag: (c.text or "").strip() for c in sim.find("conditions") or []}
+        atmosphere = sim.find("conditions/atmosphere")
+        conditions["atmosphere"] = atmosphere.get("model", "isa") if atmosphere is not None else "isa"
         branches = []
         for branch in data.findall("databranch"):
             names = branch.get("types", "").split(",")
@@ -344,6 +346,9 @@ class _Importer:
             mass = density * math.pi * (outer**2 - max(outer - wall, 0.0) ** 2) * length
             how = f"{material}, tube {outer * 2000:.1f} mm x {wall * 1000:.2f} mm x {length * 1000:.0f} mm"
             mass *= int(self.num(comp, "instancecount", 1))
+            cluster = comp.findtext("clusterconfiguration", "single")
+            if tag == "innertube" and cluster != "single":
+                raise self.error(comp, f"a motor cluster ({cluster}) is not supported yet")
             if tag == "innertube" and comp.find("motormount") is not None:
                 self.motor_mounts.append((comp, _Part(comp, self.place(comp, parent, length), length)))
         elif tag in ("centeringring", "bulkhead"):
@@ -618,6 +623,9 @@ def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
         if chosen.conditions.get("windmodeltype", "Average").lower() != "average" and speed:
             imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
                             f"model; flown in its average wind, {speed:g} m/s")
+        if chosen.conditions["atmosphere"] != "isa":
+            imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['atmosphere']!r} "
+                                     "atmosphere (launch temperature and pressure) is not used: the standard atmosphere")
         if float(chosen.conditions.get("windturbulence") or 0) > 0 and speed:
             imported.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
                             f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
