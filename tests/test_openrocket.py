@@ -127,6 +127,13 @@ def test_overrides_replace_a_mass_a_cg_and_scale_a_stage(tmp_path):
     imported = import_ork(write(tmp_path, design(part)), MOTOR)
     ballast = component(imported, "Ballast")
     assert ballast["mass"] == 0.3 and ballast["position"] == pytest.approx(0.2 + 0.1 + 0.015)
+    coupler = (f'<tubecoupler><name>Bay</name>{_offset("top", "0.2")}{_material(GRP)}<length>0.1</length>'
+               "<outerradius>auto</outerradius><thickness>0.002</thickness><overridemass>0.5</overridemass>"
+               "<overridesubcomponentsmass>true</overridesubcomponentsmass><subcomponents>"
+               f'<masscomponent><name>Altimeter</name>{_offset("top", "0.02")}<mass>0.05</mass></masscomponent>'
+               "</subcomponents></tubecoupler>")
+    bay = import_ork(write(tmp_path, design(coupler)), MOTOR)
+    assert component(bay, "Bay")["mass"] + component(bay, "Altimeter")["mass"] == pytest.approx(0.5)
     whole = import_ork(write(tmp_path, design(part, stage_extra="<overridemass>2.0</overridemass>"
                                                   "<overridesubcomponentsmass>true</overridesubcomponentsmass>")), MOTOR)
     masses = [c["mass"] for c in whole.data["components"]]

@@ -191,10 +191,19 @@ class _Importer:
             shift = _float(offset.text) if offset is not None else 0.0
             x0 = shift if method == "absolute" else x + (shift or 0.0)
             part = _Part(comp, x0, length)
+            first = len(self.components)
             previous = self.shell(part, fore, aft)
             self.children(comp, part, previous)
+            self.assembly(comp, first)
             x = x0 + length
         return x
+
+    def assembly(self, comp, first):
+        """A component whose <overridemass> covers its parts too: components[first:] scaled to it."""
+        mass = self.num(comp, "overridemass")
+        if mass is not None and comp.findtext("overridesubcomponentsmass") == "true":
+            _scale_subtree(self.components, first, mass, self.notes,
+                           f"<overridemass> {mass:g} kg of {comp.findtext('name', comp.tag)} and its parts")
 
     def radii(self, bodies):
         """(fore, aft) radius of each body, "auto" ones from the neighbours as OpenRocket takes them: a
@@ -378,10 +387,12 @@ class _Importer:
         entry = {"type": "mass", "name": name, "mass": mass, "position": x0 + length / 2}
         notes = {"mass": how, "position": "the middle of it"}
         self.apply_overrides(comp, entry, notes, placed)
+        first = len(self.components)
         self.add(entry, notes)
         if tag in ("tubecoupler", "innertube"):
             self.children(comp, placed, body, inner=max(self.num(comp, "outerradius", inner_radius)
                                                          - self.num(comp, "thickness", 0.0), 0.0))
+        self.assembly(comp, first)
 
     def recovery(self, comp, density, material):
         name = comp.findtext("name", comp.tag)
@@ -415,7 +426,7 @@ class _Importer:
 
     def apply_overrides(self, comp, entry, notes, part):
         if comp.findtext("overridesubcomponentsmass") == "true":
-            return  # applied to the whole subtree afterwards (override_subtree)
+            return  # it covers the parts as well: applied once they are in (assembly)
         mass = self.num(comp, "overridemass")
         if mass is not None:
             entry["mass"], notes["mass"] = mass, "<overridemass>"
