@@ -257,3 +257,21 @@ def test_accelerometer_reads_g_on_the_pad_zero_in_free_fall_and_centripetal_when
     w = 3.0
     y = free.state([0, 0, 500.0], UPRIGHT, [0, 0, 0], [0, w, 0])
     np.testing.assert_allclose(free.accelerometer(0.0, y), [0, 0, -w**2 * 0.8], atol=1e-9)
+
+
+def test_the_rocket_leaves_a_rail_when_its_last_button_does():
+    """Constant thrust and mass, vertical rail, vacuum: a = T/m - g, and the speed when the aft button
+    (0.6 m from the tail of a 2.5 m rocket) leaves a 4 m rail, 3.4 m of travel, is sqrt(2 a 3.4)."""
+    from rocket_sim.core.tables import ColumnTable
+    t = np.array([0.0, 2.0, 2.001])
+    config = rocket(mass_properties=still_mass(mass=5.0), thrust=ColumnTable(t, {"thrust": [200.0, 200.0, 0.0]}))
+    integ = Integration(rtol=1e-10, atol=1e-10, max_step=0.05, max_time=200.0)
+    rail = LaunchTower(length=4.0, buttons=(1.0, 1.9))
+    flown = fly(FlightConfig(config, tower=rail, integration=integ), vacuum(), gravity=constant_gravity)
+    clear = flown.bodies["rocket"].event("tower_clear")
+    a = 200.0 / 5.0 - G0
+    assert clear.position[2] == pytest.approx(4.0 - (2.5 - 1.9), abs=1e-9)
+    assert np.linalg.norm(clear.velocity) == pytest.approx(math.sqrt(2 * a * 3.4), rel=1e-9)
+    whole = fly(FlightConfig(config, tower=LaunchTower(length=4.0), integration=integ), vacuum(),
+                gravity=constant_gravity).bodies["rocket"].event("tower_clear")
+    assert np.linalg.norm(whole.velocity) == pytest.approx(math.sqrt(2 * a * 4.0), rel=1e-9)

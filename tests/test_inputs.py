@@ -213,6 +213,18 @@ def test_a_mass_table_from_a_csv_file_equals_the_same_table_inline(rocket_dir):
         load_rocket(write(rocket_dir, data))
 
 
+def test_rail_buttons_must_be_on_the_rocket_and_the_rail_must_guide_it(rocket_dir):
+    data = paper_data()
+    data["launch"]["tower"]["buttons"] = [1.2, 2.7]
+    with pytest.raises(InputError, match="launch.tower.buttons: a button at 2.7 m is not on the 2.6 m rocket"):
+        load_rocket(write(rocket_dir, data))
+    data["launch"]["tower"] = {"length": 1.0, "buttons": [1.0, 1.4]}
+    with pytest.raises(InputError, match="the last button is 1.2 m from the tail: more than the 1 m rail"):
+        load_rocket(write(rocket_dir, data))
+    data["launch"]["tower"] = {"length": 5.0, "buttons": [1.0, 2.1]}
+    assert load_rocket(write(rocket_dir, data)).tower.guided(2.6) == pytest.approx(4.5)
+
+
 def test_negative_thrust_from_a_load_cell_is_clipped_with_a_warning(tmp_path):
     from rocket_sim.io.errors import InputWarning
     path = tmp_path / "static_fire.eng"

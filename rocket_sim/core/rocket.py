@@ -114,10 +114,20 @@ class RocketConfiguration:
 
 @dataclass(frozen=True)
 class LaunchTower:
-    """length (m), elevation above the horizon (rad), azimuth clockwise from north (rad)."""
+    """length (m), elevation above the horizon (rad), azimuth clockwise from north (rad); ``buttons``:
+    the rail buttons' positions (m from the nose tip), () for a tower that guides the whole rocket."""
     length: float = 0.0
     elevation: float = math.pi / 2
     azimuth: float = 0.0
+    buttons: tuple = ()
+
+    def guided(self, body_length):
+        """How far the rocket moves along the tower before it is free (m): the whole length, or, on a
+        rail, until its last button (the aft-most) leaves the rail, the rocket's tail starting at the
+        rail's foot."""
+        if not self.buttons:
+            return self.length
+        return self.length - (body_length - max(self.buttons))
 
     def direction(self):
         ce = math.cos(self.elevation)

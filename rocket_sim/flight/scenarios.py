@@ -28,7 +28,7 @@ def scenario_program(config, name):
     integ, program = config.integration, Program()
     # A flight that starts in the air (launch.initial) has no tower and no pad.
     on_pad = config.initial is None
-    tower = config.tower.length if on_pad else 0.0
+    tower = config.tower.guided(config.rocket.geometry.x_rb) if on_pad else 0.0
     if name != "two_stage":
         return program, [config.rocket], {"rocket": add_body(program, "", config.rocket, 0, tower,
                                                               max_altitude=integ.max_altitude, on_pad=on_pad)}

@@ -489,8 +489,9 @@ def _launch(sec, base):
         elevation = tower_sec.number("elevation_deg", default=90.0)
         if not 0 < elevation <= 90:
             raise tower_sec.error("elevation_deg", f"must be in (0, 90] degrees, got {elevation:g}")
+        buttons = tuple(float(b) for b in _numbers(tower_sec, "buttons", tower_sec.raw("buttons", [])))
         tower = LaunchTower(tower_sec.number("length", default=0.0, minimum=0.0), math.radians(elevation),
-                            math.radians(tower_sec.number("azimuth_deg", default=0.0)))
+                            math.radians(tower_sec.number("azimuth_deg", default=0.0)), buttons)
         tower_sec.finish()
     site = LaunchSite(time=when)
     if site_sec:
@@ -501,6 +502,16 @@ def _launch(sec, base):
                           when)
         site_sec.finish()
     return tower, site, (str(base / weather) if weather is not None else None), gravity, initial
+
+
+def _check_buttons(path, tower, body_length):
+    where = "launch.tower.buttons"
+    for b in tower.buttons:
+        if not 0 <= b <= body_length:
+            raise InputError(path, where, f"a button at {b:g} m is not on the {body_length:g} m rocket")
+    if tower.buttons and tower.guided(body_length) <= 0:
+        raise InputError(path, where, f"the last button is {body_length - max(tower.buttons):g} m from the tail: "
+                                      f"more than the {tower.length:g} m rail, which would not guide the rocket")
 
 
 def _vector(sec, name):
@@ -559,6 +570,7 @@ def rocket_from_data(data, path, base):
     top = Section(path, "", data if data is not None else {})
     rocket = _configuration(top, base, path.stem)
     tower, site, weather, gravity, initial = _launch(top.section("launch"), base)
+    _check_buttons(path, tower, rocket.geometry.x_rb)
     integration = _integration(top.section("integration"))
     stages = None
     st = top.section("stages")
