@@ -11,7 +11,7 @@ from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, route_input_warnings
 from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
@@ -248,24 +248,10 @@ def build_parser():
     return parser
 
 
-def _one_line_warnings():
-    """Input warnings as one stderr line each, 'rocket-sim: warning: FILE: KEY: WHAT WAS DONE'."""
-    import warnings
-
-    from rocket_sim.io.errors import InputWarning
-    shown = warnings.showwarning
-
-    def show(message, category, filename, lineno, file=None, line=None):
-        if issubclass(category, InputWarning):
-            print(f"rocket-sim: warning: {message}", file=sys.stderr)
-        else:
-            shown(message, category, filename, lineno, file, line)
-    warnings.showwarning = show
-
-
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    _one_line_warnings()
+    # Input warnings as one stderr line each: 'rocket-sim: warning: FILE: KEY: WHAT WAS DONE'.
+    route_input_warnings(lambda message: print(f"rocket-sim: warning: {message}", file=sys.stderr))
     try:
         return args.func(args)
     except (InputError, ScenarioError, FlightError, SigmaError, SchedulerError) as exc:

@@ -19,6 +19,20 @@ class InputWarning(UserWarning):
     'FILE: KEY: WHAT WAS DONE'. The command line prints it on stderr as one line."""
 
 
+def route_input_warnings(emit):
+    """Show every InputWarning as ``emit(message)`` (one stderr line, a node's WARN), other warnings as
+    Python shows them."""
+    import warnings
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InputWarning):
+            emit(str(message))
+        else:
+            shown(message, category, filename, lineno, file, line)
+    warnings.showwarning = show
+
+
 def warn(path, where, what):
     import warnings
     warnings.warn(InputWarning(f"{path}: {where}: {what}" if where else f"{path}: {what}"), stacklevel=3)

@@ -14,7 +14,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.scenarios import ScenarioError
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, route_input_warnings
 from rocket_sim.stochastic.sampling import SigmaError
 
 RCLError = rclpy_implementation.RCLError
@@ -136,6 +136,7 @@ def init(node_class, args=None, **options):
 
 def start_node(node_class):
     """The node, or None (logged as one line, rclpy shut down) if its parameters or input are bad."""
+    route_input_warnings(rclpy.logging.get_logger(node_class.NAME).warn)
     try:
         return node_class()
     except BAD_INPUT as exc:
