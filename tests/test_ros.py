@@ -355,6 +355,9 @@ def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp
                              f"{len(due - kept)} of {len(due)} messages published more than 1 s before")
 
 
+SENSOR_SAMPLES = 150
+
+
 def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_path):
     import yaml
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -371,9 +374,11 @@ def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_p
         # The recorder subscribes to each topic when it discovers it, in no set order: under load the
         # latched topic can come a second after the other one.
         wait_for_subscriber(executor, sensor, latched)
-        for k in range(50):
+        # Best effort: the recorder takes samples only once it has matched the writer too, which under
+        # load can come a second or more after the writer has matched it; 3 s of samples.
+        for k in range(SENSOR_SAMPLES):
             sensor.publish(Float64(data=float(k)))
-            time.sleep(0.01)
+            time.sleep(0.02)
         spin_until(executor, lambda: False, 0.5)
         recorder.send_signal(signal.SIGTERM)
         output, _ = recorder.communicate(timeout=20)
@@ -387,7 +392,7 @@ def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_p
     # Best effort promises nothing (the first samples go before the recorder has matched the writer):
     # recorded at all, in order. A reliable-only recorder records none.
     values = [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/qos_sensor"]]
-    assert values and values == sorted(values) and set(values) <= set(map(float, range(50)))
+    assert values and values == sorted(values) and set(values) <= set(map(float, range(SENSOR_SAMPLES)))
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     offered = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
                for t in info["topics_with_message_count"]}
