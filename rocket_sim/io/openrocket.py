@@ -493,11 +493,11 @@ def drag_curves(sim, bin_width=0.01, start=0.0, stop=math.inf, series=None):
     if not {"Time", "Mach number", "Axial drag coefficient", "Thrust"} <= set(s):
         return None, None
     t, mach, c_a, thrust = s["Time"], s["Mach number"], s["Axial drag coefficient"], s["Thrust"]
-    apogee = min(stop, next((time for kind, time in sim.events if kind == "apogee"), t[-1]))
-    ok = (t > start) & (t <= apogee) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02)
-    if series is not None:  # a booster's branch: its whole flight up to its own apogee
-        vz = s.get("Vertical velocity", np.ones_like(t))
-        ok = (t > start) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02) & (vz > 0)
+    if series is None:
+        ascent = t <= min(stop, next((time for kind, time in sim.events if kind == "apogee"), t[-1]))
+    else:  # a booster's branch: its whole flight up to its own apogee
+        ascent = s.get("Vertical velocity", np.ones_like(t)) > 0
+    ok = ascent & (t > start) & np.isfinite(mach) & np.isfinite(c_a) & (c_a > 0) & (mach > 0.02)
     out = []
     for powered in (True, False):
         pick = ok & ((thrust > 0) if powered else (thrust <= 0))
