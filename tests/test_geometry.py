@@ -138,6 +138,17 @@ def test_free_form_fins_equal_the_same_trapezoid():
      "tube: overlaps nose_cone_1 (starts at 0.2 m, nose_cone_1 ends at 0.3 m)"),
     ([{"type": "nose_cone", "length": 0.3, "radius": 0.05, "shape": "bullet"}], "unknown shape 'bullet'"),
     ([{"type": "wing", "length": 0.3}], "components[0].type: unknown component type 'wing'"),
+    ([{"type": "nose_cone", "length": 0.3, "radius": 0.05},
+      {"type": "fins", "name": "fins", "count": 4, "root_chord": 0.1, "tip_chord": 0.05, "span": 0.05, "position": 0.2,
+       "cross_section": "wedge"}], "components[1]: fins: unknown cross-section 'wedge'"),
+    ([{"type": "nose_cone", "length": 0.3, "radius": 0.05, "roughness": 0.5}],
+     "nose_cone_1: roughness must be a height between 0 and 0.01 m"),
+    ([{"type": "nose_cone", "length": 0.3, "radius": 0.05},
+      {"type": "rail_button", "name": "buttons", "position": 0.1, "diameter": 0.01, "height": 0.01, "count": 2,
+       "separation": 0.5}], "buttons: 0.1 to 0.6 m is not on the airframe (0 to 0.3 m)"),
+    ([{"type": "nose_cone", "length": 0.3, "radius": 0.05},
+      {"type": "launch_lug", "name": "lug", "position": 0.1, "length": 0.05, "radius": 0.005, "inner_radius": 0.01}],
+     "lug: needs length >= 0, radius > 0 and 0 <= inner_radius <= radius"),
 ])
 def test_bad_geometry_names_the_component(tmp_path, components, message):
     path = tmp_path / "bad.yaml"

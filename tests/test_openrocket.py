@@ -115,7 +115,11 @@ def test_inner_parts_are_point_masses_where_openrocket_places_them(tmp_path):
     assert chute["position"] == pytest.approx(0.2 + 0.3 + 0.04)
     assert component(imported, "Cord")["mass"] == pytest.approx(0.03)
     button = math.pi / 4 * (0.01**2 * 0.004 + 0.008**2 * 0.006)
-    assert component(imported, "Buttons")["mass"] == pytest.approx(1400.0 * 2 * button)
+    buttons = component(imported, "Buttons")
+    assert buttons["mass"] == pytest.approx(1400.0 * 2 * button)
+    assert buttons["type"] == "rail_button" and buttons["position"] == pytest.approx(0.2 + 0.4)
+    assert (buttons["count"], buttons["separation"], buttons["diameter"], buttons["height"]) == (2, 0.3, 0.01, 0.01)
+    assert (buttons["inner_diameter"], buttons["inner_height"]) == (0.008, pytest.approx(0.006))
     assert imported.data["recovery"]["parachutes"] == [
         {"name": "Main", "c_d": 1.0, "area": pytest.approx(1.5 * math.pi * 0.45**2), "deploy": {"altitude": 200.0},
          "delay": 0.5}]
@@ -165,7 +169,8 @@ def test_elliptical_and_free_form_fins_lugs_streamers_and_transitions(tmp_path):
     assert free["position"] == pytest.approx(0.2 + 0.3)
     lug = component(imported, "Lug")
     assert lug["mass"] == pytest.approx(CARD * math.pi * (0.005**2 - 0.0045**2) * 0.05)
-    assert lug["position"] == pytest.approx(0.2 + 0.4)
+    assert lug["position"] + lug["length"] / 2 == pytest.approx(0.2 + 0.4)  # "middle": centred on the tube
+    assert (lug["type"], lug["radius"], lug["inner_radius"], lug["count"]) == ("launch_lug", 0.005, pytest.approx(0.0045), 1)
     assert component(imported, "Streamer")["mass"] == pytest.approx(0.05 * 1.2 * 0.1)
     assert imported.data["recovery"]["parachutes"][0]["area"] == pytest.approx(0.6 * 1.2 * 0.1)
     tail = component(imported, "Boattail")
@@ -208,9 +213,8 @@ def test_import_writes_a_commented_description_that_flies_like_the_design(tmp_pa
 def test_dual_deploy_against_openrocket_stored_simulations():
     """Every simulation stored in the design: mass and CG within 1 %, CP within 2 % (its first finite
     value, at OpenRocket's angle of attack and Mach), apogee within 1 % with OpenRocket's drag curve
-    (the design, motor and launch as OpenRocket flew them). This project's own drag estimate flies
-    higher in every one (2.6-13 %): it has no drag of the rail buttons, and a lower skin friction
-    than OpenRocket's for this finish."""
+    (the design, motor and launch as OpenRocket flew them), and within 1 % with this project's own
+    drag estimate (the same build-up from the components)."""
     rows = openrocket(DESIGNS / "Dual parachute deployment.ork")
     figures = [r for r in rows if r["figure"] != "warnings"]
     assert len({r["simulation"] for r in figures}) == 6
@@ -220,7 +224,7 @@ def test_dual_deploy_against_openrocket_stored_simulations():
             assert abs(row["difference_percent"]) < bound, row
         if row["figure"] == "apogee_m":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
-            assert row["difference_percent"] > 0, row
+            assert abs(row["difference_percent"]) < 1.0, row
         if row["figure"] == "max_speed_mps":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
 
@@ -229,7 +233,7 @@ def test_dual_deploy_against_openrocket_stored_simulations():
 def test_two_stages_become_this_projects_stages():
     """The stack flies on the booster's motor carrying the loaded upper motor, separates and ignites
     when OpenRocket's simulation did; mass within 1 %, CP within 2 %, the upper stage's apogee within
-    1 % of OpenRocket's with its drag curve."""
+    1 % of OpenRocket's with its drag curve and within 2 % with this project's estimate."""
     config, imported = load_ork(DESIGNS / "Two stage high power rocket.ork")
     stages = config.stages
     assert stages.separation_time == pytest.approx(1.535) and stages.upper_ignition_delay == pytest.approx(0.0)
@@ -237,8 +241,8 @@ def test_two_stages_become_this_projects_stages():
     (m, x, *_), _ = config.rocket.mass_properties(0.0)
     (m_u, x_u, *_), _ = stages.upper.mass_properties(0.0)
     (m_b, x_b, *_), _ = stages.booster.mass_properties(0.0)
-    x_sep = sum(c["length"] for c in imported.data["stages"]["upper"]["components"] if c["type"] != "mass"
-                and c["type"] != "fins")
+    x_sep = sum(c["length"] for c in imported.data["stages"]["upper"]["components"]
+                if c["type"] in ("nose_cone", "body_tube", "transition"))
     assert m == pytest.approx(m_u + m_b, rel=1e-9)
     assert x == pytest.approx((m_u * x_u + m_b * (x_b + x_sep)) / m, rel=1e-6)
     rows = openrocket(DESIGNS / "Two stage high power rocket.ork")
@@ -248,3 +252,4 @@ def test_two_stages_become_this_projects_stages():
             assert abs(row["difference_percent"]) < bound, row
         if row["figure"] == "apogee_m":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
+            assert abs(row["difference_percent"]) < 2.0, row

@@ -1,5 +1,6 @@
-"""Rocket components as geometry: bodies of revolution (nose cones, tubes, transitions), fin sets and
-point masses. Positions are from the nose tip, aft positive; lengths in m, masses in kg.
+"""Rocket components as geometry: bodies of revolution (nose cones, tubes, transitions), fin sets,
+launch lugs and rail buttons (drag only), and point masses. Positions are from the nose tip, aft
+positive; lengths in m, masses in kg.
 
 A nose cone is a transition from radius 0; every body of revolution has a normalised shape
 f(xi), xi in [0, 1] from its fore to its aft end, with radius r = r_fore + (r_aft - r_fore) f(xi).
@@ -12,6 +13,9 @@ import numpy as np
 
 SAMPLES = 401
 """Points along a body (odd, for Simpson's rule) for volumes, areas and inertias."""
+DEFAULT_ROUGHNESS = 60e-6
+"""Surface roughness height (m) of ordinary paint (OpenRocket's "regular paint" finish)."""
+CROSS_SECTIONS = ("square", "rounded", "airfoil")
 
 
 def _conical(xi, k, length, radius):
@@ -79,6 +83,8 @@ class Shell:
     parameter: float = None
     mass: float = 0.0
     x_cm: float = None
+    roughness: float = DEFAULT_ROUGHNESS
+    """Surface roughness height (m): the skin friction's floor at high Reynolds numbers."""
 
     def __post_init__(self):
         if not self.length > 0:
@@ -89,6 +95,7 @@ class Shell:
             raise GeometryError(f"{self.name}: unknown shape '{self.shape}' (known: {', '.join(SHAPES)})")
         if self.mass < 0:
             raise GeometryError(f"{self.name}: mass must not be negative")
+        _check_roughness(self.name, self.roughness)
 
     @property
     def end(self):
@@ -113,7 +120,8 @@ class Shell:
 class FinSet:
     """``count`` identical flat fins. ``points``: the fin outline, (x aft from the root leading edge,
     y outwards from the body), starting at (0, 0) and returning to the root (y = 0) at the trailing edge.
-    ``position`` is the root leading edge; ``cant`` in rad."""
+    ``position`` is the root leading edge; ``cant`` in rad. ``cross_section``: the edges' profile
+    (square, rounded, or airfoil: rounded leading and tapered trailing edge), for the drag."""
     name: str
     count: int
     points: tuple
@@ -122,6 +130,8 @@ class FinSet:
     thickness: float = 0.003
     cant: float = 0.0
     mass: float = 0.0
+    cross_section: str = "square"
+    roughness: float = DEFAULT_ROUGHNESS
 
     def __post_init__(self):
         pts = np.asarray(self.points, dtype=float)
@@ -137,6 +147,10 @@ class FinSet:
             raise GeometryError(f"{self.name}: the outline encloses no area")
         if self.body_radius <= 0 or self.thickness < 0 or self.mass < 0:
             raise GeometryError(f"{self.name}: body radius must be positive, thickness and mass not negative")
+        if self.cross_section not in CROSS_SECTIONS:
+            raise GeometryError(f"{self.name}: unknown cross-section {self.cross_section!r} "
+                                f"(known: {', '.join(CROSS_SECTIONS)})")
+        _check_roughness(self.name, self.roughness)
 
     @classmethod
     def trapezoidal(cls, name, count, root_chord, tip_chord, span, sweep, position, body_radius, **kw):
@@ -199,6 +213,86 @@ class FinSet:
         return np.trapezoid((lead + chord / 2) * chord, ys) / area, np.trapezoid(ys * chord, ys) / area
 
 
+    @cached_property
+    def leading_edge_cos2(self):
+        """cos^2 of the leading edge's sweep, averaged over the span (the cross-flow principle: the
+        edge feels the flow's component normal to it)."""
+        ys, lead, _ = self.chords
+        cos2 = 1.0 / (1.0 + np.gradient(lead, ys) ** 2)
+        return float(np.trapezoid(cos2, ys) / self.span)
+
+
+@dataclass(frozen=True)
+class LaunchLug:
+    """``count`` tubes on the body for a launch rod, fore end at ``position``: drag (and mass) only."""
+    name: str
+    position: float
+    length: float
+    radius: float
+    inner_radius: float = 0.0
+    count: int = 1
+    mass: float = 0.0
+
+    def __post_init__(self):
+        if not (self.length >= 0 and self.radius > 0 and 0 <= self.inner_radius <= self.radius):
+            raise GeometryError(f"{self.name}: needs length >= 0, radius > 0 and 0 <= inner_radius <= radius")
+        _check_count_and_mass(self)
+
+    @property
+    def x_cm(self):
+        return self.position + self.length / 2
+
+
+@dataclass(frozen=True)
+class RailButton:
+    """``count`` rail buttons, the first at ``position``, then every ``separation`` m aft: cylinders of
+    ``diameter`` standing ``height`` off the body, with an optional waist (``inner_diameter`` over
+    ``inner_height``). Drag (and mass) only."""
+    name: str
+    position: float
+    diameter: float
+    height: float
+    count: int = 1
+    separation: float = 0.0
+    inner_diameter: float = None
+    inner_height: float = 0.0
+    mass: float = 0.0
+
+    def __post_init__(self):
+        if not (self.diameter > 0 and self.height > 0 and self.separation >= 0 and 0 <= self.inner_height <= self.height):
+            raise GeometryError(f"{self.name}: needs diameter > 0, height > 0, separation >= 0 and "
+                                "0 <= inner_height <= height")
+        if self.inner_diameter is not None and not 0 <= self.inner_diameter <= self.diameter:
+            raise GeometryError(f"{self.name}: inner_diameter must be between 0 and the diameter")
+        _check_count_and_mass(self)
+
+    @property
+    def stations(self):
+        return self.position + self.separation * np.arange(self.count)
+
+    @property
+    def frontal_area(self):
+        """Frontal area of one button (m^2), its waist cut out."""
+        inner = self.diameter if self.inner_diameter is None else self.inner_diameter
+        return self.height * self.diameter - (self.diameter - inner) * self.inner_height
+
+    @property
+    def x_cm(self):
+        return float(self.stations.mean())
+
+
+def _check_count_and_mass(part):
+    if not isinstance(part.count, int) or part.count < 1:
+        raise GeometryError(f"{part.name}: count must be a whole number, at least 1")
+    if part.mass < 0:
+        raise GeometryError(f"{part.name}: mass must not be negative")
+
+
+def _check_roughness(name, roughness):
+    if not 0 <= roughness < 0.01:
+        raise GeometryError(f"{name}: roughness must be a height between 0 and 0.01 m, got {roughness:g}")
+
+
 @dataclass(frozen=True)
 class PointMass:
     """A concentrated mass (avionics, parachute, ballast) at ``position``."""
@@ -217,6 +311,8 @@ class Airframe:
     bodies: tuple
     fins: tuple = ()
     masses: tuple = field(default_factory=tuple)
+    protrusions: tuple = ()
+    """Launch lugs and rail buttons."""
 
     def __post_init__(self):
         if not self.bodies:
@@ -241,6 +337,11 @@ class Airframe:
             if fin.position < 0 or root_end > self.length + 1e-6:
                 raise GeometryError(f"{fin.name}: the fins' root ({fin.position:g} to {root_end:g} m) is not on the "
                                     f"airframe (0 to {self.length:g} m)")
+        for part in self.protrusions:
+            end = part.position + (part.length if isinstance(part, LaunchLug) else part.separation * (part.count - 1))
+            if part.position < 0 or end > self.length + 1e-6:
+                raise GeometryError(f"{part.name}: {part.position:g} to {end:g} m is not on the airframe "
+                                    f"(0 to {self.length:g} m)")
 
     @property
     def length(self):

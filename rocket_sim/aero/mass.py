@@ -1,5 +1,6 @@
 """Mass properties of the components: bodies as thin shells of uniform surface density (unless a
-component's centre of mass is given), fins as flat plates, point masses without inertia of their own.
+component's centre of mass is given), fins as flat plates, point masses (and launch lugs and rail
+buttons) without inertia of their own.
 """
 import math
 
@@ -44,6 +45,7 @@ def dry_mass(airframe):
     parts = [shell_mass_properties(b) for b in airframe.bodies]
     parts += [fin_mass_properties(f) for f in airframe.fins]
     parts += [(m.mass, m.position, 0.0, 0.0) for m in airframe.masses]
+    parts += [(p.mass, p.x_cm, 0.0, 0.0) for p in airframe.protrusions]
     total = sum(p[0] for p in parts)
     if total <= 0:
         raise ValueError("the components have no mass: give component masses or a measured dry mass")

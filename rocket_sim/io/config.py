@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.aero import build
-from rocket_sim.aero.components import Airframe, FinSet, GeometryError, PointMass, Shell
+from rocket_sim.aero.components import DEFAULT_ROUGHNESS, Airframe, FinSet, GeometryError, LaunchLug, PointMass, RailButton, Shell
 from rocket_sim.aero.mass import dry_mass
 from rocket_sim.core.constants import GRAVITY_MODELS
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
@@ -370,14 +370,14 @@ def _component_configuration(sec, base, name_default, motor, position):
     )
 
 
-COMPONENT_TYPES = ("nose_cone", "body_tube", "transition", "fins", "mass")
+COMPONENT_TYPES = ("nose_cone", "body_tube", "transition", "fins", "launch_lug", "rail_button", "mass")
 
 
 def _airframe(sec):
     items = sec.raw("components")
     if not isinstance(items, list) or not items:
         raise sec.error("components", "expected a non-empty list of components")
-    bodies, fins, masses = [], [], []
+    bodies, fins, masses, protrusions = [], [], [], []
     for k, item in enumerate(items):
         c = Section(sec.path, f"{sec.where('components')}[{k}]", item)
         kind = c.raw("type", required=True)
@@ -389,13 +389,15 @@ def _airframe(sec):
                 masses.append(PointMass(name, c.number("mass", required=True), c.number("position", required=True)))
             elif kind == "fins":
                 fins.append(_fin_set(c, name, bodies))
+            elif kind in ("launch_lug", "rail_button"):
+                protrusions.append(_protrusion(c, kind, name))
             else:
                 bodies.append(_shell(c, kind, name, bodies[-1].end if bodies else 0.0))
         except GeometryError as exc:
             raise c.error("", str(exc)) from None
         c.finish()
     try:
-        return Airframe(tuple(bodies), tuple(fins), tuple(masses))
+        return Airframe(tuple(bodies), tuple(fins), tuple(masses), tuple(protrusions))
     except GeometryError as exc:
         raise sec.error("components", str(exc)) from None
 
@@ -403,7 +405,8 @@ def _airframe(sec):
 def _shell(c, kind, name, next_position):
     position = c.number("position", default=next_position)
     length = c.number("length", required=True)
-    common = dict(mass=c.number("mass", default=0.0), x_cm=c.number("x_cm"))
+    common = dict(mass=c.number("mass", default=0.0), x_cm=c.number("x_cm"),
+                  roughness=c.number("roughness", default=DEFAULT_ROUGHNESS, minimum=0.0))
     if kind == "nose_cone":
         return Shell(name, position, length, 0.0, c.number("radius", required=True), str(c.raw("shape", "ogive")),
                      c.number("parameter"), **common)
@@ -423,7 +426,9 @@ def _fin_set(c, name, bodies):
     if body_radius is None:
         body_radius = max((float(b.radius(position)) for b in bodies), default=0.0)
     common = dict(thickness=c.number("thickness", default=0.003, minimum=0.0),
-                  cant=math.radians(c.number("cant_deg", default=0.0)), mass=c.number("mass", default=0.0))
+                  cant=math.radians(c.number("cant_deg", default=0.0)), mass=c.number("mass", default=0.0),
+                  cross_section=str(c.raw("cross_section", "square")),
+                  roughness=c.number("roughness", default=DEFAULT_ROUGHNESS, minimum=0.0))
     if c.has("points"):
         return FinSet(name, count, tuple(map(tuple, _numbers(c, "points", c.raw("points")).tolist())), position,
                       body_radius, **common)
@@ -434,6 +439,20 @@ def _fin_set(c, name, bodies):
              else c.number("sweep", default=0.0))
     return FinSet.trapezoidal(name, count, c.number("root_chord", required=True), c.number("tip_chord", required=True),
                               span, sweep, position, body_radius, **common)
+
+
+def _protrusion(c, kind, name):
+    common = dict(position=c.number("position", required=True), mass=c.number("mass", default=0.0))
+    count = c.raw("count", 1)
+    if not isinstance(count, int) or isinstance(count, bool) or count < 1:
+        raise c.error("count", f"expected a positive whole number, got {count!r}")
+    if kind == "launch_lug":
+        return LaunchLug(name, length=c.number("length", required=True), radius=c.number("radius", required=True),
+                         inner_radius=c.number("inner_radius", default=0.0), count=count, **common)
+    return RailButton(name, diameter=c.number("diameter", required=True), height=c.number("height", required=True),
+                      count=count, separation=c.number("separation", default=0.0),
+                      inner_diameter=c.number("inner_diameter"), inner_height=c.number("inner_height", default=0.0),
+                      **common)
 
 
 def _drag(sec, base):

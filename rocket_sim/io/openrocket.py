@@ -5,12 +5,12 @@ with its material (OpenRocket's own densities) and mass or CG overrides, and sto
 ``<flightdata>`` holds OpenRocket's summary and whose ``<databranch>`` holds its time series.
 
 The import turns the tree into ``components`` (nose cone, body tubes and transitions as shells with
-their wall mass; fin sets; every inner part, launch lug, rail button, recovery device and mass
-component as a point mass at its centre), ``recovery`` (parachutes and streamers) and ``launch``
-(from the chosen simulation's conditions), and says for every value where it came from. OpenRocket
-stores only a motor's designation: the thrust curve comes from a RASP file given, or is rebuilt from
-the chosen simulation's Thrust and Motor mass series. Components this project cannot model yet (pods,
-tube fins, parallel boosters, clusters) are refused with one line naming the component.
+their wall mass and finish; fin sets with their cross-section; launch lugs and rail buttons; every inner
+part, recovery device and mass component as a point mass at its centre), ``recovery`` (parachutes and
+streamers) and ``launch`` (from the chosen simulation's conditions), and says for every value where it
+came from. OpenRocket stores only a motor's designation: the thrust curve comes from a RASP file given,
+or is rebuilt from the chosen simulation's Thrust and Motor mass series. Components this project cannot
+model yet (pods, tube fins, parallel boosters, clusters) are refused with one line naming the component.
 """
 import io
 import math
@@ -37,6 +37,8 @@ REFUSED = {"podset": "pods", "tubefinset": "tube fins", "parallelstage": "parall
 SHAPES = {"conical": "conical", "ogive": "ogive", "ellipsoid": "elliptical", "power": "power_series",
           "parabolic": "parabolic", "haack": "haack"}
 """OpenRocket's nose-cone and transition shapes -> this project's (the same shape parameters)."""
+FINISHES = {"rough": 500e-6, "unfinished": 150e-6, "normal": 60e-6, "smooth": 20e-6, "polished": 2e-6, "mirror": 0.0}
+"""OpenRocket's surface finishes -> their roughness heights (m), as OpenRocket takes them."""
 ELLIPSE_POINTS = 24
 STREAMER_CD = 0.8
 """A streamer whose C_D OpenRocket computes ("auto"): a typical value, said in a warning."""
@@ -161,6 +163,12 @@ class _Importer:
             return default
         return value
 
+    def finish(self, element):
+        name = element.findtext("finish", "normal").strip()
+        if name not in FINISHES:
+            raise self.error(element, f"unknown <finish> {name!r} (known: {', '.join(FINISHES)})")
+        return FINISHES[name], f"<finish> {name}"
+
     def density(self, element, tag="material"):
         m = element.find(tag)
         if m is None or m.get("density") is None:
@@ -254,6 +262,7 @@ class _Importer:
             if comp.findtext("isflipped") == "true":
                 raise self.error(comp, "a flipped (tail) cone is not supported yet")
         entry["length"], entry["position"] = part.length, part.x0
+        entry["roughness"], notes["roughness"] = self.finish(comp)
         surface, volume = _surface(fore, aft, part.length, entry.get("shape", "conical"))
         if filled:
             entry["mass"], notes["mass"] = density * volume, f"{material}, solid"
@@ -338,8 +347,9 @@ class _Importer:
         tab = self.num(comp, "tabheight", 0.0) * self.num(comp, "tablength", 0.0)
         entry["mass"] = density * thickness * (area + tab) * count
         notes["mass"] = f"{material}, {count} x ({area * 1e4:.1f} cm^2 + tab {tab * 1e4:.1f} cm^2) x {thickness * 1000:.2f} mm"
-        if comp.findtext("crosssection") not in (None, "square"):
-            notes["thickness"] += f" ({comp.findtext('crosssection')} cross-section: drag only in OpenRocket)"
+        entry["cross_section"] = comp.findtext("crosssection", "square").strip()
+        notes["cross_section"] = "<crosssection>"
+        entry["roughness"], notes["roughness"] = self.finish(comp)
         self.apply_overrides(comp, entry, notes, _Part(comp, x0, length))
         self.add(entry, notes)
 
@@ -349,12 +359,16 @@ class _Importer:
         density, material = self.density(comp)
         length = self.num(comp, "length", 0.0)
         how = ""
+        shape = {}
         if tag in ("innertube", "tubecoupler", "launchlug", "engineblock"):
             outer = self.num(comp, "outerradius", inner_radius) if tag != "launchlug" else self.num(comp, "radius", 0.0)
             wall = self.num(comp, "thickness", 0.0)
             mass = density * math.pi * (outer**2 - max(outer - wall, 0.0) ** 2) * length
             how = f"{material}, tube {outer * 2000:.1f} mm x {wall * 1000:.2f} mm x {length * 1000:.0f} mm"
             mass *= int(self.num(comp, "instancecount", 1))
+            if tag == "launchlug":
+                shape = {"type": "launch_lug", "length": length, "radius": outer,
+                         "inner_radius": max(outer - wall, 0.0), "count": int(self.num(comp, "instancecount", 1))}
             cluster = comp.findtext("clusterconfiguration", "single")
             if tag == "innertube" and cluster != "single":
                 raise self.error(comp, f"a motor cluster ({cluster}) is not supported yet")
@@ -372,6 +386,9 @@ class _Importer:
             n = int(self.num(comp, "instancecount", 1))
             mass, how = density * one * n, f"{material}, {n} buttons"
             length = self.num(comp, "instanceseparation", 0.0) * (n - 1)
+            shape = {"type": "rail_button", "diameter": od, "height": height, "inner_diameter": id_,
+                     "inner_height": max(height - base - flange, 0.0), "count": n,
+                     "separation": self.num(comp, "instanceseparation", 0.0)}
         elif tag == "masscomponent":
             mass, how = self.num(comp, "mass", 0.0), "<mass>"
             length = self.num(comp, "packedlength", 0.0)
@@ -384,8 +401,13 @@ class _Importer:
             mass, how = self.recovery(comp, density, material)
         x0 = self.place(comp, parent, length)
         placed = _Part(comp, x0, length)
-        entry = {"type": "mass", "name": name, "mass": mass, "position": x0 + length / 2}
-        notes = {"mass": how, "position": "the middle of it"}
+        if shape:
+            entry = {"type": shape.pop("type"), "name": name, "mass": mass, "position": x0, **shape}
+            notes = {"mass": how, "position": "its fore end" if tag == "launchlug" else "the first button"}
+            notes.update({k: "from its dimensions" for k in shape})
+        else:
+            entry = {"type": "mass", "name": name, "mass": mass, "position": x0 + length / 2}
+            notes = {"mass": how, "position": "the middle of it"}
         self.apply_overrides(comp, entry, notes, placed)
         first = len(self.components)
         self.add(entry, notes)
@@ -431,7 +453,9 @@ class _Importer:
         if mass is not None:
             entry["mass"], notes["mass"] = mass, "<overridemass>"
         cg = self.num(comp, "overridecg")
-        if cg is not None and comp.findtext("overridesubcomponentscg") != "true":
+        if cg is not None and entry["type"] in ("launch_lug", "rail_button"):
+            self.warnings.append(f"{entry['name']}: its CG override is not used (the part's own centre is)")
+        elif cg is not None and comp.findtext("overridesubcomponentscg") != "true":
             key = "x_cm" if entry["type"] != "mass" else "position"
             entry[key], notes[key] = part.x0 + cg, "<overridecg> from its fore end"
 
@@ -577,6 +601,23 @@ def _drag(path, chosen, drag, window=(0.0, math.inf), series=None):
              ("c_d_power_off",): "the same, coasting"})
 
 
+def _buttons_on(entry, end, warnings):
+    """Keep the rail buttons that are on the body (0 to ``end`` m): OpenRocket centres a group placed
+    "middle" on its parent, so on a short interstage the first button can sit on the other stage."""
+    stations = entry["position"] + entry["separation"] * np.arange(entry["count"])
+    on = stations[(stations >= 0) & (stations <= end)]
+    if len(on) < len(stations):
+        warnings.append(f"{entry['name']}: {len(stations) - len(on)} of its {len(stations)} buttons are not on this "
+                        f"stage's body (0 to {end:g} m); their drag is left out, their mass kept")
+        entry["type"] = "mass" if not len(on) else "rail_button"
+    if not len(on):
+        entry["position"] = round(float(stations.mean()), 9)
+        for key in ("diameter", "height", "inner_diameter", "inner_height", "count", "separation"):
+            entry.pop(key)
+        return
+    entry["position"], entry["count"] = round(float(on[0]), 9), len(on)
+
+
 def _put(notes, prefix, entries):
     for key, note in entries.items():
         notes[prefix + key] = note
@@ -591,6 +632,10 @@ def _part(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf)
         for key in ("position", "x_cm"):
             if key in c:
                 c[key] = round(c[key] - shift, 9)
+    end = max(c["position"] + c["length"] for c in components if c["type"] in ("nose_cone", "body_tube", "transition"))
+    for c in components:
+        if c["type"] == "rail_button":
+            _buttons_on(c, end, imp.warnings)
     _put(notes, prefix, {k: v for k, v in imp.notes.items()})
     motor, motor_notes, motor_el = _motor(path, imp, chosen, motor_file, shift, window, mass_after)
     _put(notes, prefix + ("motor",), motor_notes)
