@@ -58,7 +58,12 @@ CASES = [
      "aerodynamics.c_a: values have shape (8,), the axes ('mach',) need (9,)"),
     ("not a number", lambda d: d["geometry"].update(diameter="wide"), "geometry.diameter: expected a number, got 'wide'"),
     ("bad deploy", lambda d: d["recovery"]["parachutes"][1].update(deploy="soon"),
-     "recovery.parachutes[1].deploy: expected 'apogee' or {altitude: metres}"),
+     "recovery.parachutes[1].deploy: expected apogee, previous (the delay after the previous parachute), "
+     "{altitude: m}, {time: s} or {after_burnout: s}, got 'soon'"),
+    ("two triggers", lambda d: d["recovery"]["parachutes"][1].update(deploy={"altitude": 300, "time": 5}),
+     "recovery.parachutes[1].deploy: expected apogee, previous"),
+    ("negative time", lambda d: d["recovery"]["parachutes"][1].update(deploy={"after_burnout": -1}),
+     "recovery.parachutes[1].deploy.after_burnout: must be at least 0, got -1"),
     ("probability", lambda d: d["recovery"].update(failure_probability=1.5),
      "recovery.failure_probability: must be between 0 and 1"),
     ("motor file missing", lambda d: d["motor"].update(file="../motors/nope.eng"), "nope.eng: cannot read motor file"),
@@ -99,6 +104,17 @@ def test_every_yaml_input_names_the_file_and_line(tmp_path, what, load):
     if what:
         with pytest.raises(InputError, match=f"absent.yaml: cannot read {what} \\(No such file or directory\\)"):
             load(tmp_path / "absent.yaml")
+
+
+def test_parachute_triggers_read_from_the_description(rocket_dir):
+    data = paper_data()
+    data["recovery"]["parachutes"] = [
+        {"name": "drogue", "c_d": 1.0, "area": 0.1, "deploy": {"after_burnout": 6.0}},
+        {"name": "main", "c_d": 1.4, "area": 1.2, "deploy": "previous", "delay": 10.0},
+        {"name": "spare", "c_d": 1.4, "area": 1.2, "deploy": {"time": 90.0}}]
+    drogue, main, spare = load_rocket(write(rocket_dir, data)).rocket.recovery.parachutes
+    assert (drogue.after_burnout, drogue.trigger_time(3.0), main.at_apogee, main.delay) == (6.0, 9.0, True, 10.0)
+    assert (spare.deploy_time, spare.trigger_time(3.0), spare.at_apogee) == (90.0, 90.0, False)
 
 
 def test_mass_table_and_jet_damping(rocket_dir):

@@ -253,3 +253,40 @@ def test_two_stages_become_this_projects_stages():
         if row["figure"] == "apogee_m":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
             assert abs(row["difference_percent"]) < 2.0, row
+
+
+def test_ejection_charge_opens_the_motors_delay_after_burnout(tmp_path):
+    chute = (f'<parachute><name>Chute</name>{_offset("top", "0.3")}{_material(NYLON, "surface")}<cd>1.5</cd>'
+             "<diameter>0.5</diameter><packedlength>0.05</packedlength><deployevent>ejection</deployevent>"
+             "<deploydelay>0.5</deploydelay></parachute>")
+    xml = design(chute).replace("<length>0.1</length></motor>", "<length>0.1</length><delay>4.0</delay></motor>")
+    imported = import_ork(write(tmp_path, xml), MOTOR)
+    (entry,) = imported.data["recovery"]["parachutes"]
+    assert (entry["deploy"], entry["delay"]) == ({"after_burnout": 4.0}, 0.5)
+    plugged = import_ork(write(tmp_path, design(chute), "plugged.ork"), MOTOR)
+    assert plugged.data["recovery"]["parachutes"][0]["deploy"] == "apogee"
+    assert any("no delay (a plugged motor)" in w for w in plugged.warnings)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["Chute release.ork", "A simple model rocket.ork", "rocket_with_elliptical_fins.ork"])
+def test_every_stored_simulation_within_5_percent_of_openrocket(name):
+    """The issue's goal for every design this project flies: mass and CG within 3 % (OpenRocket stores
+    the model rocket's masses to 1 g), CP within 2 %, and the apogee within 5 % of OpenRocket's with
+    this project's own drag estimate, the motor's ejection charge opening the parachute when
+    OpenRocket's did (the model rocket's "too short delay" opens it 3 s after burnout, on the way up)."""
+    rows = [r for r in openrocket(DESIGNS / name) if r["figure"] != "warnings"]
+    for row in rows:
+        bound = {"mass_kg": 3.0, "x_cm_m": 3.0, "x_cp_m": 2.0, "apogee_m": 5.0}.get(row["figure"])
+        if bound:
+            assert abs(row["difference_percent"]) < bound, row
+
+
+def test_deployment_of_the_chosen_flight_configuration():
+    """A device's default deployment (here: the ejection charge) gives way to the one its flight
+    configuration sets (the two-stage design's sustainer: drogue at apogee, main at 152.4 m)."""
+    imported = import_ork(DESIGNS / "Two stage high power rocket.ork")
+    upper = imported.data["stages"]["upper"]["recovery"]["parachutes"]
+    assert [(c["name"], c["deploy"]) for c in upper] == [("Sustainer Drogue", "apogee"),
+                                                         ("Sustainer Main", {"altitude": 152.4})]
+    assert [c["deploy"] for c in imported.data["stages"]["booster"]["recovery"]["parachutes"]] == ["apogee"]

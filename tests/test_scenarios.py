@@ -1,5 +1,6 @@
 """Flight scenarios on the shipped example rockets, against physical expectations and Table 8."""
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 
 from rocket_sim import fly, load_rocket
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.rocket import Parachute, Recovery
 from rocket_sim.flight.scenarios import ScenarioError
 from rocket_sim.io.errors import InputError
 
@@ -176,3 +178,50 @@ def test_an_air_start_falls_as_the_closed_form_in_vacuum(tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(InputError, match="launch.initial: give either 'tower'"):
         load_rocket(path)
+
+
+def _with_chutes(config, *chutes):
+    return replace(config, rocket=replace(config.rocket, recovery=Recovery(tuple(chutes))))
+
+
+def test_a_parachute_opened_by_time_on_the_way_up_stops_the_climb_as_drag_does(paper):
+    """Opened 10 s into the climb (vertical tower, still air): the climb above the opening is that of a
+    point mass under quadratic drag, h = m / (2k) ln(1 + k v0^2 / (m g)), k = rho C_D A / 2."""
+    chute = Parachute("early", 1.4, 1.17, deploy_time=10.0)
+    body = fly(_with_chutes(paper, chute)).bodies["rocket"]
+    opened, apogee = body.event("early"), body.event("apogee")
+    assert opened.t == pytest.approx(10.0, abs=1e-9)
+    seg = next(s for s in body.segments if s.phase == "early")
+    mass = seg.model.mass
+    v0 = seg.solution.y[0, 5] / mass
+    assert v0 > 50.0  # still climbing fast when it opens
+    rho, g = Atmosphere(0.0)(opened.position[2])[0], 9.80665 * (6371008.8 / (6371008.8 + opened.position[2])) ** 2
+    k = 0.5 * rho * 1.4 * 1.17
+    assert apogee.position[2] - opened.position[2] == pytest.approx(mass / (2 * k) * math.log(1 + k * v0**2 / (mass * g)),
+                                                                    rel=0.01)
+    assert apogee.t > opened.t
+
+
+def test_ejection_delay_after_burnout_previous_and_failure(paper):
+    burnout = paper.rocket.burnout_time
+    drogue = Parachute("drogue", 1.0, 0.1, after_burnout=6.0, delay=0.5)
+    main = Parachute("main", 1.4, 1.17, delay=20.0)  # deploy: previous, 20 s after the drogue
+    config = _with_chutes(paper, drogue, main)
+    body = fly(config).bodies["rocket"]
+    assert body.event("drogue").t == pytest.approx(burnout + 6.5, abs=1e-9)
+    assert body.event("main").t == pytest.approx(burnout + 26.5, abs=1e-9)  # counted from the opening
+    assert body.event("apogee").t > body.event("drogue").t
+    # A failed deployment leaves the rocket ballistic: it climbs as with no parachute at all and opens none.
+    failed = fly(config, failed=True).summary()
+    bare = fly(_with_chutes(paper)).summary()
+    assert failed["apogee_m"] == pytest.approx(bare["apogee_m"], rel=1e-6)
+    assert not any(ev.name in ("drogue", "main") for ev in fly(config, failed=True).bodies["rocket"].events)
+
+
+def test_a_time_trigger_after_apogee_opens_on_the_way_down(paper):
+    t_apogee = fly(paper).summary()["time_to_apogee_s"]
+    body = fly(_with_chutes(paper, Parachute("late", 1.4, 1.17, deploy_time=t_apogee + 5.0))).bodies["rocket"]
+    late = body.event("late")
+    assert late.t == pytest.approx(t_apogee + 5.0, abs=1e-9)
+    assert body.event("apogee").t == pytest.approx(t_apogee, rel=1e-6)
+    assert late.position[2] < body.event("apogee").position[2]

@@ -57,17 +57,28 @@ class Geometry:
 
 @dataclass(frozen=True)
 class Parachute:
-    """A recovery device: drag coefficient c_d, area (m^2), deployed at apogee or at an altitude (m
-    above the pad, on the way down), ``delay`` seconds after its trigger."""
+    """A recovery device: drag coefficient c_d, area (m^2), opened ``delay`` seconds after its trigger,
+    which is armed once the previous device has opened (the first: at liftoff): apogee (the default),
+    an altitude on the way down (``deploy_altitude``, m above the pad), a flight time (``deploy_time``,
+    s from the start of the flight) or a time after this configuration's motor burns out
+    (``after_burnout``, s: a motor's ejection charge). A time trigger may open it on the way up."""
     name: str
     c_d: float
     area: float
     deploy_altitude: float = None
     delay: float = 0.0
+    deploy_time: float = None
+    after_burnout: float = None
 
     @property
     def at_apogee(self):
-        return self.deploy_altitude is None
+        return self.deploy_altitude is None and self.trigger_time(0.0) is None
+
+    def trigger_time(self, burnout_time):
+        """The flight time (s) of a time trigger, for a motor burning out at ``burnout_time``; else None."""
+        if self.deploy_time is not None:
+            return self.deploy_time
+        return None if self.after_burnout is None else burnout_time + self.after_burnout
 
 
 @dataclass(frozen=True)

@@ -115,14 +115,17 @@ class Program:
                 GROUND: "landed", ALTITUDE: p.altitude_event, CEILING: "altitude_limit", DEPLOY: p.deploy_name}[kind]
 
 
-def descent_plan(recovery, failed=False):
-    """The steps of the descent (Table 5): ("fall_to", altitude, name) until a deployment altitude,
-    ("wait", seconds, name) for a deployment delay, ("deploy", Parachute). A failed deployment has no
-    steps: ballistic to the ground."""
+def descent_plan(recovery, failed=False, burnout_time=math.inf):
+    """The steps of the recovery (Table 5): ("fall_to", altitude, name) until a deployment altitude,
+    ("until", flight time, name) until a time trigger (``burnout_time``: the motor's, for triggers
+    after burnout), ("wait", seconds, name) for a deployment delay, ("deploy", Parachute). A failed
+    deployment has no steps: ballistic to the ground."""
     steps = []
     for chute in () if failed else recovery.parachutes:
-        if not chute.at_apogee:
+        if chute.deploy_altitude is not None:
             steps.append(("fall_to", chute.deploy_altitude, f"{chute.name}_trigger"))
+        elif chute.trigger_time(burnout_time) is not None:
+            steps.append(("until", chute.trigger_time(burnout_time), f"{chute.name}_trigger"))
         if chute.delay > 0:
             steps.append(("wait", chute.delay, f"{chute.name}_delay"))
         steps.append(("deploy", chute, chute.name))
@@ -139,13 +142,15 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
     program.add(Phase("ballistic", FREE, cfg, {GROUND: LANDED}, key=key("ballistic")))
     descent = []
     mode, name, deploy = FREE, "ballistic", None
-    for kind, value, event in descent_plan(rocket.recovery):
+    for kind, value, event in descent_plan(rocket.recovery, burnout_time=rocket.burnout_time):
         if kind == "deploy":
             mode, name, deploy = CHUTE, value.name, value
             continue
         phase = Phase(name, mode, cfg, {GROUND: LANDED}, key=key(f"descent{len(descent)}"))
         if kind == "fall_to":
             phase.events[ALTITUDE], phase.altitude, phase.altitude_event = None, value, event
+        elif kind == "until":
+            phase.events[TIME], phase.abs_time, phase.time_event = None, value, event
         else:
             phase.events[TIME], phase.wait, phase.time_event = None, value, event
         descent.append((phase, deploy))
@@ -159,22 +164,27 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
                 phase.events[kind] = descent[k + 1][0].key
         program.add(phase)
     first_descent = descent[0][0].key
-    # The climb, split at ignition, burnout and the staging so that no step straddles a discontinuity.
-    stops = [("ignition", rocket.ignition_time), ("burnout", rocket.burnout_time)]
-    stops = [(n, t) for n, t in stops if until is None or t < until[1]] + ([until] if until else [])
+    # The climb, split at ignition, burnout and the staging so that no step straddles a discontinuity,
+    # and at a time-triggered first deployment, which may come before apogee.
+    stops = [("ignition", rocket.ignition_time, None), ("burnout", rocket.burnout_time, None)]
+    opening = None if until else _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling)
+    stops = sorted(stops + ([opening] if opening else []), key=lambda stop: stop[1])
+    stops = [s for s in stops if until is None or s[1] < until[1]] + ([(*until, HANDOFF)] if until else [])
     apogee = FAILED if until else first_descent
     climb, since = [], -math.inf
-    for k, (event, t_stop) in enumerate(stops):
+    for k, (event, t_stop, target) in enumerate(stops):
         phase_name = "powered" if rocket.ignition_time <= since < rocket.burnout_time or event == "burnout" else "coast"
         since = t_stop
-        climb.append(Phase(phase_name, FREE, cfg, {TIME: None, APOGEE: apogee, **ceiling}, abs_time=t_stop,
+        climb.append(Phase(phase_name, FREE, cfg, {TIME: target, APOGEE: apogee, **ceiling}, abs_time=t_stop,
                            time_event=event, failed_next=None if until else key("ballistic"), key=key(f"climb{k}")))
-    if until is None:
+        if target is not None:
+            break  # the parachute has opened: the climb goes on under it
+    if until is None and opening is None:
         climb.append(Phase("coast", FREE, cfg, {APOGEE: apogee, **ceiling}, failed_next=key("ballistic"),
                            key=key(f"climb{len(climb)}")))
     for k, phase in enumerate(climb):
-        if TIME in phase.events:
-            phase.events[TIME] = climb[k + 1].key if k + 1 < len(climb) else HANDOFF
+        if TIME in phase.events and phase.events[TIME] is None:
+            phase.events[TIME] = climb[k + 1].key
         program.add(phase)
     first = climb[0].key
     if tower_length > 0:
@@ -184,6 +194,31 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
         # No tower: the pad holds the rocket until the thrust lifts it, then it flies free.
         first = program.add(Phase("pad", RAIL, cfg, {LIFTOFF: first}, key=key("pad")))
     return first
+
+
+def _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling):
+    """For a first parachute opened at a flight time: the climb's stop there, (event name, time, the
+    phase opening it). That phase (a failed parachute leaves the rocket coasting instead) logs the
+    apogee under the parachute and goes on as the descent's phase under it would; a relative delay of
+    the next parachute counts from the opening."""
+    chutes = rocket.recovery.parachutes
+    when = chutes[0].trigger_time(rocket.burnout_time) if chutes else None
+    if when is None:
+        return None
+    at = when + chutes[0].delay
+    under = next(phase for phase, chute in descent if chute is chutes[0])
+    deadline = dict(abs_time=at + under.wait if TIME in under.events and not math.isfinite(under.abs_time)
+                    else under.abs_time, time_event=under.time_event)
+    after_apogee = program.add(Phase(under.name, CHUTE, cfg, dict(under.events), altitude=under.altitude,
+                                     altitude_event=under.altitude_event, key=f"{under.key}:after_apogee", **deadline))
+    # The next parachute's altitude trigger is for the way down: armed after the apogee.
+    rising = {k: v for k, v in under.events.items() if k != ALTITUDE}
+    unopened = program.add(Phase("coast", FREE, cfg, {APOGEE: key("ballistic"), **ceiling},
+                                 key=f"{under.key}:failed"))
+    opened = program.add(Phase(under.name, CHUTE, cfg, {**rising, APOGEE: after_apogee, **ceiling},
+                               deploy_cda=chutes[0].c_d * chutes[0].area, deploy_name=chutes[0].name,
+                               failed_next=unopened, key=f"{under.key}:rising", **deadline))
+    return (chutes[0].name + ("_delay" if chutes[0].delay > 0 else "_trigger")), at, opened
 
 
 FlightModel = namedtuple("FlightModel", ["cfg", "floats", "headers", "thermo", "wind", "aux", "event_data"])
@@ -302,6 +337,9 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
         cfg[:] = cfgs[pi[p, P_CFG]]
         cfg[MODE] = pi[p, P_MODE]
         cfg[CHUTE_MASS], cfg[CHUTE_CDA] = chute_mass, chute_cda
+        if pf[p, F_DEPLOY_CDA] > 0 and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
+            p = pi[p, P_FAILED_NEXT]
+            continue
         if pf[p, F_DEPLOY_CDA] > 0:
             cfg[CHUTE_MASS] = mass_properties(cfg, floats, headers, t - cfg[IGNITION])[0]
             cfg[CHUTE_CDA] = pf[p, F_DEPLOY_CDA] * xi_cd

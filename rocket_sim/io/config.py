@@ -291,6 +291,10 @@ def _aerodynamics(sec):
     return Aerodynamics(**tables, n_fin_points=n_fin)
 
 
+DEPLOY_TRIGGERS = {"altitude": "deploy_altitude", "time": "deploy_time", "after_burnout": "after_burnout"}
+"""A parachute's ``deploy`` mapping key -> the Parachute field it sets."""
+
+
 def _recovery(sec):
     if sec is None:
         return Recovery()
@@ -306,16 +310,17 @@ def _recovery(sec):
             raise c.error("area", "give exactly one of 'area' and 'diameter'")
         area = c.number("area", positive=True) if c.has("area") else math.pi * c.number("diameter", positive=True) ** 2 / 4
         deploy = c.raw("deploy", "apogee")
-        if deploy == "apogee":
-            altitude = None
-        elif isinstance(deploy, dict) and set(deploy) == {"altitude"}:
-            altitude = Section(c.path, c.where("deploy"), deploy).number("altitude", minimum=0.0)
-        else:
-            raise c.error("deploy", f"expected 'apogee' or {{altitude: metres}}, got {deploy!r}")
-        chutes.append(Parachute(name, c_d, area, altitude, c.number("delay", default=0.0, minimum=0.0)))
+        trigger = {}
+        if isinstance(deploy, dict) and len(deploy) == 1 and set(deploy) <= set(DEPLOY_TRIGGERS):
+            (key, field_name), = ((k, DEPLOY_TRIGGERS[k]) for k in deploy)
+            trigger[field_name] = Section(c.path, c.where("deploy"), deploy).number(key, minimum=0.0)
+        elif deploy not in ("apogee", "previous"):
+            raise c.error("deploy", "expected apogee, previous (the delay after the previous parachute), "
+                                    f"{{altitude: m}}, {{time: s}} or {{after_burnout: s}}, got {deploy!r}")
+        chutes.append(Parachute(name, c_d, area, delay=c.number("delay", default=0.0, minimum=0.0), **trigger))
         c.finish()
     sec.finish()
-    altitudes = [c.deploy_altitude for c in chutes if not c.at_apogee]
+    altitudes = [c.deploy_altitude for c in chutes if c.deploy_altitude is not None]
     if altitudes != sorted(altitudes, reverse=True):
         raise sec.error("parachutes", "altitude-triggered parachutes must be listed from the highest down")
     return Recovery(tuple(chutes), p_fail)

@@ -143,8 +143,8 @@ class _Part:
 
 
 class _Importer:
-    def __init__(self, path, root):
-        self.path, self.root = path, root
+    def __init__(self, path, root, configid=None):
+        self.path, self.root, self.configid = path, root, configid
         self.components, self.notes, self.warnings = [], {}, []
         self.chutes = []
         self.motor_mounts = []
@@ -430,15 +430,14 @@ class _Importer:
         if c_d is None:
             c_d = STREAMER_CD
             self.warnings.append(f"{name}: C_D is computed by OpenRocket ('auto'); {c_d} assumed")
-        event = comp.findtext("deployevent", "apogee")
-        delay = self.num(comp, "deploydelay", 0.0)
+        # The chosen flight configuration's deployment, where it sets its own.
+        settings = next((d for d in comp.findall("deploymentconfiguration") if d.get("configid") == self.configid), comp)
+        event = settings.findtext("deployevent", "apogee")
+        delay = self.num(settings, "deploydelay", 0.0)
         if event == "altitude":
-            trigger = {"altitude": self.num(comp, "deployaltitude", required=True)}
+            trigger = {"altitude": self.num(settings, "deployaltitude", required=True)}
         elif event in ("apogee", "ejection"):
-            trigger = "apogee"
-            if event == "ejection":
-                self.warnings.append(f"{name}: deployed by the motor's ejection charge in OpenRocket (burnout + "
-                                     "delay); imported as deploying at apogee")
+            trigger = event  # the ejection charge's delay is the chosen motor's: resolved with it
         elif event == "never":
             return mass, how
         else:
@@ -545,9 +544,9 @@ def _choose(path, sims, simulation):
     return sims[0] if sims else None
 
 
-def _stage(path, root, stage, x):
+def _stage(path, root, stage, x, configid=None):
     """The importer of one stage, its components placed from x (m from the nose tip)."""
-    imp = _Importer(path, root)
+    imp = _Importer(path, root, configid)
     end = imp.stage(stage, x)
     if end <= x:
         raise InputError(path, f"<stage> {stage.findtext('name', '')!r}", "the stage has no body")
@@ -603,19 +602,24 @@ def _drag(path, chosen, drag, window=(0.0, math.inf), series=None):
 
 def _buttons_on(entry, end, warnings):
     """Keep the rail buttons that are on the body (0 to ``end`` m): OpenRocket centres a group placed
-    "middle" on its parent, so on a short interstage the first button can sit on the other stage."""
+    "middle" on its parent, so on a short interstage the first button can sit on the other stage.
+    Returns a point mass for the buttons left out (their mass stays where it was), or None."""
     stations = entry["position"] + entry["separation"] * np.arange(entry["count"])
-    on = stations[(stations >= 0) & (stations <= end)]
-    if len(on) < len(stations):
-        warnings.append(f"{entry['name']}: {len(stations) - len(on)} of its {len(stations)} buttons are not on this "
-                        f"stage's body (0 to {end:g} m); their drag is left out, their mass kept")
-        entry["type"] = "mass" if not len(on) else "rail_button"
-    if not len(on):
-        entry["position"] = round(float(stations.mean()), 9)
+    on = (stations >= 0) & (stations <= end)
+    if on.all():
+        return None
+    warnings.append(f"{entry['name']}: {int((~on).sum())} of its {len(stations)} buttons are not on this stage's "
+                    f"body (0 to {end:g} m); their drag is left out, their mass kept")
+    off_mass = entry["mass"] * (~on).sum() / len(stations)
+    left_out = {"type": "mass", "name": f"{entry['name']} (off this stage)", "mass": off_mass,
+                "position": round(float(stations[~on].mean()), 9)}
+    if not on.any():
+        entry.update(type="mass", position=left_out["position"])
         for key in ("diameter", "height", "inner_diameter", "inner_height", "count", "separation"):
             entry.pop(key)
-        return
-    entry["position"], entry["count"] = round(float(on[0]), 9), len(on)
+        return None
+    entry.update(position=round(float(stations[on][0]), 9), count=int(on.sum()), mass=entry["mass"] - off_mass)
+    return left_out
 
 
 def _put(notes, prefix, entries):
@@ -633,17 +637,18 @@ def _part(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf)
             if key in c:
                 c[key] = round(c[key] - shift, 9)
     end = max(c["position"] + c["length"] for c in components if c["type"] in ("nose_cone", "body_tube", "transition"))
-    for c in components:
-        if c["type"] == "rail_button":
-            _buttons_on(c, end, imp.warnings)
+    components += [extra for c in list(components) if c["type"] == "rail_button"
+                   for extra in [_buttons_on(c, end, imp.warnings)] if extra]
     _put(notes, prefix, {k: v for k, v in imp.notes.items()})
     motor, motor_notes, motor_el = _motor(path, imp, chosen, motor_file, shift, window, mass_after)
     _put(notes, prefix + ("motor",), motor_notes)
     drag_entry, drag_notes = _drag(path, chosen, drag, window, series)
     _put(notes, prefix + ("drag",), drag_notes)
     recovery_notes = {}
+    chutes = [{**c, "deploy": _ejection(c, motor_el, imp.warnings)} if c["deploy"] == "ejection" else c
+              for c in imp.chutes]
     data = {"components": components, "motor": motor, "drag": drag_entry,
-            "recovery": {"parachutes": _parachutes(imp.chutes, recovery_notes)}}
+            "recovery": {"parachutes": _parachutes(chutes, recovery_notes)}}
     _put(notes, prefix, recovery_notes)
     return data, notes, motor_el
 
@@ -664,7 +669,7 @@ def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
     chosen = _choose(path, simulations(root), simulation)
     name = rocket.findtext("name", path.stem)
     if len(stages) == 1:
-        imp, _ = _stage(path, root, stages[0], 0.0)
+        imp, _ = _stage(path, root, stages[0], 0.0, chosen.configid if chosen else None)
         part, notes, _ = _part(imp, path, chosen, motor_file, drag)
         data, warnings = {"name": name, **part}, imp.warnings
     else:
@@ -693,8 +698,8 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
         raise InputError(path, "--motor", "a two-stage design's motors come from its stored simulation")
     if chosen is None or not chosen.branches or len(chosen.branches) < 2:
         raise InputError(path, "<simulations>", "a two-stage design needs a stored simulation of both stages")
-    upper_imp, x_sep = _stage(path, root, stages[0], 0.0)
-    booster_imp, _ = _stage(path, root, stages[1], x_sep)
+    upper_imp, x_sep = _stage(path, root, stages[0], 0.0, chosen.configid)
+    booster_imp, _ = _stage(path, root, stages[1], x_sep, chosen.configid)
     events = dict(reversed(chosen.events))  # the first of each kind
     ignitions = sorted(t for kind, t in chosen.events if kind == "ignition")
     if "stageseparation" not in events or len(ignitions) < 2:
@@ -751,11 +756,25 @@ def atmosphere(imported):
     return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), wind_profile(imported)[0])
 
 
+def _ejection(chute, motor_el, warnings):
+    """The deployment of a device opened by the motor's ejection charge: its delay after burnout."""
+    try:
+        delay = _float(motor_el.findtext("delay")) if motor_el is not None else None
+    except ValueError:  # "none": a plugged motor
+        delay = None
+    if delay is None:
+        warnings.append(f"{chute['name']}: opened by the motor's ejection charge, but the motor has no delay "
+                        "(a plugged motor): imported as opening at apogee")
+        return "apogee"
+    return {"after_burnout": delay}
+
+
 def _parachutes(chutes, notes):
-    """Deployment order (apogee first, then altitudes from the highest): OpenRocket keeps every
+    """Deployment order (apogee or ejection first, then altitudes from the highest): OpenRocket keeps every
     deployed device open, this project's next parachute replaces the previous one's C_D A, so each
     carries the sum of those open."""
-    ordered = sorted(chutes, key=lambda c: (0, 0.0) if c["deploy"] == "apogee" else (1, -c["deploy"]["altitude"]))
+    ordered = sorted(chutes, key=lambda c: (1, -c["deploy"]["altitude"]) if isinstance(c["deploy"], dict)
+                     and "altitude" in c["deploy"] else (0, 0.0))
     out, open_cda, names = [], 0.0, []
     for c in ordered:
         open_cda += c["c_d"] * c["area"]
