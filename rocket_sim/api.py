@@ -11,7 +11,6 @@ A description given as a mapping is the YAML description's content and goes thro
 validation (its messages name "<python>" and the key). These are thin adapters over the library:
 rocket_sim.io.config, rocket_sim.flight.scenarios.fly and rocket_sim.stochastic.montecarlo.
 """
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -76,21 +75,18 @@ def montecarlo(config, n, seed=1, sigmas=None, forecast=None, wind_model=None, s
     point, apogee, status, the sampled inputs; Columns), ``summary`` the landing statistics.
     ``sigmas``: name -> sigma of the paper's Table 7 (default those); ``forecast``: a profile file or a
     Profile (default the description's launch.weather, else still air); ``wind_model``: a WindModel
-    for the wind's uncertainty. The flights stream through a temporary file that is removed."""
+    for the wind's uncertainty. Nothing is written to disk."""
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
+    from rocket_sim.stochastic.sinks import MemorySink
     given = parse_sigmas(sigmas or {})
     forecast = forecast if forecast is not None else config.weather
     if isinstance(forecast, (str, Path)):
         forecast = load_forecast(forecast, config.site)
     spec = mc.MonteCarloSpec(config, n, seed, given, forecast, wind_model, scenario)
-    with tempfile.TemporaryDirectory(prefix="rocket_sim_mc_") as tmp:
-        result = mc.run(spec, tmp, workers=workers)
-        with open(result.flights_csv) as fh:
-            header = fh.readline().strip().split(",")
-            values = np.loadtxt(fh, delimiter=",", ndmin=2)
-    flights = {name: values[:, k] for k, name in enumerate(header)}
-    return Columns(flights, {name: _unit(name) for name in header}), result.summary
+    result = mc.run(spec, MemorySink(), workers=workers)
+    flights = result.sink.arrays()
+    return Columns(flights, {name: _unit(name) for name in flights}), result.summary
 
 
 __all__ = ["Columns", "columns", "fly", "montecarlo", "rocket"]

@@ -20,6 +20,7 @@ from rocket_sim.flight.blocks import Flight, pad_state
 from rocket_sim.flight.program import run_program
 from rocket_sim.flight.scenarios import fly, scenario_program
 from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.flights import CsvSink
 from rocket_sim.io.profile import default_forecast_path, load_atmosphere, load_forecast
 
 
@@ -87,7 +88,7 @@ def compile_kernels():
     two_stage = load_rocket(default_rocket_path().parent / "two_stage_example.yaml")
     with tempfile.TemporaryDirectory() as tmp:
         for c in (config, two_stage):
-            mc.run(mc.MonteCarloSpec(mc.with_tolerance(c, mc.MC_TOLERANCE), 4, 1, parse_sigmas([])), tmp)
+            mc.run(mc.MonteCarloSpec(mc.with_tolerance(c, mc.MC_TOLERANCE), 4, 1, parse_sigmas([])), CsvSink(tmp))
     print(f"flight kernels compiled or loaded from the cache in {time.perf_counter() - t0:.1f} s")
     return 0
 
@@ -120,9 +121,9 @@ def run(repeats=20):
     code = ("from rocket_sim import fly, load_rocket, default_rocket_path; "
             "fly(load_rocket(default_rocket_path()))")
     mc_code = ("from rocket_sim.stochastic import montecarlo as mc; from rocket_sim import load_rocket, "
-               "default_rocket_path; from rocket_sim.stochastic.sampling import parse_sigmas; import tempfile; "
-               "mc.run(mc.MonteCarloSpec(load_rocket(default_rocket_path()), 50, 1, parse_sigmas([])), "
-               "tempfile.mkdtemp())")
+               "default_rocket_path; from rocket_sim.stochastic.sampling import parse_sigmas; "
+               "from rocket_sim.stochastic.sinks import MemorySink; "
+               "mc.run(mc.MonteCarloSpec(load_rocket(default_rocket_path()), 50, 1, parse_sigmas([])), MemorySink())")
     with tempfile.TemporaryDirectory() as cache:
         first = _start_up(code, cache)
         cached = _start_up(code, cache)
@@ -143,6 +144,7 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
+    from rocket_sim.stochastic.sinks import MemorySink
 
     tolerance = tolerance or mc.MC_TOLERANCE
     config = mc.with_tolerance(load_rocket(default_rocket_path()), tolerance)
@@ -151,10 +153,10 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     print(_machine())
     print(f"rocket: {config.rocket.name}, full flights (ascent and descent), embedded forecast and wind model, "
           f"Table 7 sigmas, rtol = atol = {tolerance:g}")
-    mc.run(replace(spec, n=20), tempfile.mkdtemp(), workers=workers)  # compiled or loaded from the cache
+    mc.run(replace(spec, n=20), MemorySink(), workers=workers)  # compiled or loaded from the cache
     repeats = 3 if n <= 5000 else 1
     with tempfile.TemporaryDirectory() as tmp:
-        walls, result = _time(lambda: mc.run(spec, tmp, workers=workers), repeats)
+        walls, result = _time(lambda: mc.run(spec, CsvSink(tmp), workers=workers), repeats)
     wall = statistics.median(walls)
     print(f"Monte Carlo, {n} flights, {workers} threads: {wall:.2f} s, {n / wall:,.0f} flights/s "
           f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):,.0f} flights/s)")

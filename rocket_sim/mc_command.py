@@ -13,6 +13,7 @@ from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import sha256, write_text
+from rocket_sim.io.flights import CsvSink, iter_landings
 from rocket_sim.io.profile import load_forecast
 from rocket_sim.io.wind_pairs import (
     default_wind_model_path,
@@ -128,16 +129,16 @@ def _check_rerun_inputs(inputs, out):
                                          "options to compare the same flight")
 
 
-def landing_layers(summary, flights_csv):
+def landing_layers(summary, flights):
     """The landing layers of a run for plots and maps: the main body's landings by outcome (nominal,
     parachute failed) when it has both, else as one; a two-stage run's booster as another layer.
-    Dicts of name, points (n, 2), mean and cov (None without statistics)."""
+    Dicts of name, points (n, 2), mean and cov (None without statistics). ``flights``: the run's sink."""
     def stats(s):
         if "landing_cov" not in s:
             return None, None
         return np.array([s["landing_mean_east_m"], s["landing_mean_north_m"]]), np.array(s["landing_cov"])
 
-    rows = list(mc.iter_landings(flights_csv, columns=("landing_east_m", "landing_north_m", "failed")))
+    rows = list(flights.rows(("landing_east_m", "landing_north_m", "failed")))
     landed = np.vstack(rows) if rows else np.zeros((0, 3))
     layers = []
     outcomes = summary.get("by_outcome", {})
@@ -152,8 +153,7 @@ def landing_layers(summary, flights_csv):
         layers.append({"name": "upper stage" if "booster" in summary else "landings", "points": landed[:, :2],
                        "mean": mean, "cov": cov})
     if "booster" in summary:
-        rows = list(mc.iter_landings(flights_csv, columns=("booster_landing_east_m", "booster_landing_north_m"),
-                                     status="booster_status"))
+        rows = list(flights.rows(("booster_landing_east_m", "booster_landing_north_m"), status="booster_status"))
         mean, cov = stats(summary["booster"])
         layers.append({"name": "booster", "points": np.vstack(rows) if rows else np.zeros((0, 2)), "mean": mean,
                        "cov": cov})
@@ -170,9 +170,8 @@ def _outputs(spec, result, out):
         return paths, None
     mean = np.array([summary["landing_mean_east_m"], summary["landing_mean_north_m"]])
     cov = np.array(summary["landing_cov"])
-    apogees = np.vstack(list(mc.iter_landings(result.flights_csv, columns=("apogee_east_m", "apogee_north_m",
-                                                                           "apogee_m"))))
-    layers = landing_layers(summary, result.flights_csv)
+    apogees = np.vstack(list(result.sink.rows(("apogee_east_m", "apogee_north_m", "apogee_m"))))
+    layers = landing_layers(summary, result.sink)
     title = f"{spec.config.rocket.name}: {summary['n_landed']} flights, seed {spec.seed}"
     paths.append(plot_landing(layers, out / "landing.png", title,
                               pooled=(mean, cov) if summary.get("by_outcome") else None))
@@ -208,7 +207,7 @@ def montecarlo(args):
     reports = []
     for value, s in runs:
         where = out if value is None else out / f"sweep_{name}_{value:g}"
-        result = mc.run(s, where, chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
+        result = mc.run(s, CsvSink(where), chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
                         polygon=polygon, keep_out=keep_out, progress=not args.json)
         written, apogees = _outputs(s, result, where)
         write_text(where / "summary.json", json.dumps(
@@ -228,7 +227,7 @@ def montecarlo(args):
     else:
         for value, result, written, _ in reports:
             print(format_mc_summary(result.summary, value, name if args.sweep else None))
-            print(f"wrote {result.flights_csv}")
+            print(f"wrote {result.sink.path}")
             for path in written:
                 print(f"wrote {path}")
     return 0
@@ -283,7 +282,7 @@ def _rerun(spec, index, out):
     recorded = out / "flights.csv"
     if recorded.exists():
         columns = ("index", "landing_east_m", "landing_north_m")
-        for row in mc.iter_landings(recorded, columns=columns, landed_only=False):
+        for row in iter_landings(recorded, columns=columns, landed_only=False):
             hit = row[row[:, 0] == index]
             if hit.size:
                 print(f"flight {index} in {recorded}: landing [{hit[0, 1]:.3f}, {hit[0, 2]:.3f}] m")

@@ -13,6 +13,7 @@ import pytest
 
 from rocket_sim.flight.program import STATUS_NAMES
 from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.flights import CsvSink
 from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import DEFAULT_SIGMAS, SigmaError, draw_flight, parse_sigmas
@@ -61,7 +62,7 @@ def test_a_run_and_its_flights_flown_alone_give_the_same_numbers(spec, tmp_path,
     # the same inputs must give the same numbers, to the last bit.
     config = load_rocket(ROOT / "launch_configs" / "rockets" / rocket) if rocket else spec.config
     tight = replace(spec, n=max(indices) + 1, config=mc.with_tolerance(config, 1e-6))
-    rows = read(mc.run(tight, tmp_path, workers=2).flights_csv)
+    rows = read(mc.run(tight, CsvSink(tmp_path), workers=2).sink.path)
     for index in indices:
         alone = mc.rerun(tight, index).summary()
         row = rows[rows["index"] == index][0]
@@ -84,14 +85,14 @@ def test_a_rerun_keeps_the_deployment_decision_of_its_run(spec):
 
 
 def test_same_seed_same_results_whatever_the_split(spec, tmp_path):
-    a = read(mc.run(spec, tmp_path / "a", chunk_size=24, workers=1).flights_csv)
-    b = read(mc.run(spec, tmp_path / "b", chunk_size=5, workers=2).flights_csv)
+    a = read(mc.run(spec, CsvSink(tmp_path / "a"), chunk_size=24, workers=1).sink.path)
+    b = read(mc.run(spec, CsvSink(tmp_path / "b"), chunk_size=5, workers=2).sink.path)
     np.testing.assert_array_equal(a["xi_c_a"], b["xi_c_a"])
     np.testing.assert_array_equal(a["xi_eta"], b["xi_eta"])
     # Each flight is its own integration: the same numbers in a chunk of any length, on any thread.
     for name in ("landing_east_m", "landing_north_m", "apogee_m", "flight_time_s"):
         np.testing.assert_array_equal(a[name], b[name])
-    other = read(mc.run(replace(spec, seed=12), tmp_path / "c", chunk_size=24, workers=1).flights_csv)
+    other = read(mc.run(replace(spec, seed=12), CsvSink(tmp_path / "c"), chunk_size=24, workers=1).sink.path)
     assert not np.allclose(a["landing_east_m"], other["landing_east_m"])
 
 
@@ -106,8 +107,8 @@ def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
     distributed = pytest.importorskip("distributed")
     small = replace(spec, n=8)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        on_dask = read(mc.run(small, tmp_path / "d", chunk_size=4, scheduler=cluster.scheduler_address).flights_csv)
-    local = read(mc.run(small, tmp_path / "l", chunk_size=8, workers=1).flights_csv)
+        on_dask = read(mc.run(small, CsvSink(tmp_path / "d"), chunk_size=4, scheduler=cluster.scheduler_address).sink.path)
+    local = read(mc.run(small, CsvSink(tmp_path / "l"), chunk_size=8, workers=1).sink.path)
     np.testing.assert_allclose(on_dask["landing_east_m"], local["landing_east_m"], atol=1e-4)
 
 
@@ -115,8 +116,8 @@ def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):
     # Every body that lands has its statistics; each flight's two bodies are the ones it flies alone.
     config = mc.with_tolerance(load_rocket(ROOT / "launch_configs" / "rockets" / "two_stage_example.yaml"), 1e-5)
     spec = mc.MonteCarloSpec(config, 6, 2, parse_sigmas([]), None, None)
-    result = mc.run(spec, tmp_path, workers=2)
-    summary, rows = result.summary, read(result.flights_csv)
+    result = mc.run(spec, CsvSink(tmp_path), workers=2)
+    summary, rows = result.summary, read(result.sink.path)
     assert summary["n"] == 6 and summary["n_failed"] == 0 and summary["scenario"] == "two_stage"
     assert summary["booster"]["n_landed"] == 6
     assert summary["booster"]["apogee_mean_m"] < summary["apogee_mean_m"]  # the upper stage climbs on
@@ -128,7 +129,7 @@ def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):
             assert row[prefix + "landing_east_m"] == pytest.approx(s["landing_east_m"], abs=1e-6)
             assert row[prefix + "landing_north_m"] == pytest.approx(s["landing_north_m"], abs=1e-6)
     from rocket_sim.mc_command import landing_layers
-    layers = landing_layers(summary, result.flights_csv)
+    layers = landing_layers(summary, result.sink)
     assert [layer["name"] for layer in layers] == ["upper stage", "booster"]
     assert all(len(layer["points"]) == 6 and layer["cov"] is not None for layer in layers)
 
@@ -136,9 +137,9 @@ def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):
 def test_every_failed_flight_is_counted_with_its_reason(spec, tmp_path):
     # A step budget no flight can keep: each is stopped, counted, and said why.
     budget = replace(spec.config, integration=replace(spec.config.integration, max_steps=100))
-    result = mc.run(replace(spec, config=budget, n=5), tmp_path, workers=2)
+    result = mc.run(replace(spec, config=budget, n=5), CsvSink(tmp_path), workers=2)
     assert result.summary["n_failed"] == 5 and result.summary["failure_reasons"] == {"step_budget": 5}
-    assert np.all(read(result.flights_csv)["steps"] == 100)
+    assert np.all(read(result.sink.path)["steps"] == 100)
 
 
 def test_an_unstable_rocket_fails_with_a_reason_instead_of_running_on():
@@ -158,10 +159,10 @@ def test_an_unstable_rocket_fails_with_a_reason_instead_of_running_on():
 
 def test_failed_flights_are_counted_not_dropped(spec, tmp_path):
     short = replace(spec.config, integration=replace(spec.config.integration, max_time=5.0))
-    result = mc.run(replace(spec, config=short, n=6), tmp_path, workers=1)
+    result = mc.run(replace(spec, config=short, n=6), CsvSink(tmp_path), workers=1)
     assert result.summary["n"] == 6 and result.summary["n_failed"] == 6
     assert result.summary["failure_reasons"] == {"time_limit": 6}
-    assert np.all(read(result.flights_csv)["status"] == STATUS_NAMES.index("time_limit"))
+    assert np.all(read(result.sink.path)["status"] == STATUS_NAMES.index("time_limit"))
 
 
 def test_ellipses_and_probabilities_against_gaussian_truth():
@@ -314,7 +315,7 @@ def test_a_flight_past_the_altitude_limit_fails_in_both_engines(spec, tmp_path):
     low = replace(spec.config, integration=replace(spec.config.integration, max_altitude=1000.0))
     with pytest.raises(FlightError, match="climbed past max_altitude = 1000 m"):
         mc.rerun(replace(spec, config=low), 0)
-    summary = mc.run(replace(spec, config=low, n=5), tmp_path, workers=1).summary
+    summary = mc.run(replace(spec, config=low, n=5), CsvSink(tmp_path), workers=1).summary
     assert summary["n"] == 5 and summary["n_failed"] == 5
 
 
@@ -358,10 +359,12 @@ def test_a_mixture_of_outcomes_gets_statistics_per_outcome(tmp_path):
     from rocket_sim.core.rocket import LaunchSite
     from rocket_sim.io.geo import write_geojson
     from rocket_sim.mc_command import landing_layers
-    csv_path = tmp_path / "flights.csv"
-    rows = np.column_stack([np.zeros(400), np.r_[np.zeros(300), np.ones(100)], points])
-    np.savetxt(csv_path, rows, delimiter=",", header="status,failed,landing_east_m,landing_north_m", comments="")
-    layers = landing_layers(s, csv_path)
+    from rocket_sim.stochastic.sinks import MemorySink
+    flights = MemorySink()
+    flights.begin(("status", "failed", "landing_east_m", "landing_north_m"))
+    flights.write({"status": np.zeros(400), "failed": np.r_[np.zeros(300), np.ones(100)],
+                   "landing_east_m": points[:, 0], "landing_north_m": points[:, 1]})
+    layers = landing_layers(s, flights)
     assert [(layer["name"], len(layer["points"])) for layer in layers] == [("nominal", 300), ("parachute failed", 100)]
     geo = json.loads(write_geojson(tmp_path / "l.geojson", layers, LaunchSite(45.0, 7.0, 300.0)).read_text())
     names = [f["properties"]["name"] for f in geo["features"]]

@@ -159,6 +159,7 @@ def test_an_air_start_falls_as_the_closed_form_in_vacuum(tmp_path):
     from rocket_sim.core.constants import gravity
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
+    from rocket_sim.stochastic.sinks import MemorySink
     paper = ROCKETS / "paper_l730.yaml"
     data = yaml.safe_load(paper.read_text())
     data["motor"]["file"] = str((paper.parent / data["motor"]["file"]).resolve())
@@ -173,7 +174,7 @@ def test_an_air_start_falls_as_the_closed_form_in_vacuum(tmp_path):
     assert landed.t == pytest.approx(10.0 + fall, rel=1e-6)
     assert landed.position[:2] == pytest.approx([30.0 * fall, 0.0], abs=1e-3)
     with pytest.raises(ScenarioError, match="launch.initial: the Monte Carlo flies from the pad only"):
-        mc.run(mc.MonteCarloSpec(config, 2, 1, parse_sigmas([])), tmp_path / "mc")
+        mc.run(mc.MonteCarloSpec(config, 2, 1, parse_sigmas([])), MemorySink())
     data["launch"]["tower"] = {"length": 3.0}
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(InputError, match="launch.initial: give either 'tower'"):

@@ -11,7 +11,6 @@ way and shut the node down.
 """
 import math
 import sys
-import tempfile
 import threading
 import time
 
@@ -31,6 +30,7 @@ from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, sta
 from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
+from rocket_sim.stochastic.sinks import MemorySink
 
 SERVICE_CHUNK = 1000
 FEEDBACK_PERIOD_S = 0.5
@@ -150,9 +150,8 @@ class MonteCarlo(Node):
                 progress[:] = [done, total]
                 send_feedback()
 
-            with tempfile.TemporaryDirectory() as tmp:
-                run = mc.run(spec, tmp, workers=self.p["workers"], on_chunk=on_chunk, should_stop=stop)
-                points = np.vstack(list(mc.iter_landings(run.flights_csv)) or [np.zeros((0, 2))])
+            run = mc.run(spec, MemorySink(), workers=self.p["workers"], on_chunk=on_chunk, should_stop=stop)
+            points = np.vstack(list(run.sink.rows(("landing_east_m", "landing_north_m"))) or [np.zeros((0, 2))])
         except mc.Cancelled:
             run, points = None, np.zeros((0, 2))
         except (RuntimeError, ValueError) as exc:

@@ -4,13 +4,12 @@ Flights are flown in chunks by the compiled flight program (every flight of a ch
 threads, rocket_sim.stochastic.engine), in this process, in a pool of worker processes, or on a Dask
 cluster. Every flight's inputs come from
 (seed, index) alone (rocket_sim.stochastic.sampling), so the results do not depend on how the work
-is split. Chunks are written to disk as they arrive; statistics come from streaming sums and one more
-pass over the written file, so memory does not grow with the number of flights.
+is split. Chunks go to the sink the caller gives (rocket_sim.stochastic.sinks) as they arrive;
+statistics come from streaming sums and one more pass over what was written, so with a file sink
+memory does not grow with the number of flights.
 """
-import csv
 import sys
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -42,7 +41,7 @@ number being stepped across."""
 
 
 def fields(spec):
-    """The columns of a run's flights.csv."""
+    """The columns of a run's flights (one row per flight)."""
     return OUTCOME_FIELDS + (BOOSTER_FIELDS if spec.scenario_name == "two_stage" else ()) + INPUT_FIELDS
 
 
@@ -138,7 +137,7 @@ def run_chunk(spec, indices, should_stop=None, progress=None):
 
 
 def _chunks(n, size):
-    """Ranges of at most ``size`` flights: a chunk is one call of the engine and one write to disk."""
+    """Ranges of at most ``size`` flights: a chunk is one call of the engine and one write to the sink."""
     size = max(1, size)
     return [range(a, min(n, a + size)) for a in range(0, n, size)]
 
@@ -183,12 +182,14 @@ def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
 @dataclass
 class MonteCarloResult:
     summary: dict
-    flights_csv: Path
+    sink: object
+    """Where the flights went (the sink given to run)."""
 
 
-def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
+def run(spec, sink, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
         on_chunk=None, should_stop=None):
-    """Fly the run, streaming every flight to ``out_dir``/flights.csv; returns MonteCarloResult.
+    """Fly the run, every flight written through ``sink`` (rocket_sim.stochastic.sinks); returns
+    MonteCarloResult.
 
     ``on_chunk(completed, total)`` is called as flights complete (every fraction of a second).
     ``should_stop()`` is polled as often; when it returns True the flights under way are finished and
@@ -198,11 +199,6 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
     if spec.config.initial is not None:
         raise ScenarioError(f"{spec.config.source}: launch.initial: the Monte Carlo flies from the pad only (its "
                             "engine starts every flight on its tower); fly the air start alone")
-    out_dir = Path(out_dir)
-    made = not out_dir.exists()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / "flights.csv"
-    tmp = path.with_name(path.name + ".part")
     acc = LandingAccumulator(polygon, keep_out)
     # Every body that lands has its statistics: a two-stage run's booster beside its upper stage.
     prefixes = ("", "booster_") if spec.scenario_name == "two_stage" else ("",)
@@ -220,41 +216,35 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
         if on_chunk:
             on_chunk(acc.n + in_chunk, spec.n)
     try:
-        with open(tmp, "w", newline="") as fh:
-            writer = csv.writer(fh)
-            columns_of_run = fields(spec)
-            writer.writerow(columns_of_run)
-            cancelled = False
-            try:
-                for out in _results(spec, chunks, workers, scheduler, should_stop, running):
-                    for prefix, body in accumulators.items():
-                        body.add({key: out[prefix + key] for key in ADDED})
-                        status = out[prefix + "status"]
-                        for code in status[status != 0]:
-                            reason = STATUS_NAMES[int(code)] if np.isfinite(code) else "not flown (its stage failed)"
-                            failures[prefix][reason] = failures[prefix].get(reason, 0) + 1
-                    columns = [out[name] for name in columns_of_run]
-                    writer.writerows(zip(*[[f"{v:.10g}" for v in col] for col in columns]))
-                    running(0)
-            except Cancelled:
-                cancelled = True
+        columns_of_run = fields(spec)
+        sink.begin(columns_of_run)
+        cancelled = False
+        try:
+            for out in _results(spec, chunks, workers, scheduler, should_stop, running):
+                for prefix, body in accumulators.items():
+                    body.add({key: out[prefix + key] for key in ADDED})
+                    status = out[prefix + "status"]
+                    for code in status[status != 0]:
+                        reason = STATUS_NAMES[int(code)] if np.isfinite(code) else "not flown (its stage failed)"
+                        failures[prefix][reason] = failures[prefix].get(reason, 0) + 1
+                sink.write({name: out[name] for name in columns_of_run})
+                running(0)
+        except Cancelled:
+            cancelled = True
         if bar:
             bar.close()
     except BaseException:
-        # A run that did not end leaves no file that looks like its result.
-        tmp.unlink(missing_ok=True)
-        if made and not any(out_dir.iterdir()):
-            out_dir.rmdir()
+        # A run that did not end leaves nothing that looks like its result.
+        sink.abort()
         raise
-    tmp.replace(path)
+    sink.commit()
     summary = None
     for prefix, body in accumulators.items():
         fraction = None
         if body.n_landed >= 3:
             mean, cov = body.mean_cov()
             inside = np.zeros(2)
-            for points in iter_landings(path, columns=(prefix + "landing_east_m", prefix + "landing_north_m"),
-                                        status=prefix + "status"):
+            for points in sink.rows((prefix + "landing_east_m", prefix + "landing_north_m"), status=prefix + "status"):
                 d2 = mahalanobis_squared(points, mean, cov)
                 inside += [(d2 <= 1.0).sum(), (d2 <= 4.0).sum()]
             fraction = {"1sigma": inside[0] / body.n_landed, "2sigma": inside[1] / body.n_landed}
@@ -266,27 +256,7 @@ def run(spec, out_dir, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon
             summary[prefix.rstrip("_")] = stats
     summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), n_requested=spec.n,
                    cancelled=cancelled)
-    return MonteCarloResult(summary, path)
-
-
-def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True, status="status"):
-    """(k, len(columns)) arrays of the landed flights of a flights.csv (those whose ``status`` column
-    is 0), ``chunk`` rows at a time."""
-    with open(path, newline="") as fh:
-        reader = csv.reader(fh)
-        header = next(reader)
-        cols = [header.index(c) for c in columns]
-        status = header.index(status)
-        block = []
-        for row in reader:
-            if landed_only and float(row[status]) != 0:
-                continue
-            block.append([float(row[c]) for c in cols])
-            if len(block) >= chunk:
-                yield np.array(block)
-                block = []
-        if block:
-            yield np.array(block)
+    return MonteCarloResult(summary, sink)
 
 
 def with_tolerance(config, tolerance):

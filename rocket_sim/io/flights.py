@@ -1,0 +1,67 @@
+"""A Monte Carlo run's flights as a CSV file (flights.csv): one row per flight, the columns of
+rocket_sim.stochastic.montecarlo.fields. CsvSink is the runner's sink for it: rows are written as
+chunks arrive to flights.csv.part, renamed to flights.csv only when the run is complete, and removed
+(with the directory, if the run made it) when it is not."""
+import csv
+from pathlib import Path
+
+import numpy as np
+
+
+class CsvSink:
+    """Streams a run to ``out_dir``/flights.csv (``path`` once committed)."""
+
+    def __init__(self, out_dir):
+        self.out_dir = Path(out_dir)
+        self.path = self.out_dir / "flights.csv"
+        self._part = self.path.with_name(self.path.name + ".part")
+        self._fh = self._writer = None
+        self._made = False
+
+    def begin(self, columns):
+        self._made = not self.out_dir.exists()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.columns = tuple(columns)
+        self._fh = open(self._part, "w", newline="")
+        self._writer = csv.writer(self._fh)
+        self._writer.writerow(self.columns)
+
+    def write(self, block):
+        self._writer.writerows(zip(*[[f"{v:.10g}" for v in block[name]] for name in self.columns]))
+
+    def commit(self):
+        self._fh.close()
+        self._part.replace(self.path)
+
+    def abort(self):
+        if self._fh is not None:
+            self._fh.close()
+        self._part.unlink(missing_ok=True)
+        if self._made and self.out_dir.exists() and not any(self.out_dir.iterdir()):
+            self.out_dir.rmdir()
+
+    def rows(self, columns, status="status", landed_only=True):
+        return iter_landings(self.path, columns=columns, landed_only=landed_only, status=status)
+
+
+def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True, status="status"):
+    """(k, len(columns)) arrays of the landed flights of a flights.csv (those whose ``status`` column
+    is 0, unless ``landed_only`` is False), ``chunk`` rows at a time."""
+    with open(path, newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        cols = [header.index(c) for c in columns]
+        status = header.index(status)
+        block = []
+        for row in reader:
+            if landed_only and float(row[status]) != 0:
+                continue
+            block.append([float(row[c]) for c in cols])
+            if len(block) >= chunk:
+                yield np.array(block)
+                block = []
+        if block:
+            yield np.array(block)
+
+
+__all__ = ["CsvSink", "iter_landings"]
