@@ -3,6 +3,7 @@ times, and (``--ros``) the ROS graph's bag figures.
 
 Figures, not assertions: the README quotes what this prints on the project's machine.
 """
+import math
 import os
 import platform
 import statistics
@@ -20,7 +21,7 @@ from rocket_sim.flight.blocks import Flight, pad_state
 from rocket_sim.flight.program import run_program
 from rocket_sim.flight.scenarios import fly, scenario_program
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.io.flights import CsvSink
+from rocket_sim.io.flights import CsvSink, iter_landings
 from rocket_sim.io.profile import default_forecast_path, load_atmosphere, load_forecast
 
 
@@ -162,7 +163,43 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
           f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):,.0f} flights/s)")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"  peak resident memory: {rss / 1024:.0f} MiB (chunks of {mc.BATCH_SIZE} flights)")
+    steps = np.concatenate([b[:, 0] for b in iter_landings(result.sink.path, columns=("steps",), landed_only=False)])
+    per_step = wall * workers / steps.sum()
+    floor = stability_floor(config, Atmosphere(0.0, forecast))
+    print(f"  {steps.mean():.0f} steps a flight on average, {per_step * 1e6:.1f} us a step on one thread; "
+          f"{workers / (3000 * per_step):.0f} steps a flight would give 3,000 flights/s")
+    print(f"  the nominal flight's weathercock mode turns {floor['radians']:.0f} rad in its {floor['ascent_s']:.1f} s "
+          f"ascent (up to {floor['max_rad_s']:.1f} rad/s): an explicit Runge-Kutta method of this order needs "
+          f"{floor['steps']:.0f} steps just to stay stable (h |lambda| <= {RK_STABILITY:g}), with no accuracy at all")
     return 0
+
+
+RK_STABILITY = 2.83
+"""The imaginary-axis extent of the stability region of a fourth-order Runge-Kutta method (2 sqrt 2;
+Fehlberg's fourth-order solution propagates)."""
+
+
+def stability_floor(config, atmosphere):
+    """The pitch (weathercocking) mode of the nominal flight, omega = sqrt(C_N_alpha q A (X_cp - X_cm) /
+    I) along its ascent: its integral (rad), the ascent's duration (s), the largest omega (rad/s) and the
+    steps an explicit method needs to keep h omega within its stability region."""
+    from rocket_sim.flight.result import OUTPUT_COLUMNS
+    body = fly(config, atmosphere).bodies["rocket"]
+    history, _ = body.history()
+    col = {name: history[:, k] for k, name in enumerate(OUTPUT_COLUMNS)}
+    up = col["t"] <= body.event("apogee").t
+    rocket, alpha = config.rocket, 0.01
+    omega = []
+    for t, z, mach, vx, vy, vz in zip(*(col[c][up] for c in ("t", "z", "mach", "vx", "vy", "vz"))):
+        rho = atmosphere(z)[0]
+        (_, x_cm, i_t, *_), _ = rocket.mass_properties(t)
+        point = {"alpha": alpha, "mach": mach, "re": 1e7}
+        stiffness = (float(rocket.aero.c_n(point)) / alpha * 0.5 * rho * (vx * vx + vy * vy + vz * vz)
+                     * rocket.geometry.a_rb * (float(rocket.aero.x_cp(point)) - x_cm) / i_t)
+        omega.append(math.sqrt(max(stiffness, 0.0)))
+    radians = float(np.trapezoid(omega, col["t"][up]))
+    return {"radians": radians, "ascent_s": float(col["t"][up][-1]), "max_rad_s": max(omega),
+            "steps": radians / RK_STABILITY}
 
 
 LOSS_FACTORS = (10.0, 20.0, 50.0, 0.0)
