@@ -1,4 +1,6 @@
 """Atmosphere, tables and mass properties against their libraries and closed forms."""
+import math
+
 import numpy as np
 import pytest
 from fluids.atmosphere import ATMOSPHERE_1976
@@ -66,13 +68,34 @@ def test_burning_rear_motor_moves_cm_forward_and_matches_closed_forms():
     table = mass_properties(dry, motor, motor_position=1.5)
     x_cm = table.column("x_cm")
     assert np.all(np.diff(x_cm) <= 1e-15) and x_cm[-1] < x_cm[0]
-    # Loaded: 5.6 kg with the motor's centre at 1.75 m; parallel axes plus a solid cylinder.
+    # Loaded: 5.6 kg with the motor's centre at 1.75 m; parallel axes plus the motor's own inertia, a
+    # 0.6 kg thin case and a 1 kg grain (1750 kg/m^3) hollow from its core, r^2 = R^2 - m / (rho pi L).
     (mass, xc, ixx, iyy, izz, c_da), _ = table(0.0)
     assert mass == pytest.approx(5.6)
     assert xc == pytest.approx((4.0 * 1.0 + 1.6 * 1.75) / 5.6)
-    cyl = 1.6 * (3 * 0.025**2 + 0.5**2) / 12
-    assert ixx == pytest.approx(2.0 + 4.0 * (1.0 - xc) ** 2 + 1.6 * (1.75 - xc) ** 2 + cyl)
-    assert izz == pytest.approx(0.01 + 0.5 * 1.6 * 0.025**2)
+    r2, core2 = 0.025**2, 0.025**2 - 1.0 / (1750.0 * math.pi * 0.5)
+    own = 0.6 * (r2 / 2 + 0.5**2 / 12) + 1.0 * ((r2 + core2) / 4 + 0.5**2 / 12)
+    assert ixx == pytest.approx(2.0 + 4.0 * (1.0 - xc) ** 2 + 1.6 * (1.75 - xc) ** 2 + own)
+    assert izz == pytest.approx(0.01 + 0.6 * r2 + 1.0 * (r2 + core2) / 2)
     # Jet damping: m_dot (x_nozzle - x_cm)^2 with m_dot = 1 kg / 2 s.
     assert c_da == pytest.approx(0.5 * (2.0 - xc) ** 2)
     assert table(1.0)[1][0] == pytest.approx(-0.5, rel=1e-6)
+
+
+def test_the_grain_burns_from_its_core_and_the_case_is_a_tube():
+    """Closed forms: a thin tube m (R^2 / 2 + L^2 / 12) transverse, m R^2 roll; a hollow cylinder
+    m ((R^2 + r^2) / 4 + L^2 / 12) and m (R^2 + r^2) / 2, its core r^2 = R^2 - m / (rho pi L)."""
+    from rocket_sim.core.motor import motor_inertia
+    motor = Motor("m", [0.0, 1.0, 2.0], [100.0, 100.0, 0.0], 1.0, 1.5, 0.5, 0.06, propellant_density=1750.0)
+    r2, length = 0.03**2, 0.5
+    case_t, case_roll = 0.5 * (r2 / 2 + length**2 / 12), 0.5 * r2
+    for left in (1.0, 0.4):
+        core2 = r2 - left / (1750.0 * math.pi * length)
+        assert 0 < core2 < r2
+        transverse, roll = motor_inertia(motor, left)
+        assert transverse == pytest.approx(case_t + left * ((r2 + core2) / 4 + length**2 / 12))
+        assert roll == pytest.approx(case_roll + left * (r2 + core2) / 2)
+    # Burning from the inside: the roll inertia falls more slowly than the mass.
+    full, half = motor_inertia(motor, 1.0)[1] - case_roll, motor_inertia(motor, 0.5)[1] - case_roll
+    assert half / full > 0.5
+    assert motor_inertia(motor, 0.0) == pytest.approx((case_t, case_roll))

@@ -1,7 +1,10 @@
 """Solid motors and the mass properties of a rocket carrying one.
 
-The propellant burns in proportion to impulse delivered (as RASP-based simulators assume), the motor
-is a uniform cylinder of its case length and diameter, and the nozzle is at its aft end.
+The propellant burns in proportion to impulse delivered (as RASP-based simulators assume); it is a
+grain of ``propellant_density`` filling the case's bore over its length, burning from a central core
+outwards (a BATES or core-burning grain: its mass leaves from the inside, so its inertia per kilogram
+grows as it burns); the case (the motor's mass less its propellant) is a thin tube of the motor's
+length and diameter, and the nozzle is at its aft end.
 """
 from dataclasses import dataclass
 
@@ -24,6 +27,8 @@ class Motor:
     total_mass: float
     length: float
     diameter: float
+    propellant_density: float = 1750.0
+    """kg/m^3 (ammonium perchlorate composites: 1,700-1,800)."""
 
     def __post_init__(self):
         t, f = np.asarray(self.time, float), np.asarray(self.thrust, float)
@@ -102,11 +107,10 @@ def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
     fraction_left = 1.0 - impulse / max(motor.total_impulse, 1e-300)
     m_motor = motor.total_mass - motor.propellant_mass * (1.0 - fraction_left)
     mdot = motor.propellant_mass * np.interp(t, motor.time, motor.thrust) / max(motor.total_impulse, 1e-300)
-    radius = motor.diameter / 2
     x_motor = motor_position + motor.length / 2
     mass = dry.mass + m_motor
     x_cm = (dry.mass * dry.x_cm + m_motor * x_motor) / mass
-    i_motor_t = m_motor * (3 * radius**2 + motor.length**2) / 12
+    i_motor_t, i_motor_roll = motor_inertia(motor, m_motor - (motor.total_mass - motor.propellant_mass))
     i_yy_dry = dry.i_xx if dry.i_yy is None else dry.i_yy
     transfer = dry.mass * (dry.x_cm - x_cm) ** 2 + m_motor * (x_motor - x_cm) ** 2 + i_motor_t
     columns = {
@@ -114,7 +118,20 @@ def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
         "x_cm": x_cm,
         "i_xx": dry.i_xx + transfer,
         "i_yy": i_yy_dry + transfer,
-        "i_zz": dry.i_zz + 0.5 * m_motor * radius**2,
+        "i_zz": dry.i_zz + i_motor_roll,
         "c_da": mdot * (motor_position + motor.length - x_cm) ** 2,
     }
     return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
+
+
+def motor_inertia(motor, propellant):
+    """(transverse, roll) inertia (kg m^2) of the motor about its own centre with ``propellant`` kg
+    (scalar or array) left: the case a thin tube of radius R, the grain a hollow cylinder from the core
+    radius r to R, r^2 = R^2 - m / (rho pi L) (a grain too heavy for the bore is taken as solid)."""
+    radius, length = motor.diameter / 2, motor.length
+    case = motor.total_mass - motor.propellant_mass
+    propellant = np.asarray(propellant, dtype=float)
+    core2 = np.clip(radius**2 - propellant / (motor.propellant_density * np.pi * max(length, 1e-300)), 0.0, radius**2)
+    grain_roll = 0.5 * propellant * (radius**2 + core2)
+    grain_t = propellant * ((radius**2 + core2) / 4 + length**2 / 12)
+    return grain_t + case * (radius**2 / 2 + length**2 / 12), grain_roll + case * radius**2

@@ -5,6 +5,7 @@ The format is documented in the README ("Rocket description"); units are SI, ang
 except the keys ending in ``_deg``.
 """
 import math
+from dataclasses import replace
 from datetime import UTC, datetime
 from importlib import resources
 from pathlib import Path
@@ -169,6 +170,8 @@ def _motor(sec, base):
                           diameter=sec.number("diameter", required=True, positive=True))
         except ValueError as exc:
             raise sec.error("thrust", str(exc)) from None
+    if sec.has("propellant_density"):
+        motor = replace(motor, propellant_density=sec.number("propellant_density", positive=True))
     position = sec.number("position")
     sec.finish()
     return motor, position
