@@ -33,6 +33,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pymap3d</exec_depend>
+  <exec_depend>python3-h5py</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>

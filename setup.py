@@ -43,7 +43,7 @@ setup(
     python_requires=">=3.10",
     # rclpy and the message packages come from ROS (apt, or the ros-jazzy-* wheels of requirements.txt).
     install_requires=["numpy>=1.26", "scipy>=1.11", "numba>=0.60", "pyyaml>=6", "fluids>=1.0.25", "matplotlib>=3.7", "tqdm>=4.66",
-                      "pymap3d>=3.0", "mcap>=1.1", "rosbags>=0.10"],
+                      "pymap3d>=3.0", "mcap>=1.1", "rosbags>=0.10", "h5py>=3.8"],
     extras_require={"dask": ["dask[distributed]>=2024.1"], "pandas": ["pandas>=2.0"]},
     zip_safe=False,
     maintainer="rocket_sim developers",

@@ -12,7 +12,7 @@ LIBRARIES = {
     "numpy": ("python3-numpy", "numpy"), "scipy": ("python3-scipy", "scipy"), "yaml": ("python3-yaml", "pyyaml"),
     "matplotlib": ("python3-matplotlib", "matplotlib"), "pymap3d": ("python3-pymap3d", "pymap3d"),
     "tqdm": ("python3-tqdm", "tqdm"), "numba": ("python3-numba", "numba"), "mcap": ("python3-mcap", "mcap"),
-    "rosbags": ("python3-rosbags-pip", "rosbags"),
+    "rosbags": ("python3-rosbags-pip", "rosbags"), "h5py": ("python3-h5py", "h5py"),
     # No rosdep key: installed with pip, as the README says.
     "fluids": (None, "fluids"),
     # Optional (rocket-sim montecarlo --scheduler; Columns.to_pandas), extras of setup.py.

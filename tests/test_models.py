@@ -1,5 +1,6 @@
 """Atmosphere, tables and mass properties against their libraries and closed forms."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,3 +100,36 @@ def test_the_grain_burns_from_its_core_and_the_case_is_a_tube():
     full, half = motor_inertia(motor, 1.0)[1] - case_roll, motor_inertia(motor, 0.5)[1] - case_roll
     assert half / full > 0.5
     assert motor_inertia(motor, 0.0) == pytest.approx((case_t, case_roll))
+
+
+def _as_netcdf4(source, target):
+    """The shipped netCDF 3 ERA5 file rewritten as the data store writes it since 2024: netCDF-4 (HDF5),
+    ``valid_time`` in seconds since 1970, ``pressure_level``, the same packed int16 values."""
+    import h5py
+    from scipy.io import netcdf_file
+    with netcdf_file(source, "r", mmap=False) as nc, h5py.File(target, "w") as h5:
+        for name, var in nc.variables.items():
+            data, attrs = np.array(var[:]), dict(var._attributes)
+            if name == "time":
+                name, data = "valid_time", (data.astype(np.int64) - 613608) * 3600  # 1970-01-01 is hour 613,608
+                attrs["units"] = b"seconds since 1970-01-01"
+            name = "pressure_level" if name == "level" else name
+            ds = h5.create_dataset(name, data=data, compression="gzip")
+            for key, value in attrs.items():
+                ds.attrs[key] = value
+
+
+def test_era5_netcdf4_gives_the_profile_of_the_same_data_in_netcdf3(tmp_path):
+    from datetime import UTC, datetime
+
+    from rocket_sim.io.era5 import load_era5_profile
+    from rocket_sim.io.errors import InputError
+    source = Path(__file__).resolve().parents[1] / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "era5_weather.nc"
+    _as_netcdf4(source, tmp_path / "era5.nc")
+    when = datetime(2020, 2, 23, 16, 30, tzinfo=UTC)
+    old, new = (load_era5_profile(p, 41.775447, -86.572467, when) for p in (source, tmp_path / "era5.nc"))
+    for key in ("altitude", "wind_east", "wind_north", "temperature", "pressure"):
+        assert np.array_equal(getattr(old, key), getattr(new, key)), key
+    (tmp_path / "noise.nc").write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(InputError, match="noise.nc: not a netCDF file"):
+        load_era5_profile(tmp_path / "noise.nc", 41.8, -86.6, when)

@@ -1,12 +1,16 @@
-"""ERA5 reanalysis on pressure levels (netCDF 3, as the Copernicus data store delivers it) to an
-atmosphere profile at a site and time.
+"""ERA5 reanalysis on pressure levels to an atmosphere profile at a site and time, from the files the
+Copernicus data store delivers: netCDF 3 (the old store: ``level``, ``time`` in hours since
+1900-01-01; read with scipy) and netCDF-4, which is HDF5 (the store since 2024: ``pressure_level``,
+``valid_time`` in seconds since 1970-01-01; read with h5py).
 
 Variables: geopotential ``z`` (m^2/s^2), temperature ``t`` (K), wind ``u`` (east) and ``v`` (north)
-(m/s), on dimensions (time, level, latitude, longitude); ``level`` in hPa, ``time`` in hours since
-1900-01-01. Values are interpolated bilinearly in latitude and longitude and linearly in time.
-Geopotential becomes geometric height through h = R H / (R - H), H = z / g0, R = 6356766 m.
+(m/s), on dimensions (time, level, latitude, longitude), level in hPa, packed values unpacked with
+their scale_factor and add_offset; the time axis's units attribute says its epoch. Values are
+interpolated bilinearly in latitude and longitude and linearly in time. Geopotential becomes geometric
+height through h = R H / (R - H), H = z / g0, R = 6356766 m.
 """
-from datetime import UTC, datetime
+import re
+from datetime import UTC, datetime, timedelta
 
 import numpy as np
 from scipy.io import netcdf_file
@@ -32,36 +36,69 @@ def _weights(axis, value, name, path):
     return [(order[k], 1 - w), (order[k + 1], w)]
 
 
+NAMES = {"level": ("level", "pressure_level"), "time": ("time", "valid_time")}
+"""The axes' names in the old and the new data store's files."""
+UNIT_SECONDS = {"seconds": 1.0, "minutes": 60.0, "hours": 3600.0, "days": 86400.0}
+
+
+def _variables(path):
+    """name -> (array, attributes) of every variable of a netCDF 3 or netCDF-4 (HDF5) file."""
+    with open(path, "rb") as fh:
+        magic = fh.read(4)
+    try:
+        if magic.startswith(b"CDF"):
+            with netcdf_file(path, "r", mmap=False) as nc:
+                return {name: (np.array(var[:]), {k: v.decode() if isinstance(v, bytes) else v
+                                                  for k, v in var._attributes.items()})
+                        for name, var in nc.variables.items()}
+        if magic == b"\x89HDF":
+            import h5py
+            with h5py.File(path, "r") as h5:
+                return {name: (ds[()], {k: v.decode() if isinstance(v, bytes) else v for k, v in ds.attrs.items()})
+                        for name, ds in h5.items() if isinstance(ds, h5py.Dataset)}
+    except (OSError, TypeError, ValueError, KeyError) as exc:
+        raise InputError(path, "", f"cannot read as netCDF ({exc})") from None
+    raise InputError(path, "", "not a netCDF file (neither netCDF 3 nor netCDF-4/HDF5)")
+
+
+def _hours_since_epoch(values, attributes, path, name):
+    """A time axis as hours since 1900-01-01, from its units ("hours since 1900-01-01 00:00:00.0")."""
+    units = str(attributes.get("units", "hours since 1900-01-01"))
+    match = re.match(r"\s*(\w+)\s+since\s+(\d{4}-\d{1,2}-\d{1,2})(?:[ T](\d{1,2}:\d{2}(?::\d{2})?))?", units)
+    if not match or match.group(1) not in UNIT_SECONDS:
+        raise InputError(path, name, f"time units {units!r} are not '<seconds|minutes|hours|days> since <date>'")
+    epoch = datetime.fromisoformat(match.group(2) + ("T" + match.group(3) if match.group(3) else "")).replace(tzinfo=UTC)
+    offset = (epoch - EPOCH) / timedelta(hours=1)
+    return np.asarray(values, dtype=float) * UNIT_SECONDS[match.group(1)] / 3600.0 + offset
+
+
 def load_era5_profile(path, latitude, longitude, time):
     """Profile at (latitude, longitude) in degrees and ``time`` (aware datetime) from an ERA5 file."""
     path = check_input_file(path, "ERA5 file")
-    try:
-        nc = netcdf_file(path, "r", mmap=False)
-    except (OSError, TypeError, ValueError) as exc:
-        raise InputError(path, "", f"cannot read as netCDF ({exc})") from None
-    with nc:
-        missing = [v for v in ("z", "t", "u", "v", "level", "latitude", "longitude", "time") if v not in nc.variables]
-        if missing:
-            raise InputError(path, missing[0], "missing variable (an ERA5 pressure-level file needs z, t, u, v)")
+    variables = _variables(path)
+    axis = {k: next((n for n in names if n in variables), None) for k, names in NAMES.items()}
+    missing = [v for v in ("z", "t", "u", "v", "latitude", "longitude") if v not in variables]
+    missing += [names[0] for k, names in NAMES.items() if axis[k] is None]
+    if missing:
+        raise InputError(path, missing[0], "missing variable (an ERA5 pressure-level file needs z, t, u, v)")
 
-        def field(name):
-            var = nc.variables[name]
-            data = var[:].astype(float)
-            return data * getattr(var, "scale_factor", 1.0) + getattr(var, "add_offset", 0.0)
+    def field(name):
+        data, attributes = variables[name]
+        return data.astype(float) * float(attributes.get("scale_factor", 1.0)) + float(attributes.get("add_offset", 0.0))
 
-        hours = (time - EPOCH).total_seconds() / 3600.0
-        w_t = _weights(nc.variables["time"][:], hours, "time", path)
-        w_lat = _weights(nc.variables["latitude"][:], latitude, "latitude", path)
-        w_lon = _weights(nc.variables["longitude"][:], longitude, "longitude", path)
+    hours = (time - EPOCH).total_seconds() / 3600.0
+    w_t = _weights(_hours_since_epoch(*variables[axis["time"]], path, axis["time"]), hours, "time", path)
+    w_lat = _weights(variables["latitude"][0], latitude, "latitude", path)
+    w_lon = _weights(variables["longitude"][0], longitude, "longitude", path)
 
-        def at_site(name):
-            data = field(name)
-            return sum(wt * wa * wo * data[it, :, ia, io] for it, wt in w_t for ia, wa in w_lat for io, wo in w_lon)
+    def at_site(name):
+        data = field(name)
+        return sum(wt * wa * wo * data[it, :, ia, io] for it, wt in w_t for ia, wa in w_lat for io, wo in w_lon)
 
-        geopotential_height = at_site("z") / G0
-        altitude = EARTH_RADIUS_GEOPOTENTIAL * geopotential_height / (EARTH_RADIUS_GEOPOTENTIAL - geopotential_height)
-        pressure = nc.variables["level"][:].astype(float) * 100.0
-        temperature, east, north = at_site("t"), at_site("u"), at_site("v")
+    geopotential_height = at_site("z") / G0
+    altitude = EARTH_RADIUS_GEOPOTENTIAL * geopotential_height / (EARTH_RADIUS_GEOPOTENTIAL - geopotential_height)
+    pressure = variables[axis["level"]][0].astype(float) * 100.0
+    temperature, east, north = at_site("t"), at_site("u"), at_site("v")
     order = np.argsort(altitude)
     if not np.all(np.isfinite(altitude)):
         raise InputError(path, "z", "contains missing values at the site")
