@@ -8,7 +8,7 @@ import pytest
 
 from rocket_sim import fly, load_rocket
 from rocket_sim.core.atmosphere import Atmosphere, Profile
-from rocket_sim.core.rocket import Parachute, Recovery
+from rocket_sim.core.rocket import InitialState, LaunchSite, Parachute, Recovery
 from rocket_sim.flight.scenarios import ScenarioError
 from rocket_sim.io.errors import InputError
 
@@ -226,3 +226,83 @@ def test_a_time_trigger_after_apogee_opens_on_the_way_down(paper):
     assert late.t == pytest.approx(t_apogee + 5.0, abs=1e-9)
     assert body.event("apogee").t == pytest.approx(t_apogee, rel=1e-6)
     assert late.position[2] < body.event("apogee").position[2]
+
+
+def _dropped(latitude, **launch):
+    """The paper rocket released at rest 1000 m up, nose down, its motor burnt out (t = 10 s)."""
+    paper = _with_chutes(load_rocket(ROCKETS / "paper_l730.yaml"))
+    initial = InitialState(time=10.0, position=(0.0, 0.0, 1000.0), elevation=-math.pi / 2)
+    return replace(paper, initial=initial, site=LaunchSite(latitude=latitude), **launch)
+
+
+@pytest.mark.parametrize("latitude", [0.0, 60.0])
+def test_a_body_dropped_in_the_turning_frame_lands_east_as_the_closed_form(latitude):
+    """In vacuum with constant gravity, the pad's frame turning with the Earth: the centrifugal force
+    lightens the fall (g' = g - w^2 R cos^2 phi) and pushes it towards the equator by
+    w^2 R sin phi cos phi t^2 / 2; Coriolis turns it east by w g' t^3 cos phi / 3 (first order in w)."""
+    from conftest import vacuum
+
+    from rocket_sim.core.constants import EARTH_ROTATION_RATE as w
+    from rocket_sim.core.constants import R_EARTH, gravity
+    config = _dropped(latitude, earth_rotation=True, gravity="constant")
+    landed = fly(config, vacuum()).bodies["rocket"].event("landed")
+    phi, g, radius = math.radians(latitude), gravity(0.0), R_EARTH
+    g_vertical = g - w**2 * radius * math.cos(phi) ** 2
+    fall = math.sqrt(2 * 1000.0 / g_vertical)
+    assert landed.t - 10.0 == pytest.approx(fall, rel=2e-5)
+    assert landed.position[0] == pytest.approx(w * g_vertical * fall**3 * math.cos(phi) / 3, rel=0.01)
+    assert landed.position[1] == pytest.approx(-w**2 * radius * math.sin(phi) * math.cos(phi) * fall**2 / 2,
+                                               rel=0.01, abs=1e-6)
+    still = fly(replace(config, earth_rotation=False), vacuum()).bodies["rocket"].event("landed")
+    assert still.position[:2] == pytest.approx([0.0, 0.0], abs=1e-9)
+
+
+def test_wgs84_gravity_with_the_earths_rotation_is_the_normal_gravity_on_the_pad():
+    """WGS-84 normal gravity (published): 9.7803253359 m/s^2 at the equator, 9.8321849378 at the poles;
+    what an accelerometer at rest on the pad reads with J2 gravitation and the frame's centrifugal force."""
+    from conftest import vacuum
+
+    from rocket_sim.core.constants import J2Gravity
+    from rocket_sim.core.rocket_model import OMEGA_X, R_CENTRE, RocketModel
+    assert J2Gravity(90.0)(0.0) == pytest.approx(9.8321849378, rel=2e-5)
+    paper = load_rocket(ROCKETS / "paper_l730.yaml")
+    for latitude, normal in ((0.0, 9.7803253359), (90.0, 9.8321849378)):
+        config = replace(paper, site=LaunchSite(latitude=latitude), gravity="wgs84_j2", earth_rotation=True)
+        model = RocketModel(config.rocket, vacuum().air(J2Gravity(latitude)), rail=config.tower)
+        model.cfg[OMEGA_X:OMEGA_X + 3] = config.frame_rotation()
+        model.cfg[R_CENTRE] = 6378137.0 * (1 - (1 / 298.257223563) * math.sin(math.radians(latitude)) ** 2)
+        y = model.state(np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), np.zeros(3), t=-1.0)
+        assert model.accelerometer(-1.0, y)[2] == pytest.approx(normal, rel=5e-5)  # before ignition
+
+
+def test_a_parachute_inflates_over_its_lag_as_an_independent_integration_says():
+    """A drogue then a main opening over 2 s, in uniform still air: the descent against scipy's
+    solve_ivp of m dv/dt = -m g + rho v^2 C_D A(t) / 2 with C_D A rising linearly from the drogue's."""
+    from conftest import uniform_air
+    from scipy.integrate import solve_ivp
+
+    from rocket_sim.core.constants import gravity
+    drogue = Parachute("drogue", 1.0, 0.1)
+    main = Parachute("main", 1.4, 1.2, deploy_altitude=1500.0, inflation=2.0)
+    paper = load_rocket(ROCKETS / "paper_l730.yaml")
+    config = replace(_with_chutes(paper, drogue, main), gravity="constant")
+    body = fly(config, uniform_air(density=1.1)).bodies["rocket"]
+    seg = next(s for s in body.segments if s.phase == "main")
+    mass, t0 = seg.model.mass, body.event("main").t
+    v0 = seg.solution.y[0, 5] / mass
+
+    def fall(t, v):
+        cda = 0.1 + (1.68 - 0.1) * min((t - t0) / 2.0, 1.0)
+        return [-gravity(0.0) + 0.5 * 1.1 * v[0] ** 2 * cda / mass]
+    t = seg.solution.t[seg.solution.t < t0 + 6.0]
+    reference = solve_ivp(fall, (t0, t[-1]), [v0], t_eval=t, rtol=1e-10, atol=1e-10, max_step=0.01)
+    assert seg.solution.y[: t.size, 5] / mass == pytest.approx(reference.y[0], rel=1e-5)
+    assert not math.isclose(v0, reference.y[0][-1], rel_tol=0.5)  # it did slow down
+
+
+def test_a_descent_rate_trigger_opens_when_the_fall_reaches_the_rate(paper):
+    chute = Parachute("backup", 1.4, 1.17, descent_rate=40.0)
+    body = fly(_with_chutes(paper, chute)).bodies["rocket"]
+    opened = body.event("backup")
+    assert -opened.velocity[2] == pytest.approx(40.0, rel=1e-6)
+    assert opened.t > body.event("apogee").t

@@ -1,4 +1,5 @@
 """Physical constants of the dynamic models (the paper's Table 1, with its mu_0 typo corrected)."""
+import math
 from dataclasses import dataclass
 
 GAMMA_AIR = 1.4
@@ -17,6 +18,11 @@ R_EARTH = 6378100.0
 """Radius of the Earth, m."""
 G_UNIVERSAL = 6.673e-11
 """Universal gravitational constant, m^3/(kg s^2)."""
+EARTH_ROTATION_RATE = 7.292115e-5
+"""The Earth's rotation rate (rad/s, WGS-84)."""
+WGS84_GM, WGS84_A, WGS84_F, WGS84_J2 = 3.986004418e14, 6378137.0, 1 / 298.257223563, 1.08262982e-3
+"""WGS-84: the Earth's gravitational constant (m^3/s^2), equatorial radius (m), flattening, and its
+second zonal harmonic J2 (from the normalised C_20 = -0.484166774985e-3: J2 = -sqrt(5) C_20)."""
 
 
 def gravity(altitude_msl):
@@ -37,11 +43,32 @@ class ConstantGravity:
         return self.g
 
 
-GRAVITY_MODELS = ("inverse_square", "constant")
-"""A description's ``launch.gravity``: the paper's eq. (27), or its value at the pad held constant."""
+@dataclass(frozen=True)
+class J2Gravity:
+    """The Earth's gravitation (m/s^2, the radial part; no centrifugal term) over the WGS-84 ellipsoid
+    at a latitude (deg), with its oblateness to first order:
+    g = GM / r^2 (1 - 3/2 J2 (a / r)^2 (3 sin^2 phi - 1)), r the ellipsoid's geocentric radius there
+    plus the altitude. With the Earth's rotation (the centrifugal term), it gives the normal gravity
+    9.7803 m/s^2 at the equator and 9.8322 at the poles."""
+    latitude: float
+
+    def __call__(self, altitude_msl):
+        phi = math.radians(self.latitude)
+        b = WGS84_A * (1 - WGS84_F)
+        c, s = math.cos(phi), math.sin(phi)
+        surface = math.sqrt(((WGS84_A**2 * c) ** 2 + (b**2 * s) ** 2) / ((WGS84_A * c) ** 2 + (b * s) ** 2))
+        r = surface + altitude_msl
+        return WGS84_GM / r**2 * (1 - 1.5 * WGS84_J2 * (WGS84_A / r) ** 2 * (3 * s * s - 1))
 
 
-def gravity_model(name, site_altitude):
+GRAVITY_MODELS = ("inverse_square", "constant", "wgs84_j2")
+"""A description's ``launch.gravity``: the paper's eq. (27), its value at the pad held constant, or
+the WGS-84 ellipsoid's gravitation with J2 at the site's latitude."""
+
+
+def gravity_model(name, site_altitude, latitude=0.0):
+    if name == "wgs84_j2":
+        return J2Gravity(latitude)
     return gravity if name == "inverse_square" else ConstantGravity(gravity(site_altitude))
 
 

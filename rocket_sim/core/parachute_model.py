@@ -18,12 +18,15 @@ class ParachuteModel:
     c_d_area = 0 gives a drag-free ballistic point mass.
     """
 
-    def __init__(self, mass, c_d_area, atmosphere, gravity=paper_gravity):
+    def __init__(self, mass, c_d_area, atmosphere, gravity=paper_gravity, cfg=None):
+        """``cfg``: a flight's cfg row in CHUTE mode (its parachute inflating, the frame turning) instead."""
         self.mass = float(mass)
         self.c_d_area = float(c_d_area)
         self.air = atmosphere if isinstance(atmosphere, Air) else atmosphere.air(gravity)
-        self.cfg = np.zeros(CFG_SIZE)
-        self.cfg[[MODE, CHUTE_MASS, CHUTE_CDA, SITE]] = CHUTE, self.mass, self.c_d_area, self.air.site_altitude
+        if cfg is None:
+            cfg = np.zeros(CFG_SIZE)
+            cfg[[MODE, CHUTE_MASS, CHUTE_CDA, SITE]] = CHUTE, self.mass, self.c_d_area, self.air.site_altitude
+        self.cfg = cfg
         self._none = (np.zeros(1), np.zeros(11, dtype=np.int64))
 
     @property

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from rocket_sim.core.constants import EARTH_ROTATION_RATE
 from rocket_sim.core.tables import ColumnTable, Table
 
 MASS_COLUMNS = ("mass", "x_cm", "i_xx", "i_yy", "i_zz", "c_da")
@@ -61,7 +62,9 @@ class Parachute:
     which is armed once the previous device has opened (the first: at liftoff): apogee (the default),
     an altitude on the way down (``deploy_altitude``, m above the pad), a flight time (``deploy_time``,
     s from the start of the flight) or a time after this configuration's motor burns out
-    (``after_burnout``, s: a motor's ejection charge). A time trigger may open it on the way up."""
+    (``after_burnout``, s: a motor's ejection charge), or a descent faster than ``descent_rate`` (m/s).
+    A time trigger may open it on the way up. Its C_D A grows linearly from the previous device's over
+    ``inflation`` s."""
     name: str
     c_d: float
     area: float
@@ -69,10 +72,12 @@ class Parachute:
     delay: float = 0.0
     deploy_time: float = None
     after_burnout: float = None
+    descent_rate: float = None
+    inflation: float = 0.0
 
     @property
     def at_apogee(self):
-        return self.deploy_altitude is None and self.trigger_time(0.0) is None
+        return self.deploy_altitude is None and self.descent_rate is None and self.trigger_time(0.0) is None
 
     def trigger_time(self, burnout_time):
         """The flight time (s) of a time trigger, for a motor burning out at ``burnout_time``; else None."""
@@ -209,3 +214,12 @@ class FlightConfig:
     """The gravity law (rocket_sim.core.constants.GRAVITY_MODELS)."""
     initial: InitialState = None
     """Where a flight that does not start on the pad starts."""
+    earth_rotation: bool = False
+    """Fly in the pad's frame turning with the Earth (Coriolis and centrifugal forces)."""
+
+    def frame_rotation(self):
+        """The Earth's rotation in the pad's ENU frame (rad/s, (3,)); zero when the frame is inertial."""
+        if not self.earth_rotation:
+            return (0.0, 0.0, 0.0)
+        phi = math.radians(self.site.latitude)
+        return (0.0, EARTH_ROTATION_RATE * math.cos(phi), EARTH_ROTATION_RATE * math.sin(phi))

@@ -8,6 +8,9 @@ Departures from the printed equations, each the physics the paper intends (see R
 - The normal force has magnitude q A C_N along the unit vector normal to the axis, and its torque is
   r_cp x F_N with the signed arm X_cp - X_cm (33): a rocket with its CP ahead of its CM diverges.
 - g = G M_E / (r_E + z)^2 (27); s_dot = -omega . v / 2 (7).
+- Optionally (``launch.earth_rotation``) the pad's frame turns with the Earth: Coriolis -2 m Omega x v
+  and centrifugal -m Omega x (Omega x R) forces, R from the Earth's centre (the paper's frame is
+  inertial).
 - Mass flows out of the rocket at the rocket's own velocity: dP/dt = F + M_dot X_dot, so that
   M dv/dt = F. The paper's dP/dt = F with X_dot = P/M would add -M_dot v/M to the acceleration.
 - Fin angle of attack (20)-(21): the printed cant rotation turns the radial vector l_i, which makes
@@ -45,8 +48,14 @@ RAIL, FREE, CHUTE = 0, 1, 2
 
 (IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
  XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
- XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, CFG_SIZE) = range(34)
-"""Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal)."""
+ XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, OMEGA_X, OMEGA_Y, OMEGA_Z, R_CENTRE, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG,
+ CFG_SIZE) = range(41)
+"""Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal).
+OMEGA_*: the Earth's rotation in the pad's ENU frame (rad/s; zero: an inertial frame), R_CENTRE the
+pad's distance from the Earth's centre (m). CHUTE_*: the open parachute, its C_D A growing from
+CHUTE_CDA0 (the one before) to CHUTE_CDA over CHUTE_LAG s from CHUTE_T0 (its inflation)."""
+CHUTE_SLOTS = (CHUTE_MASS, CHUTE_CDA, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG)
+"""What a parachute phase carries into the next: the canopy open and inflating."""
 
 (A_MASS, A_MDOT, A_THRUST, A_ALPHA, A_ALPHA_F, A_MACH, A_RE, A_QBAR, A_X_CM, A_X_CP, A_FX, A_FY, A_FZ, A_TX, A_TY,
  A_TZ, A_WX, A_WY, A_WZ, A_IXX, A_IYY, A_IZZ, A_DIXX, A_DIYY, A_DIZZ, A_VX, A_VY, A_VZ, A_RAIL_FORCE, A_G, A_R,
@@ -104,6 +113,31 @@ def _acos_ratio(a, b):
 
 
 @njit(cache=True)
+def chute_cda(cfg, t):
+    """C_D A (m^2) of the open parachute at time t: linear from the previous one's over its inflation."""
+    if cfg[CHUTE_LAG] > 0.0 and t < cfg[CHUTE_T0] + cfg[CHUTE_LAG]:
+        share = max(t - cfg[CHUTE_T0], 0.0) / cfg[CHUTE_LAG]
+        return cfg[CHUTE_CDA0] + (cfg[CHUTE_CDA] - cfg[CHUTE_CDA0]) * share
+    return cfg[CHUTE_CDA]
+
+
+@njit(cache=True)
+def frame_forces(cfg, y, m, vx, vy, vz):
+    """Coriolis and centrifugal forces (N, ENU) on mass m at y's position moving at v: zero unless the
+    pad's frame turns with the Earth."""
+    ox, oy, oz = cfg[OMEGA_X], cfg[OMEGA_Y], cfg[OMEGA_Z]
+    if ox == 0.0 and oy == 0.0 and oz == 0.0:
+        return 0.0, 0.0, 0.0
+    rx, ry, rz = y[0], y[1], y[2] + cfg[R_CENTRE]
+    o_r, o2 = ox * rx + oy * ry + oz * rz, ox * ox + oy * oy + oz * oz
+    # -2 Omega x v - Omega x (Omega x R), with Omega x (Omega x R) = Omega (Omega . R) - R |Omega|^2.
+    fx = -2.0 * (oy * vz - oz * vy) - (ox * o_r - rx * o2)
+    fy = -2.0 * (oz * vx - ox * vz) - (oy * o_r - ry * o2)
+    fz = -2.0 * (ox * vy - oy * vx) - (oz * o_r - rz * o2)
+    return m * fx, m * fy, m * fz
+
+
+@njit(cache=True)
 def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     """dy/dt (13,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
     mode = int(cfg[MODE])
@@ -115,10 +149,11 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         vx, vy, vz = y[7] / m, y[8] / m, y[9] / m
         ux, uy, uz = vx - w_e, vy - w_n, vz - w_u
         # 1/2 rho V^2 C_D A along -V_hat is -1/2 rho |V| C_D A V (the paper's (41) omits the normalisation).
-        k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * cfg[CHUTE_CDA]
+        k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * chute_cda(cfg, t)
+        cx, cy, cz = frame_forces(cfg, y, m, vx, vy, vz)
         dy[:] = 0.0
         dy[0], dy[1], dy[2] = vx, vy, vz
-        dy[7], dy[8], dy[9] = k * ux, k * uy, k * uz - m * g
+        dy[7], dy[8], dy[9] = k * ux + cx, k * uy + cy, k * uz - m * g + cz
         aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
         return
     tm = t - cfg[IGNITION]
@@ -199,6 +234,8 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
 
     fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
     fwz -= mass * g
+    ex_, ey_, ez_ = frame_forces(cfg, y, mass, vx, vy, vz)
+    fwx, fwy, fwz = fwx + ex_, fwy + ey_, fwz + ez_
     rail_force = math.nan
     dy[0], dy[1], dy[2] = vx, vy, vz
     if not on_rail:
@@ -232,9 +269,11 @@ def accelerometer(y, cfg, aux, dy):
     IMU there measures. Non-gravitational acceleration of the centre of mass (the launcher's reaction
     included, so on the pad it reads +g along the roll axis) plus omega x (omega x r) + omega_dot x r."""
     mass, mdot = aux[A_MASS], aux[A_MDOT]
-    dvx = (dy[7] - mdot * aux[A_VX]) / mass
-    dvy = (dy[8] - mdot * aux[A_VY]) / mass
-    dvz = (dy[9] - mdot * aux[A_VZ]) / mass + aux[A_G]
+    # The frame's Coriolis and centrifugal accelerations are not felt: they are the frame's turning.
+    ex, ey, ez = frame_forces(cfg, y, 1.0, aux[A_VX], aux[A_VY], aux[A_VZ])
+    dvx = (dy[7] - mdot * aux[A_VX]) / mass - ex
+    dvy = (dy[8] - mdot * aux[A_VY]) / mass - ey
+    dvz = (dy[9] - mdot * aux[A_VZ]) / mass + aux[A_G] - ez
     r = aux[A_R:A_R + 9]
     sx, sy, sz = r[0] * dvx + r[3] * dvy + r[6] * dvz, r[1] * dvx + r[4] * dvy + r[7] * dvz, r[2] * dvx + r[5] * dvy + r[8] * dvz
     if int(cfg[MODE]) == RAIL:

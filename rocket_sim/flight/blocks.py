@@ -10,16 +10,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.core.constants import R_EARTH
 from rocket_sim.core.parachute_model import ParachuteModel
 from rocket_sim.core.rocket_model import (
     CFG_SIZE,
     CHUTE,
-    CHUTE_CDA,
-    CHUTE_MASS,
+    CHUTE_SLOTS,
     ETA,
     FREE,
     IGNITION,
     MODE,
+    OMEGA_X,
+    OMEGA_Y,
+    OMEGA_Z,
+    R_CENTRE,
     RAIL,
     XI_CA,
     XI_CN,
@@ -29,6 +33,7 @@ from rocket_sim.core.rocket_model import (
     XI_THRUST,
     XI_XCP,
     RocketModel,
+    chute_cda,
     kinematics,
     mass_properties,
     pack_rocket,
@@ -61,7 +66,8 @@ class Flight:
     xi_cd: float = 1.0
 
     @classmethod
-    def pack(cls, configs, air, tower, values=None):
+    def pack(cls, configs, air, tower, values=None, rotation=(0.0, 0.0, 0.0)):
+        """``rotation``: the Earth's in the pad's ENU frame (rad/s), zero for an inertial frame."""
         packer = Packer()
         values = values or {}
         elevation = tower.elevation + values.get("tower_elevation", 0.0)
@@ -70,6 +76,8 @@ class Flight:
         cfgs = np.zeros((len(configs), CFG_SIZE))
         for k, config in enumerate(configs):
             cfgs[k] = pack_rocket(config, packer, air.site_altitude, rail)
+            cfgs[k, [OMEGA_X, OMEGA_Y, OMEGA_Z]] = rotation
+            cfgs[k, R_CENTRE] = R_EARTH + air.site_altitude
             apply_noise(cfgs[k], values)
         floats, headers = packer.arrays()
         return cls(list(configs), cfgs, floats, headers, air, rail, values.get("c_d", 1.0))
@@ -129,45 +137,51 @@ def run_body(body, program, first, flight, integration, t0, y0, failed=False):
     return status, t, y
 
 
-def _phase_cfg(flight, phase, chute=(0.0, 0.0)):
+NO_CHUTE = (0.0,) * len(CHUTE_SLOTS)
+
+
+def _phase_cfg(flight, phase, chute=NO_CHUTE):
     cfg = flight.cfgs[phase.cfg].copy()
     cfg[MODE] = phase.mode
     if phase.mode == CHUTE:
-        cfg[CHUTE_MASS], cfg[CHUTE_CDA] = chute
+        cfg[list(CHUTE_SLOTS)] = chute
     return cfg
 
 
-def _chute(flight, phase, t):
-    """(mass kg, C_D A m^2) under the parachute ``phase`` opens at time t, as the kernel sets them."""
+def _chute(flight, phase, t, before):
+    """The CHUTE_SLOTS values (mass kg, C_D A m^2, the C_D A it inflates from, its opening time and
+    inflation s) under the parachute ``phase`` opens at time t after ``before``'s, as the kernel sets them."""
     cfg = _phase_cfg(flight, phase)
-    return mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0], phase.deploy_cda * flight.xi_cd
+    opened = chute_cda(np.array(_phase_cfg(flight, phase, before)), t) if before[0] > 0 else 0.0
+    return (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0], phase.deploy_cda * flight.xi_cd,
+            opened, t, phase.inflation)
 
 
 def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):
-    chute = (0.0, 0.0)
+    chute = NO_CHUTE
     deploys = {(int(p), float(t)): y for kind, p, t, y in logs if kind == prog.DEPLOY}
     for kind, p, t, y in logs:
         phase = program.phases[p]
         if kind == prog.DEPLOY:
-            chute = _chute(flight, phase, t)
+            chute = _chute(flight, phase, t, chute)
         cfg = _phase_cfg(flight, phase, chute)
         v, _ = kinematics(t, y, cfg, flight.floats, flight.headers)
         body.events.append(FlightEvent(program.event_name(kind, p), float(t), y[0:3].copy(), v, body.name))
         if kind == prog.APOGEE and failed and flight.configs[phase.cfg].recovery.parachutes:
             body.events.append(FlightEvent("parachute_failure", float(t), y[0:3].copy(), v, body.name))
-    chute = (0.0, 0.0)
+    chute = NO_CHUTE
     bounds = np.flatnonzero(np.diff(hist_p)) + 1
     for rows in np.split(np.arange(hist_t.size), bounds):
         p = int(hist_p[rows[0]])
         phase = program.phases[p]
         start = (p, float(hist_t[rows[0]]))
         if start in deploys:
-            chute = _chute(flight, phase, start[1])
+            chute = _chute(flight, phase, start[1], chute)
         if rows.size < 2:
             continue  # a phase passed through at once
         t, y = hist_t[rows], hist_y[rows]
         if phase.mode == CHUTE:
-            model = ParachuteModel(chute[0], chute[1], flight.air)
+            model = ParachuteModel(chute[0], chute[1], flight.air, cfg=_phase_cfg(flight, phase, chute))
             solution = Solution(t, y[:, [0, 1, 2, 7, 8, 9]])
         else:
             config = flight.configs[phase.cfg]

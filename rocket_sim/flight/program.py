@@ -21,11 +21,16 @@ from numba.extending import overload
 from rocket_sim.core import rkf45
 from rocket_sim.core.rkf45 import BUDGET, T_END, UNDERFLOW, integrate, work_arrays
 from rocket_sim.core.rocket_model import (
+    A_MASS,
     A_RAIL_FORCE,
     CFG_SIZE,
     CHUTE,
     CHUTE_CDA,
+    CHUTE_CDA0,
+    CHUTE_LAG,
     CHUTE_MASS,
+    CHUTE_SLOTS,
+    CHUTE_T0,
     FREE,
     IGNITION,
     MODE,
@@ -34,16 +39,20 @@ from rocket_sim.core.rocket_model import (
     RAIL_Y,
     RAIL_Z,
     T_THRUST,
+    chute_cda,
     derivative,
+    kinematics,
     mass_properties,
 )
 from rocket_sim.core.tables import HEADER
 
-LIFTOFF, TOWER_CLEAR, TIME, APOGEE, GROUND, ALTITUDE, CEILING, N_EVENTS = range(8)
+LIFTOFF, TOWER_CLEAR, TIME, APOGEE, GROUND, ALTITUDE, CEILING, DESCENT, N_EVENTS = range(9)
 DEPLOY = N_EVENTS
-"""Kinds of logged events; DEPLOY is logged on entering a phase that opens a parachute."""
-DIRECTION = np.array([1, 1, 1, -1, -1, -1, 1], dtype=np.int64)
-TERMINAL = np.array([False, True, True, True, True, True, True])
+"""Kinds of logged events; DEPLOY is logged on entering a phase that opens a parachute. DESCENT: the
+body falls faster than a rate."""
+DIRECTION = np.array([1, 1, 1, -1, -1, -1, 1, 1], dtype=np.int64)
+TERMINAL = np.array([False, True, True, True, True, True, True, True])
+SLOTS_CARRIED = np.array(CHUTE_SLOTS, dtype=np.int64)
 NOT_ARMED, LANDED, FAILED, HANDOFF = -100, -1, -2, -3
 """Where an event leads besides a phase: not armed; the body is down; the flight has failed (left the
 models, or reached apogee before its staging); the body hands over to its stages."""
@@ -53,8 +62,8 @@ STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_s
 """How a program ends."""
 P_MODE, P_CFG, P_FAILED_NEXT, P_NEXT = 0, 1, 2, 3
 PI_SIZE = P_NEXT + N_EVENTS
-F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, PF_SIZE = range(6)
-E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, ED_SIZE = range(5)
+F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, PF_SIZE = range(8)
+E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = range(6)
 
 
 @dataclass
@@ -71,6 +80,8 @@ class Phase:
     altitude: float = math.nan
     deploy_cda: float = 0.0
     tower_length: float = 0.0
+    inflation: float = 0.0
+    descent_rate: float = math.nan
     time_event: str = ""
     altitude_event: str = ""
     deploy_name: str = ""
@@ -103,7 +114,7 @@ class Program:
             pi[k, P_FAILED_NEXT] = NOT_ARMED if p.failed_next is None else target(p.failed_next)
             for kind, nxt in p.events.items():
                 pi[k, P_NEXT + kind] = target(nxt)
-            pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length)
+            pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length, p.inflation, p.descent_rate)
         return pi, pf
 
     def index(self, key):
@@ -112,18 +123,22 @@ class Program:
     def event_name(self, kind, phase):
         p = self.phases[phase]
         return {LIFTOFF: "liftoff", TOWER_CLEAR: "tower_clear", TIME: p.time_event, APOGEE: "apogee",
-                GROUND: "landed", ALTITUDE: p.altitude_event, CEILING: "altitude_limit", DEPLOY: p.deploy_name}[kind]
+                GROUND: "landed", ALTITUDE: p.altitude_event, CEILING: "altitude_limit", DESCENT: p.altitude_event,
+                DEPLOY: p.deploy_name}[kind]
 
 
 def descent_plan(recovery, failed=False, burnout_time=math.inf):
     """The steps of the recovery (Table 5): ("fall_to", altitude, name) until a deployment altitude,
     ("until", flight time, name) until a time trigger (``burnout_time``: the motor's, for triggers
-    after burnout), ("wait", seconds, name) for a deployment delay, ("deploy", Parachute). A failed
+    after burnout), ("descend", rate, name) until falling faster than a rate (m/s), ("wait", seconds,
+    name) for a deployment delay, ("deploy", Parachute). A failed
     deployment has no steps: ballistic to the ground."""
     steps = []
     for chute in () if failed else recovery.parachutes:
         if chute.deploy_altitude is not None:
             steps.append(("fall_to", chute.deploy_altitude, f"{chute.name}_trigger"))
+        elif chute.descent_rate is not None:
+            steps.append(("descend", chute.descent_rate, f"{chute.name}_trigger"))
         elif chute.trigger_time(burnout_time) is not None:
             steps.append(("until", chute.trigger_time(burnout_time), f"{chute.name}_trigger"))
         if chute.delay > 0:
@@ -151,6 +166,8 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
             phase.events[ALTITUDE], phase.altitude, phase.altitude_event = None, value, event
         elif kind == "until":
             phase.events[TIME], phase.abs_time, phase.time_event = None, value, event
+        elif kind == "descend":
+            phase.events[DESCENT], phase.descent_rate, phase.altitude_event = None, value, event
         else:
             phase.events[TIME], phase.wait, phase.time_event = None, value, event
         descent.append((phase, deploy))
@@ -158,8 +175,8 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
     descent.append((Phase(name, mode, cfg, {GROUND: LANDED}, key=key(f"descent{len(descent)}")), deploy))
     for k, (phase, chute) in enumerate(descent):
         if chute is not None:
-            phase.deploy_cda, phase.deploy_name = chute.c_d * chute.area, chute.name
-        for kind in (ALTITUDE, TIME):
+            phase.deploy_cda, phase.deploy_name, phase.inflation = chute.c_d * chute.area, chute.name, chute.inflation
+        for kind in (ALTITUDE, TIME, DESCENT):
             if kind in phase.events:
                 phase.events[kind] = descent[k + 1][0].key
         program.add(phase)
@@ -210,13 +227,15 @@ def _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling):
     deadline = dict(abs_time=at + under.wait if TIME in under.events and not math.isfinite(under.abs_time)
                     else under.abs_time, time_event=under.time_event)
     after_apogee = program.add(Phase(under.name, CHUTE, cfg, dict(under.events), altitude=under.altitude,
+                                     descent_rate=under.descent_rate,
                                      altitude_event=under.altitude_event, key=f"{under.key}:after_apogee", **deadline))
-    # The next parachute's altitude trigger is for the way down: armed after the apogee.
-    rising = {k: v for k, v in under.events.items() if k != ALTITUDE}
+    # The next parachute's altitude and descent-rate triggers are for the way down: armed after the apogee.
+    rising = {k: v for k, v in under.events.items() if k not in (ALTITUDE, DESCENT)}
     unopened = program.add(Phase("coast", FREE, cfg, {APOGEE: key("ballistic"), **ceiling},
                                  key=f"{under.key}:failed"))
     opened = program.add(Phase(under.name, CHUTE, cfg, {**rising, APOGEE: after_apogee, **ceiling},
                                deploy_cda=chutes[0].c_d * chutes[0].area, deploy_name=chutes[0].name,
+                               inflation=chutes[0].inflation, descent_rate=under.descent_rate,
                                failed_next=unopened, key=f"{under.key}:rising", **deadline))
     return (chutes[0].name + ("_delay" if chutes[0].delay > 0 else "_trigger")), at, opened
 
@@ -266,7 +285,9 @@ def _flight_breakpoint(model, t):
 def thrust_corner(cfg, floats, headers, t):
     """The next sample time of the thrust curve after t (s): the thrust is linear between samples."""
     if int(cfg[MODE]) == CHUTE:
-        return np.inf
+        # The end of a parachute's inflation: the drag's corner.
+        end = cfg[CHUTE_T0] + cfg[CHUTE_LAG]
+        return end if cfg[CHUTE_LAG] > 0.0 and t < end else np.inf
     h = int(cfg[T_THRUST]) * HEADER
     grid, n = headers[h + 7], headers[h + 4]
     tm = t - cfg[IGNITION]
@@ -299,6 +320,8 @@ def flight_events(model, t, y, g):
     g[GROUND] = y[2]
     g[ALTITUDE] = y[2] - event_data[E_ALTITUDE]
     g[CEILING] = y[2] - event_data[E_MAX_ALTITUDE]
+    # Falling faster than the rate; the mass of the last derivative (constant once the motor is out).
+    g[DESCENT] = -y[9] / (cfg[CHUTE_MASS] if int(cfg[MODE]) == CHUTE else model.aux[A_MASS]) - event_data[E_DESCENT]
 
 
 @njit(cache=True)
@@ -332,22 +355,27 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     n_hist = n_log = steps = nfev = 0
     h = 0.0
     while True:
-        # Enter phase p.
-        chute_mass, chute_cda = cfg[CHUTE_MASS], cfg[CHUTE_CDA]
+        # Enter phase p, the parachute open (and inflating) carried over.
+        opened = chute_cda(cfg, t) if int(cfg[MODE]) == CHUTE else 0.0
+        carried = cfg[SLOTS_CARRIED]
         cfg[:] = cfgs[pi[p, P_CFG]]
         cfg[MODE] = pi[p, P_MODE]
-        cfg[CHUTE_MASS], cfg[CHUTE_CDA] = chute_mass, chute_cda
+        cfg[SLOTS_CARRIED] = carried
         if pf[p, F_DEPLOY_CDA] > 0 and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
             p = pi[p, P_FAILED_NEXT]
             continue
         if pf[p, F_DEPLOY_CDA] > 0:
             cfg[CHUTE_MASS] = mass_properties(cfg, floats, headers, t - cfg[IGNITION])[0]
             cfg[CHUTE_CDA] = pf[p, F_DEPLOY_CDA] * xi_cd
+            cfg[CHUTE_CDA0], cfg[CHUTE_T0], cfg[CHUTE_LAG] = opened, t, pf[p, F_INFLATION]
             n_log = _log(log_e, log_p, log_t, log_y, n_log, DEPLOY, p, t, y)
         deadline = pf[p, F_ABS_TIME] if np.isfinite(pf[p, F_ABS_TIME]) else t + pf[p, F_WAIT]
         nxt = pi[p, P_NEXT:]
         if nxt[ALTITUDE] != NOT_ARMED and y[2] <= pf[p, F_ALTITUDE]:
             p = nxt[ALTITUDE]
+            continue
+        if nxt[DESCENT] != NOT_ARMED and -kinematics(t, y, cfg, floats, headers)[0][2] >= pf[p, F_DESCENT]:
+            p = nxt[DESCENT]
             continue
         if nxt[TIME] != NOT_ARMED and t >= deadline:
             if nxt[TIME] == HANDOFF:
@@ -370,6 +398,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
                     p = nxt[LIFTOFF]
                     continue
         event_data[E_DEADLINE], event_data[E_ALTITUDE] = deadline, pf[p, F_ALTITUDE]
+        event_data[E_DESCENT] = pf[p, F_DESCENT]
         event_data[E_TOWER_LENGTH] = pf[p, F_TOWER_LENGTH]
         for e in range(N_EVENTS):
             direction[e] = DIRECTION[e] if nxt[e] != NOT_ARMED else 2

@@ -78,10 +78,10 @@ def fly(config, atmosphere=None, scenario=None, rng=None, gravity=None, values=N
         if len(chutes) < 2 or not chutes[0].at_apogee or chutes[-1].at_apogee:
             raise ScenarioError(f"{config.source}: dual_deploy needs a parachute at apogee followed by one at an "
                                 f"altitude; recovery has {[c.name for c in chutes]}")
-    gravity = gravity or gravity_model(config.gravity, config.site.altitude)
+    gravity = gravity or gravity_model(config.gravity, config.site.altitude, config.site.latitude)
     air = atmosphere.air(gravity) if isinstance(atmosphere, Atmosphere) else atmosphere
     program, configs, firsts = scenario_program(config, name)
-    flight = Flight.pack(configs, air, config.tower, values)
+    flight = Flight.pack(configs, air, config.tower, values, config.frame_rotation())
     integ = config.integration
     if name != "two_stage":
         if failed is None:

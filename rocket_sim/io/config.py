@@ -294,7 +294,8 @@ def _aerodynamics(sec):
     return Aerodynamics(**tables, n_fin_points=n_fin)
 
 
-DEPLOY_TRIGGERS = {"altitude": "deploy_altitude", "time": "deploy_time", "after_burnout": "after_burnout"}
+DEPLOY_TRIGGERS = {"altitude": "deploy_altitude", "time": "deploy_time", "after_burnout": "after_burnout",
+                   "descent_rate": "descent_rate"}
 """A parachute's ``deploy`` mapping key -> the Parachute field it sets."""
 
 
@@ -319,8 +320,10 @@ def _recovery(sec):
             trigger[field_name] = Section(c.path, c.where("deploy"), deploy).number(key, minimum=0.0)
         elif deploy not in ("apogee", "previous"):
             raise c.error("deploy", "expected apogee, previous (the delay after the previous parachute), "
-                                    f"{{altitude: m}}, {{time: s}} or {{after_burnout: s}}, got {deploy!r}")
-        chutes.append(Parachute(name, c_d, area, delay=c.number("delay", default=0.0, minimum=0.0), **trigger))
+                                    f"{{altitude: m}}, {{time: s}}, {{after_burnout: s}} or {{descent_rate: m/s}}, "
+                                    f"got {deploy!r}")
+        chutes.append(Parachute(name, c_d, area, delay=c.number("delay", default=0.0, minimum=0.0),
+                                inflation=c.number("inflation", default=0.0, minimum=0.0), **trigger))
         c.finish()
     sec.finish()
     altitudes = [c.deploy_altitude for c in chutes if c.deploy_altitude is not None]
@@ -493,7 +496,7 @@ def _drag_table(sec, name):
 
 def _launch(sec, base):
     if sec is None:
-        return LaunchTower(), LaunchSite(), None, GRAVITY_MODELS[0], None
+        return LaunchTower(), LaunchSite(), None, GRAVITY_MODELS[0], None, False
     tower_sec, site_sec, initial_sec = sec.section("tower"), sec.section("site"), sec.section("initial")
     if initial_sec is not None and tower_sec is not None:
         raise sec.error("initial", "give either 'tower' (a flight from the pad) or 'initial' (one that starts in the "
@@ -503,6 +506,9 @@ def _launch(sec, base):
     gravity = sec.raw("gravity", GRAVITY_MODELS[0])
     if gravity not in GRAVITY_MODELS:
         raise sec.error("gravity", f"expected one of {', '.join(GRAVITY_MODELS)}, got {gravity!r}")
+    earth_rotation = sec.raw("earth_rotation", False)
+    if not isinstance(earth_rotation, bool):
+        raise sec.error("earth_rotation", f"expected true or false, got {earth_rotation!r}")
     when = sec.raw("time")
     if when is not None:
         try:
@@ -528,7 +534,7 @@ def _launch(sec, base):
         site = LaunchSite(lat, site_sec.number("longitude", default=0.0), site_sec.number("altitude", default=0.0),
                           when)
         site_sec.finish()
-    return tower, site, (str(base / weather) if weather is not None else None), gravity, initial
+    return tower, site, (str(base / weather) if weather is not None else None), gravity, initial, earth_rotation
 
 
 def _check_buttons(path, tower, body_length):
@@ -596,7 +602,7 @@ def rocket_from_data(data, path, base):
     messages name ``path`` and whose relative file names are under ``base``."""
     top = Section(path, "", data if data is not None else {})
     rocket = _configuration(top, base, path.stem)
-    tower, site, weather, gravity, initial = _launch(top.section("launch"), base)
+    tower, site, weather, gravity, initial, earth_rotation = _launch(top.section("launch"), base)
     _check_buttons(path, tower, rocket.geometry.x_rb)
     integration = _integration(top.section("integration"))
     stages = None
@@ -615,4 +621,4 @@ def rocket_from_data(data, path, base):
         raise top.error("scenario", f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     top.finish()
     return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather, source=str(path),
-                        gravity=gravity, initial=initial)
+                        gravity=gravity, initial=initial, earth_rotation=earth_rotation)

@@ -84,7 +84,8 @@ class MonteCarloSpec:
 
     def air(self):
         """The forecast's air (thermodynamic state and gravity) that every flight shares."""
-        return self.forecast_atmosphere().air(gravity_model(self.config.gravity, self.config.site.altitude))
+        return self.forecast_atmosphere().air(gravity_model(self.config.gravity, self.config.site.altitude,
+                                                            self.config.site.latitude))
 
     def wind(self, draw):
         return stochastic_wind(self.forecast, self.config.site.altitude, self.wind_model, draw)
@@ -108,7 +109,7 @@ def run_chunk(spec, indices, should_stop=None, progress=None):
     indices = list(indices)
     draws = [spec.draw(i) for i in indices]
     program, configs, firsts = scenario_program(spec.config, spec.scenario_name)
-    flight = Flight.pack(configs, spec.air(), spec.config.tower)
+    flight = Flight.pack(configs, spec.air(), spec.config.tower, rotation=spec.config.frame_rotation())
     winds = [spec.wind(d) for d in draws]
     grid = winds[0][0]
     if any(g.shape != grid.shape or np.any(g != grid) for g, _ in winds):
