@@ -119,6 +119,27 @@ def test_rocket_equation_in_vacuum():
     assert v_end == pytest.approx(expected, rel=1e-6)
 
 
+def test_a_draining_tank_obeys_the_rocket_equation_and_its_mass_balance():
+    """A liquid motor as a table: constant thrust F while the tank drains at a known rate mdot, its
+    centre of mass moving aft. In vacuum, upright: M(t) = M0 - mdot t, and v = (F / mdot) ln(M0 / M(t))
+    - g t, however the tank's mass moves inside the rocket."""
+    from rocket_sim.core.motor import TabulatedMotor
+    force, mdot, burn = 2000.0, 0.5, 4.0
+    t = np.array([0.0, 2.0, burn])
+    motor = TabulatedMotor("tank", t, np.full(3, force), 3.0 - mdot * t, np.array([0.3, 0.45, 0.6]),
+                           np.array([0.12, 0.09, 0.06]), np.array([0.004, 0.003, 0.002]), length=0.8, diameter=0.1)
+    dry = DryMass(mass=5.0, x_cm=1.0, i_xx=2.0, i_zz=0.02)
+    table = mass_properties(dry, motor, 1.6)
+    (m_mid, x_mid, *_), rates = table(1.0)
+    assert m_mid == pytest.approx(8.0 - mdot) and rates[0] == pytest.approx(-mdot)
+    assert x_mid == pytest.approx((5.0 * 1.0 + 2.5 * (1.6 + 0.375)) / 7.5)  # the tank's CM halfway to 0.45
+    config = rocket(mass_properties=table, thrust=motor.thrust_table())
+    model = RocketModel(config, vacuum(), gravity=constant_gravity)
+    sol = fly_model(model, model.state([0, 0, 0], UPRIGHT, [0, 0, 0], [0, 0, 0]), burn, max_step=0.05)
+    m_end = 8.0 - mdot * burn
+    assert sol.y[-1, 9] / m_end == pytest.approx(force / mdot * math.log(8.0 / m_end) - G0 * burn, rel=1e-6)
+
+
 def _pitch_history(config, air, t_end, tilt=0.02, speed=100.0):
     model = RocketModel(config, air, gravity=lambda z: 0.0)
     y0 = model.state([0, 0, 1000.0], tilted(tilt), [0, 0, speed], [0, 0, 0])

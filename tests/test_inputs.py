@@ -123,6 +123,22 @@ def test_parachute_triggers_read_from_the_description(rocket_dir):
     assert (spare.deploy_time, spare.trigger_time(3.0), spare.at_apogee) == (90.0, 90.0, False)
 
 
+def test_a_motor_table_inline_or_from_a_csv_file(rocket_dir):
+    data = paper_data()
+    table = {"t": [0.0, 3.0], "thrust": [900.0, 900.0], "mass": [4.0, 2.5], "x_cm": [0.3, 0.5],
+             "i_xx": [0.1, 0.06], "i_zz": [0.003, 0.002]}
+    data["motor"] = {"table": table, "length": 0.9, "diameter": 0.075, "position": 1.7}
+    rocket = load_rocket(write(rocket_dir, data)).rocket
+    (mass, *_), rates = rocket.mass_properties(1.5)
+    assert mass == pytest.approx(3.68 + 3.25) and rates[0] == pytest.approx(-0.5)
+    (rocket_dir / "tank.csv").write_text("t,thrust,mass,x_cm,i_xx,i_zz\n0,900,4,0.3,0.1,0.003\n3,900,2.5,0.5,0.06,0.002\n")
+    data["motor"]["table"] = "tank.csv"
+    assert load_rocket(write(rocket_dir, data)).rocket.mass_properties(1.5)[0][0] == pytest.approx(mass)
+    data["motor"]["table"] = dict(table, x_cm=[0.3, 1.2])
+    with pytest.raises(InputError, match=r"motor.table: motor motor: x_cm must be on the motor \(0 to its length 0.9 m\)"):
+        load_rocket(write(rocket_dir, data))
+
+
 def test_mass_table_and_jet_damping(rocket_dir):
     data = paper_data()
     data["mass"] = {"table": {"t": [0, 1, 2], "mass": [6, 5, 4], "x_cm": [1.7, 1.6, 1.5], "i_xx": [3, 2.8, 2.6],

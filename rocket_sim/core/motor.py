@@ -1,4 +1,5 @@
-"""Solid motors and the mass properties of a rocket carrying one.
+"""Motors and the mass properties of a rocket carrying one: solid motors from a thrust curve, and
+motors given as tables (hybrids and liquids: tanks draining, their centre of mass moving).
 
 The propellant burns in proportion to impulse delivered (as RASP-based simulators assume); it is a
 grain of ``propellant_density`` filling the case's bore over its length, burning from a central core
@@ -80,6 +81,86 @@ class Motor:
     def thrust_table(self):
         return ColumnTable(self.time, {"thrust": self.thrust})
 
+    def properties(self, t):
+        """(mass kg, centre of mass m from the forward end, transverse and roll inertia about it kg m^2,
+        mass flow kg/s) at times t (s from ignition), arrays."""
+        impulse = self.impulse_at(t)
+        burnt = impulse / max(self.total_impulse, 1e-300)
+        mass = self.total_mass - self.propellant_mass * burnt
+        mdot = self.propellant_mass * np.interp(t, self.time, self.thrust) / max(self.total_impulse, 1e-300)
+        i_t, i_roll = motor_inertia(self, mass - (self.total_mass - self.propellant_mass))
+        return mass, np.full_like(mass, self.length / 2), i_t, i_roll, mdot
+
+
+TABLE_COLUMNS = ("thrust", "mass", "x_cm", "i_xx", "i_zz")
+
+
+@dataclass(frozen=True)
+class TabulatedMotor:
+    """A motor as tables over time from ignition, linear between samples: thrust (N), the motor's mass
+    (kg), its centre of mass (m from its forward end) and its inertia about that centre (kg m^2,
+    transverse i_xx and roll i_zz). The mass flow is the mass's own rate; the nozzle is at the aft end
+    of ``length`` (m); ``diameter`` (m) the exit's size for the base drag."""
+    name: str
+    time: np.ndarray
+    thrust: np.ndarray
+    mass: np.ndarray
+    x_cm: np.ndarray
+    i_xx: np.ndarray
+    i_zz: np.ndarray
+    length: float
+    diameter: float
+
+    def __post_init__(self):
+        t = np.asarray(self.time, float)
+        columns = {name: np.asarray(getattr(self, name), float) for name in TABLE_COLUMNS}
+        problems = []
+        if t.ndim != 1 or t.size < 2 or any(c.shape != t.shape for c in columns.values()):
+            problems.append("needs at least two rows, every column as long as t")
+        elif not all(np.all(np.isfinite(c)) for c in (t, *columns.values())):
+            problems.append("contains NaN or infinite values")
+        elif t[0] != 0 or np.any(np.diff(t) <= 0):
+            problems.append("t must start at 0 and increase")
+        elif np.any(columns["thrust"] < 0):
+            problems.append("thrust must not be negative")
+        elif np.any(columns["mass"] <= 0) or np.any(np.diff(columns["mass"]) > 0):
+            problems.append("mass must be positive and never grow")
+        elif np.any(columns["i_xx"] < 0) or np.any(columns["i_zz"] < 0):
+            problems.append("inertia must not be negative")
+        elif np.any(columns["x_cm"] < 0) or np.any(columns["x_cm"] > self.length):
+            problems.append(f"x_cm must be on the motor (0 to its length {self.length:g} m)")
+        if problems:
+            raise ValueError(f"motor {self.name}: " + "; ".join(problems))
+        object.__setattr__(self, "time", t)
+        for name, column in columns.items():
+            object.__setattr__(self, name, column)
+
+    @property
+    def propellant_mass(self):
+        return float(self.mass[0] - self.mass[-1])
+
+    @property
+    def total_mass(self):
+        return float(self.mass[0])
+
+    @property
+    def burn_time(self):
+        return float(self.time[np.flatnonzero(self.thrust > 0)[-1] + 1]) if np.any(self.thrust > 0) else 0.0
+
+    def thrust_table(self):
+        thrust = self.thrust if self.thrust[-1] == 0 else np.r_[self.thrust, 0.0]
+        time = self.time if self.thrust[-1] == 0 else np.r_[self.time, self.time[-1] + 1e-6]
+        return ColumnTable(time, {"thrust": thrust})
+
+    def properties(self, t):
+        """As Motor.properties, from the tables."""
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, self.time.size - 2)
+        slope = np.diff(self.mass) / np.diff(self.time)
+        inside = t < self.time[-1]
+        mdot = np.where(inside, -slope[k], 0.0)
+        return (*(np.interp(t, self.time, c) for c in (self.mass, self.x_cm, self.i_xx, self.i_zz)), mdot)
+
 
 @dataclass(frozen=True)
 class DryMass:
@@ -103,14 +184,10 @@ def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
         values = {"mass": dry.mass, "x_cm": dry.x_cm, "i_xx": dry.i_xx, "i_yy": i_yy, "i_zz": dry.i_zz, "c_da": 0.0}
         return ColumnTable([0.0, 1.0], {name: np.full(2, values[name]) for name in MASS_COLUMNS})
     t = np.union1d(motor.time, np.linspace(0.0, motor.time[-1], samples))
-    impulse = motor.impulse_at(t)
-    fraction_left = 1.0 - impulse / max(motor.total_impulse, 1e-300)
-    m_motor = motor.total_mass - motor.propellant_mass * (1.0 - fraction_left)
-    mdot = motor.propellant_mass * np.interp(t, motor.time, motor.thrust) / max(motor.total_impulse, 1e-300)
-    x_motor = motor_position + motor.length / 2
+    m_motor, x_own, i_motor_t, i_motor_roll, mdot = motor.properties(t)
+    x_motor = motor_position + x_own
     mass = dry.mass + m_motor
     x_cm = (dry.mass * dry.x_cm + m_motor * x_motor) / mass
-    i_motor_t, i_motor_roll = motor_inertia(motor, m_motor - (motor.total_mass - motor.propellant_mass))
     i_yy_dry = dry.i_xx if dry.i_yy is None else dry.i_yy
     transfer = dry.mass * (dry.x_cm - x_cm) ** 2 + m_motor * (x_motor - x_cm) ** 2 + i_motor_t
     columns = {

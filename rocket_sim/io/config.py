@@ -16,7 +16,7 @@ from rocket_sim.aero import build
 from rocket_sim.aero.components import DEFAULT_ROUGHNESS, Airframe, FinSet, GeometryError, LaunchLug, PointMass, RailButton, Shell
 from rocket_sim.aero.mass import dry_mass
 from rocket_sim.core.constants import GRAVITY_MODELS
-from rocket_sim.core.motor import DryMass, Motor, mass_properties
+from rocket_sim.core.motor import TABLE_COLUMNS, DryMass, Motor, TabulatedMotor, mass_properties
 from rocket_sim.core.rocket import (
     MASS_COLUMNS,
     Aerodynamics,
@@ -148,12 +148,26 @@ def _table(section, name, allowed, required=False):
 
 
 def _motor(sec, base):
-    """A RASP file (``file``) or a thrust table (``thrust: {t, values}`` with the masses and case size)."""
+    """A RASP file (``file``), a thrust table (``thrust: {t, values}`` with the masses and case size),
+    or a motor table (``table``: t, thrust, mass, x_cm, i_xx, i_zz inline or a CSV file; a hybrid's or
+    a liquid's)."""
     if sec is None:
         return None, None
-    if sec.has("file") == sec.has("thrust"):
-        raise sec.error("file", "give exactly one of 'file' (a RASP .eng motor file) and 'thrust' (a table)")
-    if sec.has("file"):
+    if sum(sec.has(k) for k in ("file", "thrust", "table")) != 1:
+        raise sec.error("file", "give exactly one of 'file' (a motor file), 'thrust' (a thrust table) and "
+                                "'table' (thrust, mass, x_cm and inertia over time)")
+    if sec.has("table"):
+        raw = sec.raw("table")
+        tab = _csv_columns(base / raw, "motor table") if isinstance(raw, str) else sec.section("table")
+        columns = {name: _numbers(tab, name, tab.raw(name, required=True)) for name in ("t",) + TABLE_COLUMNS}
+        tab.finish()
+        try:
+            motor = TabulatedMotor(str(sec.raw("name", "motor")), columns.pop("t"), **columns,
+                                   length=sec.number("length", required=True, positive=True),
+                                   diameter=sec.number("diameter", required=True, positive=True))
+        except ValueError as exc:
+            raise sec.error("table", str(exc)) from None
+    elif sec.has("file"):
         given = {k: sec.number(k, positive=k != "propellant_mass", minimum=0.0) for k in SIZES if sec.has(k)}
         if sec.has("name"):
             given["name"] = str(sec.raw("name"))
@@ -170,7 +184,7 @@ def _motor(sec, base):
                           diameter=sec.number("diameter", required=True, positive=True))
         except ValueError as exc:
             raise sec.error("thrust", str(exc)) from None
-    if sec.has("propellant_density"):
+    if sec.has("propellant_density") and isinstance(motor, Motor):
         motor = replace(motor, propellant_density=sec.number("propellant_density", positive=True))
     position = sec.number("position")
     sec.finish()
