@@ -173,8 +173,15 @@ def test_an_air_start_falls_as_the_closed_form_in_vacuum(tmp_path):
     fall = math.sqrt(2 * 1000.0 / gravity(0.0))
     assert landed.t == pytest.approx(10.0 + fall, rel=1e-6)
     assert landed.position[:2] == pytest.approx([30.0 * fall, 0.0], abs=1e-3)
-    with pytest.raises(ScenarioError, match="launch.initial: the Monte Carlo flies from the pad only"):
-        mc.run(mc.MonteCarloSpec(config, 2, 1, parse_sigmas([])), MemorySink())
+    # The Monte Carlo flies the same air start, each flight's momenta from its own sampled mass: a run's
+    # flights land where each flown alone does.
+    spec = mc.MonteCarloSpec(config, 6, 3, parse_sigmas([]))
+    flights = mc.run(spec, MemorySink(), workers=1).sink.arrays()
+    for k in (0, 4):
+        alone = mc.rerun(spec, k).summary()
+        assert [flights["landing_east_m"][k], flights["landing_north_m"][k]] == pytest.approx(
+            [alone["landing_east_m"], alone["landing_north_m"]], abs=1e-6)
+    assert np.all(flights["status"] == 0) and np.ptp(flights["landing_east_m"]) > 0  # the noise moves them
     data["launch"]["tower"] = {"length": 3.0}
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(InputError, match="launch.initial: give either 'tower'"):

@@ -121,9 +121,9 @@ class FlightResult:
             "body": b.name,
             "apogee_m": float(apogee.position[2]) if apogee else float(np.nanmax(h[:, col("z")])),
             "time_to_apogee_s": float(apogee.t) if apogee else math.nan,
-            "max_speed_mps": float(np.nanmax(speed[ascent])),
-            "max_mach": float(np.nanmax(h[ascent, col("mach")])),
-            "max_acceleration_mps2": float(np.nanmax(accel[ascent])),
+            "max_speed_mps": _peak(speed[ascent]),
+            "max_mach": _peak(h[ascent, col("mach")]),
+            "max_acceleration_mps2": _peak(accel[ascent]),
             "tower_clear_speed_mps": float(np.linalg.norm(clear.velocity)) if clear else math.nan,
             "flight_time_s": float(landed.t) if landed else math.nan,
             "landing_east_m": float(landed.position[0]) if landed else math.nan,
@@ -144,3 +144,9 @@ class FlightResult:
         sound = seg.model.atmosphere.speed_of_sound(seg.model.atmosphere(float(clear.position[2]))[1])
         x_cp = cfg.aero.x_cp({"alpha": 0.0, "mach": speed / sound})
         return float((x_cp - x_cm) / cfg.geometry.diameter)
+
+
+def _peak(values):
+    """The largest finite value, NaN when there is none (an air start's climb of no rows in 6 DOF)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else math.nan

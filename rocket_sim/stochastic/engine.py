@@ -11,6 +11,7 @@ from numba import njit, prange
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.rocket_model import ETA, RAIL_X, RAIL_Y, RAIL_Z, XI_CA, kinematics, rebase, state
 from rocket_sim.flight import program as prog
+from rocket_sim.flight.blocks import initial_state
 
 BODY_FIELDS = ("status", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m", "apogee_east_m",
                "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
@@ -52,11 +53,13 @@ def _fly_body(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed
 
 @njit(cache=True, parallel=True, nogil=True)
 def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, eta, xi_cd, rails, failed, rtol, atol,
-             max_step, t_max, max_altitude, max_steps, out):
+             max_step, t_max, max_altitude, max_steps, start, out):
     """Fly N flights of one program: firsts (1,) for one body, (3,) for a two-stage flight (complete
     rocket, upper stage, booster); cfgs (C, CFG_SIZE) nominal; per flight: winds (N, W, 3) on wind_z
     (W,) m MSL, xi (N, 7) factors in XI_ORDER, eta (N,) cant offsets, xi_cd (N,), rails (N, 3) tower
-    directions, failed (N, 2) deployment failures (body 1 and 2). Outcomes go to out (N, bodies,
+    directions, failed (N, 2) deployment failures (body 1 and 2). ``start`` (14,): empty for flights
+    from the pad, else an air start's time, position, quaternion, velocity and angular velocity (ENU),
+    each flight's momenta from its own mass and inertia. Outcomes go to out (N, bodies,
     len(BODY_FIELDS)), NaN where a flight did not get there."""
     n = winds.shape[0]
     for i in prange(n):
@@ -69,10 +72,17 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
         wind = np.empty((wind_z.size, 4))
         wind[:, 0] = wind_z
         wind[:, 1:] = winds[i]
-        q = quat.from_vertical(rails[i, 0], rails[i, 1], rails[i, 2])
-        zero = np.zeros(3)
-        y0 = state(0.0, zero, q, zero, zero, mine[0], floats, headers)
-        status, t, y = _fly_body(pi, pf, firsts[0], 0.0, y0, mine, floats, headers, thermo, wind, failed[i, 0],
+        if start.size == 0:
+            t0, zero = 0.0, np.zeros(3)
+            y0 = state(0.0, zero, quat.from_vertical(rails[i, 0], rails[i, 1], rails[i, 2]), zero, zero, mine[0],
+                       floats, headers)
+        else:
+            free = mine[0].copy()
+            free[prog.MODE] = prog.FREE
+            t0 = start[0]
+            y0 = state(t0, start[1:4].copy(), start[4:8].copy(), start[8:11].copy(), start[11:14].copy(), free,
+                       floats, headers)
+        status, t, y = _fly_body(pi, pf, firsts[0], t0, y0, mine, floats, headers, thermo, wind, failed[i, 0],
                                  xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, 0])
         if firsts.size == 1 or status != prog.S_HANDOFF:
             continue
@@ -88,6 +98,13 @@ SLICE_S = 0.2
 
 
 def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_stop=None, progress=None):
+    start_state = np.zeros(0)
+    if config.initial is not None:
+        t0, y0 = initial_state(flight, config.initial)
+        free = flight.cfgs[0].copy()
+        free[prog.MODE] = prog.FREE
+        v, w = kinematics(t0, y0, free, flight.floats, flight.headers)
+        start_state = np.r_[t0, y0[0:7], v, w]
     """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
     packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
     flights go to the engine in slices of about SLICE_S of work (it holds no GIL meanwhile); after
@@ -121,7 +138,8 @@ def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_st
         t0 = time.perf_counter()
         fly_many(pi, pf, first, flight.cfgs, flight.floats, flight.headers, flight.air.thermo, wind_z, winds[start:end],
                  xi[start:end], eta[start:end], xi_cd[start:end], rails[start:end], failed[start:end], integ.rtol,
-                 integ.atol, integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, out[start:end])
+                 integ.atol, integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, start_state,
+                 out[start:end])
         done[start:end] = True
         elapsed = time.perf_counter() - t0
         if progress is not None:

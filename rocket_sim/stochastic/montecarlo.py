@@ -17,7 +17,7 @@ from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.constants import gravity_model
 from rocket_sim.flight.blocks import Flight
 from rocket_sim.flight.program import STATUS_NAMES
-from rocket_sim.flight.scenarios import ScenarioError, deployment_fails, fly, scenario_program
+from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
 from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
 from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, stage_rng, stochastic_wind
 from rocket_sim.stochastic.statistics import ADDED, LandingAccumulator, mahalanobis_squared
@@ -197,9 +197,6 @@ def run(spec, sink, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=No
     the result holds the flights completed so far, with
     ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
     flights/s and the time left, and leaves a final line."""
-    if spec.config.initial is not None:
-        raise ScenarioError(f"{spec.config.source}: launch.initial: the Monte Carlo flies from the pad only (its "
-                            "engine starts every flight on its tower); fly the air start alone")
     acc = LandingAccumulator(polygon, keep_out)
     # Every body that lands has its statistics: a two-stage run's booster beside its upper stage.
     prefixes = ("", "booster_") if spec.scenario_name == "two_stage" else ("",)
