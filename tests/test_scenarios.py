@@ -313,3 +313,34 @@ def test_a_descent_rate_trigger_opens_when_the_fall_reaches_the_rate(paper):
     opened = body.event("backup")
     assert -opened.velocity[2] == pytest.approx(40.0, rel=1e-6)
     assert opened.t > body.event("apogee").t
+
+
+def test_air_brakes_open_from_burnout_fly_as_the_same_drag_in_the_coasting_coefficient(paper):
+    """A device of drag area C_D A open from burnout to apogee is the coasting axial coefficient plus
+    C_D A / A_ref (in still air, flying straight up, alpha = 0, where C_A's cos(alpha) is 1); both
+    integrated tightly, so that the two formulations' own step sequences do not differ by the tolerance."""
+    from rocket_sim.core.rocket import DragDevice
+    from rocket_sim.core.tables import Table
+    paper = replace(paper, integration=replace(paper.integration, rtol=1e-10, atol=1e-10))
+    rocket = paper.rocket
+    cda = 0.004
+    braked = replace(paper, rocket=replace(rocket, drag_devices=(DragDevice("brakes", cda),)))
+    off = rocket.aero.c_a_power_off
+    shifted = Table(dict(zip(off.axis_names, off.grids)), np.asarray(off.values) + cda / rocket.geometry.a_rb)
+    draggier = replace(paper, rocket=replace(rocket, aero=replace(rocket.aero, c_a_power_off=shifted)))
+    a, b = fly(braked).summary(), fly(draggier).summary()
+    assert a["apogee_m"] == pytest.approx(b["apogee_m"], rel=1e-8)  # 27 um: the tolerance, accumulated
+    assert a["time_to_apogee_s"] == pytest.approx(b["time_to_apogee_s"], rel=1e-8)
+    assert a["apogee_m"] < fly(paper).summary()["apogee_m"] - 100.0
+
+
+def test_air_brakes_open_and_close_on_their_schedule(paper):
+    from rocket_sim.core.rocket import DragDevice
+    burnout = paper.rocket.burnout_time
+    brakes = DragDevice("brakes", 0.004, open_after_burnout=1.0, close_time=15.0)
+    body = fly(replace(paper, rocket=replace(paper.rocket, drag_devices=(brakes,)))).bodies["rocket"]
+    assert body.event("brakes_open").t == pytest.approx(burnout + 1.0, abs=1e-9)
+    assert body.event("brakes_close").t == pytest.approx(15.0, abs=1e-9)
+    always = fly(replace(paper, rocket=replace(paper.rocket, drag_devices=(DragDevice("brakes", 0.004),))))
+    apogee = body.event("apogee").position[2]
+    assert always.summary()["apogee_m"] < apogee < fly(paper).summary()["apogee_m"]

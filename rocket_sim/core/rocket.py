@@ -87,6 +87,27 @@ class Parachute:
 
 
 @dataclass(frozen=True)
+class DragDevice:
+    """Air brakes or another drag device of drag area ``cda`` (C_D A, m^2) acting along the rocket's
+    axis while open during the climb: opened at a flight time (``open_time``) or a time after the motor
+    burns out (``open_after_burnout``), closed likewise (never: open until apogee)."""
+    name: str
+    cda: float
+    open_time: float = None
+    open_after_burnout: float = None
+    close_time: float = None
+    close_after_burnout: float = None
+
+    def window(self, burnout_time):
+        """(open, close) flight times (s) for a motor burning out at ``burnout_time``."""
+        def at(time, after):
+            return time if time is not None else (burnout_time + after if after is not None else None)
+        opening = at(self.open_time, self.open_after_burnout)
+        closing = at(self.close_time, self.close_after_burnout)
+        return (burnout_time if opening is None else opening), (math.inf if closing is None else closing)
+
+
+@dataclass(frozen=True)
 class Recovery:
     """Parachutes in deployment order. A deployed parachute replaces the previous one's C_D A_P:
     each altitude range has its own values (the paper's Table 5)."""
@@ -111,6 +132,8 @@ class RocketConfiguration:
     ignition_time: float = 0.0
     airframe: object = None
     """The components the tables were computed from (rocket_sim.aero), if any: for drawing."""
+    drag_devices: tuple = ()
+    """DragDevice: air brakes and the like."""
 
     @property
     def burnout_time(self):

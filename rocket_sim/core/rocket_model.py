@@ -49,11 +49,12 @@ RAIL, FREE, CHUTE = 0, 1, 2
 (IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
  XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
  XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, OMEGA_X, OMEGA_Y, OMEGA_Z, R_CENTRE, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG,
- CFG_SIZE) = range(41)
+ DEVICE_CDA, CFG_SIZE) = range(42)
 """Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal).
 OMEGA_*: the Earth's rotation in the pad's ENU frame (rad/s; zero: an inertial frame), R_CENTRE the
 pad's distance from the Earth's centre (m). CHUTE_*: the open parachute, its C_D A growing from
-CHUTE_CDA0 (the one before) to CHUTE_CDA over CHUTE_LAG s from CHUTE_T0 (its inflation)."""
+CHUTE_CDA0 (the one before) to CHUTE_CDA over CHUTE_LAG s from CHUTE_T0 (its inflation). DEVICE_CDA:
+the drag area (m^2) of the drag devices open (air brakes), along the axis."""
 CHUTE_SLOTS = (CHUTE_MASS, CHUTE_CDA, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG)
 """What a parachute phase carries into the next: the canopy open and inflating."""
 
@@ -197,7 +198,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     c_a = table_value(floats, headers, int(cfg[T_CA] if powered else cfg[T_CA_OFF]), point) * cfg[XI_CA]
     if (cfg[CA_COS] if powered else cfg[CA_OFF_COS]) != 0.0 and speed > 0:
         c_a *= cz / speed
-    f_axial = thrust - qa * c_a
+    f_axial = thrust - qa * c_a - 0.5 * rho * speed * speed * cfg[DEVICE_CDA]
 
     # Mean fin angle of attack and fin speed over the fin circle (eqs. 17-23).
     zf = -(cfg[X_F] - x_cm)

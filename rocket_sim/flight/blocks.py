@@ -16,6 +16,7 @@ from rocket_sim.core.rocket_model import (
     CFG_SIZE,
     CHUTE,
     CHUTE_SLOTS,
+    DEVICE_CDA,
     ETA,
     FREE,
     IGNITION,
@@ -143,6 +144,7 @@ NO_CHUTE = (0.0,) * len(CHUTE_SLOTS)
 def _phase_cfg(flight, phase, chute=NO_CHUTE):
     cfg = flight.cfgs[phase.cfg].copy()
     cfg[MODE] = phase.mode
+    cfg[DEVICE_CDA] = phase.device_cda
     if phase.mode == CHUTE:
         cfg[list(CHUTE_SLOTS)] = chute
     return cfg

@@ -31,6 +31,7 @@ from rocket_sim.core.rocket_model import (
     CHUTE_MASS,
     CHUTE_SLOTS,
     CHUTE_T0,
+    DEVICE_CDA,
     FREE,
     IGNITION,
     MODE,
@@ -62,7 +63,7 @@ STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_s
 """How a program ends."""
 P_MODE, P_CFG, P_FAILED_NEXT, P_NEXT = 0, 1, 2, 3
 PI_SIZE = P_NEXT + N_EVENTS
-F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, PF_SIZE = range(8)
+F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, F_DEVICE_CDA, PF_SIZE = range(9)
 E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = range(6)
 
 
@@ -82,6 +83,7 @@ class Phase:
     tower_length: float = 0.0
     inflation: float = 0.0
     descent_rate: float = math.nan
+    device_cda: float = 0.0
     time_event: str = ""
     altitude_event: str = ""
     deploy_name: str = ""
@@ -114,7 +116,8 @@ class Program:
             pi[k, P_FAILED_NEXT] = NOT_ARMED if p.failed_next is None else target(p.failed_next)
             for kind, nxt in p.events.items():
                 pi[k, P_NEXT + kind] = target(nxt)
-            pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length, p.inflation, p.descent_rate)
+            pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length, p.inflation, p.descent_rate,
+                     p.device_cda)
         return pi, pf
 
     def index(self, key):
@@ -184,6 +187,10 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
     # The climb, split at ignition, burnout and the staging so that no step straddles a discontinuity,
     # and at a time-triggered first deployment, which may come before apogee.
     stops = [("ignition", rocket.ignition_time, None), ("burnout", rocket.burnout_time, None)]
+    windows = [(d, *d.window(rocket.burnout_time)) for d in rocket.drag_devices]
+    for device, opens, closes in windows:
+        stops += [(f"{device.name}_open", opens, None)] + ([(f"{device.name}_close", closes, None)]
+                                                           if math.isfinite(closes) else [])
     opening = None if until else _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling)
     stops = sorted(stops + ([opening] if opening else []), key=lambda stop: stop[1])
     stops = [s for s in stops if until is None or s[1] < until[1]] + ([(*until, HANDOFF)] if until else [])
@@ -191,14 +198,15 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
     climb, since = [], -math.inf
     for k, (event, t_stop, target) in enumerate(stops):
         phase_name = "powered" if rocket.ignition_time <= since < rocket.burnout_time or event == "burnout" else "coast"
-        since = t_stop
         climb.append(Phase(phase_name, FREE, cfg, {TIME: target, APOGEE: apogee, **ceiling}, abs_time=t_stop,
-                           time_event=event, failed_next=None if until else key("ballistic"), key=key(f"climb{k}")))
+                           time_event=event, failed_next=None if until else key("ballistic"), key=key(f"climb{k}"),
+                           device_cda=_devices_open(windows, since, t_stop)))
+        since = t_stop
         if target is not None:
             break  # the parachute has opened: the climb goes on under it
     if until is None and opening is None:
         climb.append(Phase("coast", FREE, cfg, {APOGEE: apogee, **ceiling}, failed_next=key("ballistic"),
-                           key=key(f"climb{len(climb)}")))
+                           key=key(f"climb{len(climb)}"), device_cda=_devices_open(windows, since, math.inf)))
     for k, phase in enumerate(climb):
         if TIME in phase.events and phase.events[TIME] is None:
             phase.events[TIME] = climb[k + 1].key
@@ -211,6 +219,11 @@ def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_alt
         # No tower: the pad holds the rocket until the thrust lifts it, then it flies free.
         first = program.add(Phase("pad", RAIL, cfg, {LIFTOFF: first}, key=key("pad")))
     return first
+
+
+def _devices_open(windows, start, end):
+    """The drag area (m^2) of the devices open over the climb's stretch from ``start`` to ``end`` (s)."""
+    return sum(device.cda for device, opens, closes in windows if opens <= start and end <= closes)
 
 
 def _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling):
@@ -361,6 +374,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
         cfg[:] = cfgs[pi[p, P_CFG]]
         cfg[MODE] = pi[p, P_MODE]
         cfg[SLOTS_CARRIED] = carried
+        cfg[DEVICE_CDA] = pf[p, F_DEVICE_CDA]
         if pf[p, F_DEPLOY_CDA] > 0 and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
             p = pi[p, P_FAILED_NEXT]
             continue

@@ -20,6 +20,7 @@ from rocket_sim.core.motor import TABLE_COLUMNS, DryMass, Motor, TabulatedMotor,
 from rocket_sim.core.rocket import (
     MASS_COLUMNS,
     Aerodynamics,
+    DragDevice,
     FlightConfig,
     Geometry,
     InitialState,
@@ -308,6 +309,31 @@ def _aerodynamics(sec):
     return Aerodynamics(**tables, n_fin_points=n_fin)
 
 
+def _drag_devices(sec):
+    devices = []
+    for k, item in enumerate(sec.raw("drag_devices", []) or []):
+        c = Section(sec.path, f"{sec.where('drag_devices')}[{k}]", item)
+        name = str(c.raw("name", f"device_{k + 1}"))
+        cda = c.number("c_d", required=True, positive=True) * c.number("area", required=True, positive=True)
+        times = {}
+        for when in ("open", "close"):
+            sub = c.section(when)
+            if sub is None:
+                continue
+            given = [key for key in ("time", "after_burnout") if sub.has(key)]
+            if len(given) != 1:
+                raise c.error(when, "expected {time: s} or {after_burnout: s}")
+            times[f"{when}_{'time' if given[0] == 'time' else 'after_burnout'}"] = sub.number(given[0], minimum=0.0)
+            sub.finish()
+        c.finish()
+        device = DragDevice(name, cda, **times)
+        opens, closes = device.window(0.0)
+        if device.open_after_burnout is None and device.close_after_burnout is None and closes <= opens:
+            raise c.error("close", f"closes at {closes:g} s, before it opens at {opens:g} s")
+        devices.append(device)
+    return tuple(devices)
+
+
 DEPLOY_TRIGGERS = {"altitude": "deploy_altitude", "time": "deploy_time", "after_burnout": "after_burnout",
                    "descent_rate": "descent_rate"}
 """A parachute's ``deploy`` mapping key -> the Parachute field it sets."""
@@ -361,6 +387,7 @@ def _configuration(sec, base, name_default):
         aero=_aerodynamics(sec.section("aerodynamics", required=True)),
         geometry=geometry,
         recovery=_recovery(sec.section("recovery")),
+        drag_devices=_drag_devices(sec),
     )
 
 
@@ -391,6 +418,7 @@ def _component_configuration(sec, base, name_default, motor, position):
         aero=build.aerodynamics(airframe, axial, scale, motor_radius),
         geometry=build.geometry(airframe, x_accel),
         recovery=_recovery(sec.section("recovery")),
+        drag_devices=_drag_devices(sec),
         airframe=airframe,
     )
 
