@@ -27,7 +27,7 @@ NO_THRUST = ColumnTable([0.0, 1.0], {"thrust": [0.0, 0.0]})
 
 
 def rocket(mass_properties=None, thrust=NO_THRUST, c_a=0.0, c_n_alpha=10.0, x_cp=1.6, c_r_slope=0.0, eta=0.0,
-           r_f=0.07, x_f=2.3, diameter=0.08, x_accel=1.0, recovery=Recovery(), c_mq=0.0):
+           r_f=0.07, x_f=2.3, diameter=0.08, x_accel=1.0, recovery=Recovery(), c_mq=0.0, c_lp=0.0):
     alpha = np.linspace(0, math.pi, 181)
     aero = Aerodynamics(
         c_a=Table.constant(c_a),
@@ -35,6 +35,7 @@ def rocket(mass_properties=None, thrust=NO_THRUST, c_a=0.0, c_n_alpha=10.0, x_cp
         x_cp=Table.constant(x_cp),
         c_r=Table({"alpha_f": [-1.0, 1.0]}, [-c_r_slope, c_r_slope]),
         c_mq=Table.constant(c_mq),
+        c_lp=Table.constant(c_lp),
     )
     geometry = Geometry(x_rb=2.5, a_rb=math.pi * diameter**2 / 4, x_f=x_f, r_f=r_f, eta=eta, x_accel=x_accel)
     return RocketConfiguration("test", thrust, mass_properties or still_mass(), aero, geometry, recovery)

@@ -140,6 +140,20 @@ def test_a_draining_tank_obeys_the_rocket_equation_and_its_mass_balance():
     assert sol.y[-1, 9] / m_end == pytest.approx(force / mdot * math.log(8.0 / m_end) - G0 * burn, rel=1e-6)
 
 
+def test_roll_damping_c_lp_decays_the_spin_as_its_closed_form():
+    """No fin forcing, constant speed V along the axis in uniform air: I_zz p_dot = rho V A^2 c_lp p / pi
+    (the moment 1/2 rho V^2 A d c_lp p d / (2 V), d^2 = 4 A / pi), so p = p0 exp(rho V A^2 c_lp t / (pi I_zz))."""
+    rho, speed, c_lp, i_zz, p0 = 1.1, 150.0, -20.0, 0.01, 30.0
+    config = rocket(mass_properties=still_mass(i_zz=i_zz), c_lp=c_lp)
+    model = RocketModel(config, uniform_air(density=rho), gravity=lambda z: 0.0)
+    y0 = model.state([0, 0, 1000.0], UPRIGHT, [0, 0, speed], [0, 0, p0])
+    sol = fly_model(model, y0, 1.0, rtol=1e-10, atol=1e-10, max_step=0.01)
+    area = config.geometry.a_rb
+    p_end = sol.y[-1, 12] / i_zz
+    assert p_end == pytest.approx(p0 * math.exp(rho * speed * area**2 * c_lp / (math.pi * i_zz)), rel=1e-6)
+    assert p_end < p0 * 0.9  # it did damp
+
+
 def _pitch_history(config, air, t_end, tilt=0.02, speed=100.0):
     model = RocketModel(config, air, gravity=lambda z: 0.0)
     y0 = model.state([0, 0, 1000.0], tilted(tilt), [0, 0, speed], [0, 0, 0])

@@ -28,6 +28,9 @@ class Aerodynamics:
     axis part, which the model already has from the rotational velocity at the CP (eq. 13); c_mq is
     the spread of the normal force along the body, which one force at X_cp cannot express: for
     components at x_i, -(2 / d^2) sum C_N_alpha,i (x_i - X_cp)^2.
+    c_lp : among ("mach",): a roll damping coefficient, the moment 1/2 rho V^2 a_rb d c_lp p d / (2 V)
+    for the roll rate p, negative damping; beyond the fins' own damping, which the model has from the
+    rotation's velocity at the fins (c_r at their angle of attack). 0 by default.
     A c_a without an "alpha" axis is its small-angle value; the model scales it by cos(alpha)
     so that a rocket flying backwards is pushed forwards.
     """
@@ -38,6 +41,7 @@ class Aerodynamics:
     c_a_power_off: Table = None
     n_fin_points: int = 4
     c_mq: Table = field(default_factory=lambda: Table.constant(0.0))
+    c_lp: Table = field(default_factory=lambda: Table.constant(0.0))
 
 
 @dataclass(frozen=True)

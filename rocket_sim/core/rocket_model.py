@@ -49,7 +49,7 @@ RAIL, FREE, CHUTE = 0, 1, 2
 (IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
  XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
  XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, OMEGA_X, OMEGA_Y, OMEGA_Z, R_CENTRE, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG,
- DEVICE_CDA, CFG_SIZE) = range(42)
+ DEVICE_CDA, T_CLP, CFG_SIZE) = range(43)
 """Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal).
 OMEGA_*: the Earth's rotation in the pad's ENU frame (rad/s; zero: an inertial frame), R_CENTRE the
 pad's distance from the Earth's centre (m). CHUTE_*: the open parachute, its C_D A growing from
@@ -79,7 +79,7 @@ def pack_rocket(config, packer, site_altitude=0.0, rail=None):
     cfg[XCP_ALPHA] = "alpha" in aero.x_cp.axis_names
     cfg[T_CA], cfg[T_CN], cfg[T_XCP], cfg[T_CR] = (packer.table(t) for t in (aero.c_a, aero.c_n, aero.x_cp, aero.c_r))
     cfg[T_CA_OFF] = -1 if aero.c_a_power_off is None else packer.table(aero.c_a_power_off)
-    cfg[T_CMQ] = packer.table(aero.c_mq)
+    cfg[T_CMQ], cfg[T_CLP] = packer.table(aero.c_mq), packer.table(aero.c_lp)
     cfg[T_THRUST], cfg[T_MASS] = packer.columns(config.thrust), packer.columns(config.mass_properties)
     cfg[[XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA, XI_THRUST]] = 1.0
     return cfg
@@ -231,6 +231,8 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         # Pitch damping beyond the CP's own rate: 1/2 rho V^2 A d c_mq omega d / (2 V), d^2 = 4 A / pi.
         damp = c_da - rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CMQ]), point) * cfg[XI_CN]
         # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
+        # Roll damping beyond the fins': 1/2 rho V^2 A d c_lp p d / (2 V), d^2 = 4 A / pi.
+        roll += rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CLP]), point) * wbz
         tx, ty, tz = arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
 
     fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)

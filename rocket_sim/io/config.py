@@ -45,6 +45,7 @@ COEFFICIENT_AXES = {
     "c_r": ("re", "alpha_f", "mach"),
     "x_cp": ("alpha", "mach"),
     "c_mq": ("mach",),
+    "c_lp": ("mach",),
 }
 ALPHA_GRID = np.linspace(0.0, math.pi, 91)
 
@@ -303,7 +304,7 @@ def _aerodynamics(sec):
     if not isinstance(n_fin, int) or isinstance(n_fin, bool) or not 1 <= n_fin <= MAX_FIN_POINTS:
         raise sec.error("n_fin_points", f"expected a whole number from 1 to {MAX_FIN_POINTS}, got {n_fin!r}")
     sec.finish()
-    for name in ("c_r", "c_mq"):
+    for name in ("c_r", "c_mq", "c_lp"):
         if tables[name] is None:
             tables[name] = Table.constant(0.0)
     return Aerodynamics(**tables, n_fin_points=n_fin)
