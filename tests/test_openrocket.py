@@ -68,10 +68,13 @@ def test_shells_and_fins_have_their_materials_mass(tmp_path):
             "<sweeplength>0.04</sweeplength><cant>1.5</cant></trapezoidfinset>")
     imported = import_ork(write(tmp_path, design(fins)), MOTOR)
     nose, tube, fin = component(imported, "Nose"), component(imported, "Tube"), component(imported, "Fins")
-    # A cone's lateral surface pi r s, a tube's wall annulus, and three plates.
-    assert nose["mass"] == pytest.approx(GRP * 0.001 * math.pi * 0.025 * math.hypot(0.025, 0.2), rel=1e-3)
+    # A cone less the cone inside it by the wall's thickness along the normal, a tube's wall annulus,
+    # and three plates.
+    k = 0.025 / 0.2
+    x0 = 0.001 * math.sqrt(1 + k * k) / k  # where the inner cone starts
+    assert nose["mass"] == pytest.approx(GRP * math.pi * k * k * (0.2**3 - (0.2 - x0) ** 3) / 3, rel=1e-3)
     assert tube["radius"] == 0.025  # "auto": the nose cone's aft radius
-    assert tube["mass"] == pytest.approx(CARD * 0.001 * 2 * math.pi * 0.025 * 0.8, rel=1e-6)
+    assert tube["mass"] == pytest.approx(CARD * math.pi * (0.025**2 - 0.024**2) * 0.8, rel=1e-6)
     assert fin["mass"] == pytest.approx(GRP * 0.003 * 3 * (0.1 + 0.05) / 2 * 0.06, rel=1e-9)
     assert fin["position"] == pytest.approx(1.0 - 0.1) and fin["cant_deg"] == 1.5 and fin["body_radius"] == 0.025
     # The motor: aft end at the mount's aft end plus the overhang.
@@ -175,8 +178,8 @@ def test_elliptical_and_free_form_fins_lugs_streamers_and_transitions(tmp_path):
     assert imported.data["recovery"]["parachutes"][0]["area"] == pytest.approx(0.6 * 1.2 * 0.1)
     tail = component(imported, "Boattail")
     assert (tail["fore_radius"], tail["aft_radius"]) == (0.025, 0.02)  # auto: the tube's radius
-    slant = math.hypot(0.1, 0.005)
-    assert tail["mass"] == pytest.approx(GRP * 0.001 * math.pi * (0.025 + 0.02) * slant, rel=1e-3)
+    wall = 0.001 * math.sqrt(1 + 0.05**2)  # the thickness across the axis of a wall sloping 0.05
+    assert tail["mass"] == pytest.approx(GRP * math.pi * (2 * wall * (0.025 + 0.02) / 2 - wall**2) * 0.1, rel=1e-3)
 
 
 def test_refusals_name_the_component_in_one_line(tmp_path):
@@ -271,13 +274,16 @@ def test_ejection_charge_opens_the_motors_delay_after_burnout(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["Chute release.ork", "A simple model rocket.ork", "rocket_with_elliptical_fins.ork"])
 def test_every_stored_simulation_within_5_percent_of_openrocket(name):
-    """The issue's goal for every design this project flies: mass and CG within 3 % (OpenRocket stores
-    the model rocket's masses to 1 g), CP within 2 %, and the apogee within 5 % of OpenRocket's with
-    this project's own drag estimate, the motor's ejection charge opening the parachute when
-    OpenRocket's did (the model rocket's "too short delay" opens it 3 s after burnout, on the way up)."""
+    """The issue's goal for every design this project flies: mass and CG within 1 %, CP within 2 %, and
+    the apogee within 5 % of OpenRocket's with this project's own drag estimate, the motor's ejection
+    charge opening the parachute when OpenRocket's did (the model rocket's "too short delay" opens it
+    3 s after burnout, on the way up). Not met: the 65-71 g model rocket's mass, 0.5-2.1 % light
+    (OpenRocket stores its masses to 1 g, the total's and the motor's each +-0.5 g; README), held
+    here at 2.5 %."""
     rows = [r for r in openrocket(DESIGNS / name) if r["figure"] != "warnings"]
     for row in rows:
-        bound = {"mass_kg": 3.0, "x_cm_m": 3.0, "x_cp_m": 2.0, "apogee_m": 5.0}.get(row["figure"])
+        bound = {"mass_kg": 1.0 if row["openrocket"] > 0.1 else 2.5, "x_cm_m": 1.0, "x_cp_m": 2.0,
+                 "apogee_m": 5.0}.get(row["figure"])
         if bound:
             assert abs(row["difference_percent"]) < bound, row
 

@@ -89,10 +89,13 @@ def test_flight_sim_publishes_telemetry_that_matches_the_library(ros):
             node.create_subscription(NavSatFix, "/navsat/fix", lambda m: received["navsat"].append(m), depth),
             node.create_subscription(FlightEvent, "/flight_events", lambda m: received["events"].append(m), 100)]
     weather = start("weather")
+    # The node waits for this process to have taken every sample (ack_timeout): on a machine busy with
+    # other work this single-threaded subscriber takes the 60,000 messages at under 1,000 a second, so
+    # the wait is long enough for that, and the test waits as long.
     sim = start("flight_sim", "real_time_factor:=20.0", "publish_rate:=50.0", "weather_timeout:=5.0",
-                "wait_for_subscribers:=1")
+                "wait_for_subscribers:=1", "ack_timeout:=400.0")
     try:
-        assert spin_until(executor, lambda: sim.poll() is not None, 120), "flight_sim did not finish"
+        assert spin_until(executor, lambda: sim.poll() is not None, 480), "flight_sim did not finish"
         log = sim.stdout.read()
         assert sim.returncode == 0, log
         assert "forecast from the weather node" in log
@@ -489,9 +492,11 @@ def test_avionics_replay_publishes_a_real_log(ros):
     # A queue that holds the whole log: a subscriber slowed by a busy machine then loses nothing.
     sub = node.create_subscription(Imu, "/imu/data", lambda m: received.append(m), 10_000)
     log_path = ROOT / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "raven_flight_data.csv"
-    replay = start("avionics_replay", f"log:={log_path}", "rate_factor:=5.0", "wait_for_subscribers:=1")
+    # As for flight_sim's telemetry: the replay stays until this subscriber has every sample.
+    replay = start("avionics_replay", f"log:={log_path}", "rate_factor:=5.0", "wait_for_subscribers:=1",
+                   "ack_timeout:=400.0")
     try:
-        assert spin_until(executor, lambda: replay.poll() is not None, 60), "avionics_replay did not finish"
+        assert spin_until(executor, lambda: replay.poll() is not None, 480), "avionics_replay did not finish"
         spin_until(executor, lambda: False, 1.0)
         assert replay.returncode == 0, replay.stdout.read()
     finally:

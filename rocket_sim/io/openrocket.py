@@ -263,14 +263,14 @@ class _Importer:
                 raise self.error(comp, "a flipped (tail) cone is not supported yet")
         entry["length"], entry["position"] = part.length, part.x0
         entry["roughness"], notes["roughness"] = self.finish(comp)
-        surface, volume = _surface(fore, aft, part.length, entry.get("shape", "conical"))
+        wall, volume = _wall(fore, aft, part.length, entry.get("shape", "conical"), thickness)
         if filled:
             entry["mass"], notes["mass"] = density * volume, f"{material}, solid"
             entry["x_cm"] = round(_centroid(fore, aft, part, entry.get("shape", "conical")), 6)
             notes["x_cm"] = "its volume's centroid"
         else:
-            entry["mass"] = density * thickness * surface
-            notes["mass"] = f"{material}, wall {thickness * 1000:.2f} mm (thin shell)"
+            entry["mass"] = density * wall
+            notes["mass"] = f"{material}, wall {thickness * 1000:.2f} mm"
         # Shoulders are tubes inside the next body: a point mass at their centre.
         for end, sign in (("aft", 1), ("fore", -1)):
             s_len = self.num(comp, f"{end}shoulderlength", 0.0)
@@ -462,11 +462,13 @@ class _Importer:
 _UNITS = {"bulk": "kg/m^3", "surface": "kg/m^2", "line": "kg/m"}
 
 
-def _surface(fore, aft, length, shape):
-    """(lateral surface m^2, volume m^3) of a body of revolution of this project's shapes."""
+def _wall(fore, aft, length, shape, thickness):
+    """(volume of a wall of ``thickness`` inside the surface, m^3; the solid's volume, m^3) of a body of
+    revolution of this project's shapes: the wall between the profile and the profile moved inwards by
+    the thickness along its normal."""
     x, r = Shell("s", 0.0, length, fore, aft, shape).stations()
-    return (float(np.trapezoid(2 * math.pi * r * np.sqrt(1 + np.gradient(r, x) ** 2), x)),
-            float(np.trapezoid(math.pi * r * r, x)))
+    inner = np.clip(r - thickness * np.sqrt(1 + np.gradient(r, x) ** 2), 0.0, None)
+    return float(np.trapezoid(math.pi * (r * r - inner * inner), x)), float(np.trapezoid(math.pi * r * r, x))
 
 
 def _centroid(fore, aft, part, shape):

@@ -10,7 +10,7 @@ from rosgraph_msgs.msg import Clock
 
 from rocket_sim.io.logs import load_log
 from rocket_sim.ros.log_bag import AVIONICS_TYPES, bag_to_log, log_messages, replay_qos
-from rocket_sim.ros.messages import stamp
+from rocket_sim.ros.messages import ACK_TIMEOUT, stamp, wait_for_acks
 from rocket_sim.ros.params import NodeParameterError, declare, integer, number, run_node
 
 
@@ -25,6 +25,7 @@ class AvionicsReplay(Node):
             "columns": ("", "YAML column map for other CSV logs"),
             "rate_factor": (1.0, "log seconds per wall second; 0: as fast as possible", number(0.0, 1000.0)),
             "wait_for_subscribers": (0, "wait (up to 10 s) for this many /imu/data subscribers first", integer(0, 1000)),
+            "ack_timeout": (*ACK_TIMEOUT, number(0.0, 3600.0)),
         })
         if not p["log"]:
             raise NodeParameterError("parameter 'log' must name a flight log or a bag directory")
@@ -55,6 +56,7 @@ class AvionicsReplay(Node):
             self.clock.publish(Clock(clock=stamp(t)))
             self.streams[topic].publish(msg)
         self.get_logger().info(f"replayed {len(messages)} messages of {self.log.source}")
+        wait_for_acks(self, [self.clock, *self.streams.values()], self.p["ack_timeout"])
         return True
 
 

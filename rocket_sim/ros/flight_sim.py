@@ -10,7 +10,6 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
@@ -22,6 +21,7 @@ from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.ros.messages import (
+    ACK_TIMEOUT,
     EVENTS_QOS,
     LATCHED,
     TELEMETRY_TYPES,
@@ -30,6 +30,7 @@ from rocket_sim.ros.messages import (
     geodetic,
     telemetry_qos,
     telemetry_streams,
+    wait_for_acks,
 )
 from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty, number, run_node, vector
 
@@ -70,8 +71,7 @@ class FlightSim(Node):
             "exit_when_done": (True, "shut the node down when the autostarted flight has landed"),
             "wait_for_subscribers": (0, "before publishing, wait (up to 10 s) until every topic has this many "
                                         "reliable subscribers (a recorder that must miss nothing)", integer(0, 1000)),
-            "ack_timeout": (60.0, "after the flight, seconds at most to stay until every reliable subscriber has "
-                                  "every message (one that fell behind)", number(0.0, 3600.0)),
+            "ack_timeout": (*ACK_TIMEOUT, number(0.0, 3600.0)),
         }, dynamic=("scenario", "real_time_factor", "accel_noise", "accel_bias", "gyro_noise", "noise_seed",
                     "pad_time", "weather_timeout", "wait_for_subscribers", "ack_timeout"),
             refuse={"use_sim_time": "flight_sim publishes /clock itself and runs on the wall clock"})
@@ -189,14 +189,7 @@ class FlightSim(Node):
                                    f"publish {len(self.streams)} topics at {p['publish_rate']:g} Hz that fast")
         self.get_logger().info(f"published {len(times)} samples of {times[-1] - t0:.1f} s in {wall:.2f} s "
                                f"({reached:.1f}x real time)")
-        # Reliable delivery: stay until every subscriber has every message (a recorder that fell behind
-        # on a busy machine); the node's end would drop what its writers still hold.
-        deadline = time.monotonic() + p["ack_timeout"]
-        behind = [publisher.topic_name for publisher in [*self.streams.values(), self.events]
-                  if not publisher.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))]
-        if behind:
-            self.get_logger().warn(f"after {p['ack_timeout']:g} s (ack_timeout) a subscriber still lacks messages of "
-                                   f"{', '.join(behind)}")
+        wait_for_acks(self, [*self.streams.values(), self.events], p["ack_timeout"])
 
     def _on_fly(self, request, response):
         if self._busy.locked():

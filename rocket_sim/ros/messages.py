@@ -5,6 +5,7 @@ body frame, x yaw, y pitch, z the roll axis towards the nose (on a vertical towe
 aligned with map). The IMU reports specific force (REP 145: +9.81 m/s^2 along the up axis at rest).
 """
 import math
+import time
 
 import numpy as np
 import pymap3d
@@ -37,6 +38,24 @@ BACKLOG_S = 600.0
 minutes): a recorder that falls behind at 50x real time catches up instead of losing samples. The
 middleware allocates history as it fills, so the depth costs memory only when a subscriber lags."""
 MAX_DEPTH = 100_000
+
+
+ACK_TIMEOUT = (60.0, "after publishing, seconds at most to stay until every reliable subscriber has every "
+                     "message (one that fell behind)")
+"""The ``ack_timeout`` parameter of the publishing nodes: (default, description)."""
+
+
+def wait_for_acks(node, publishers, timeout):
+    """Stay until every reliable subscriber of ``publishers`` has every message, ``timeout`` s at most
+    (a subscriber that fell behind on a busy machine: the node's end would drop what its writers still
+    hold); a WARN names the topics still behind."""
+    from rclpy.duration import Duration
+    deadline = time.monotonic() + timeout
+    behind = [publisher.topic_name for publisher in publishers
+              if not publisher.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))]
+    if behind:
+        node.get_logger().warn(f"after {timeout:g} s (ack_timeout) a subscriber still lacks messages of "
+                               f"{', '.join(behind)}")
 
 
 def telemetry_qos(rate_hz):
