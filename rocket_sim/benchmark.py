@@ -158,12 +158,13 @@ def run_montecarlo(n=1000, workers=2, tolerance=None):
     repeats = 3 if n <= 5000 else 1
     with tempfile.TemporaryDirectory() as tmp:
         walls, result = _time(lambda: mc.run(spec, CsvSink(tmp), workers=workers), repeats)
+        steps = np.concatenate([b[:, 0] for b in iter_landings(result.sink.path, columns=("steps",),
+                                                               landed_only=False)])
     wall = statistics.median(walls)
     print(f"Monte Carlo, {n} flights, {workers} threads: {wall:.2f} s, {n / wall:,.0f} flights/s "
           f"({result.summary['n_failed']} failed; median of {repeats}, best {n / min(walls):,.0f} flights/s)")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f"  peak resident memory: {rss / 1024:.0f} MiB (chunks of {mc.BATCH_SIZE} flights)")
-    steps = np.concatenate([b[:, 0] for b in iter_landings(result.sink.path, columns=("steps",), landed_only=False)])
     per_step = wall * workers / steps.sum()
     floor = stability_floor(config, Atmosphere(0.0, forecast))
     print(f"  {steps.mean():.0f} steps a flight on average, {per_step * 1e6:.1f} us a step on one thread; "
