@@ -277,13 +277,10 @@ def test_every_stored_simulation_within_5_percent_of_openrocket(name):
     """The issue's goal for every design this project flies: mass and CG within 1 %, CP within 2 %, and
     the apogee within 5 % of OpenRocket's with this project's own drag estimate, the motor's ejection
     charge opening the parachute when OpenRocket's did (the model rocket's "too short delay" opens it
-    3 s after burnout, on the way up). Not met: the 65-71 g model rocket's mass, 0.5-2.1 % light
-    (OpenRocket stores its masses to 1 g, the total's and the motor's each +-0.5 g; README), held
-    here at 2.5 %."""
+    3 s after burnout, on the way up)."""
     rows = [r for r in openrocket(DESIGNS / name) if r["figure"] != "warnings"]
     for row in rows:
-        bound = {"mass_kg": 1.0 if row["openrocket"] > 0.1 else 2.5, "x_cm_m": 1.0, "x_cp_m": 2.0,
-                 "apogee_m": 5.0}.get(row["figure"])
+        bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0, "apogee_m": 5.0}.get(row["figure"])
         if bound:
             assert abs(row["difference_percent"]) < bound, row
 
@@ -296,3 +293,14 @@ def test_deployment_of_the_chosen_flight_configuration():
     assert [(c["name"], c["deploy"]) for c in upper] == [("Sustainer Drogue", "apogee"),
                                                          ("Sustainer Main", {"altitude": 152.4})]
     assert [c["deploy"] for c in imported.data["stages"]["booster"]["recovery"]["parachutes"]] == ["apogee"]
+
+
+def test_a_capped_shoulder_adds_its_disc(tmp_path):
+    shoulder = ("<aftshoulderradius>0.024</aftshoulderradius><aftshoulderlength>0.05</aftshoulderlength>"
+                "<aftshoulderthickness>0.002</aftshoulderthickness><aftshouldercapped>true</aftshouldercapped>")
+    imported = import_ork(write(tmp_path, design(nose_extra=shoulder)), MOTOR)
+    tube = component(imported, "Nose aft shoulder")
+    assert tube["mass"] == pytest.approx(GRP * math.pi * (0.024**2 - 0.022**2) * 0.05)
+    cap = component(imported, "Nose aft shoulder cap")
+    assert cap["mass"] == pytest.approx(GRP * math.pi * 0.024**2 * 0.002)
+    assert cap["position"] == pytest.approx(0.2 + 0.05 - 0.001)  # the disc closes the shoulder's end

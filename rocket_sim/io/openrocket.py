@@ -280,6 +280,13 @@ class _Importer:
                 at = part.x0 + part.length + s_len / 2 if sign > 0 else part.x0 - s_len / 2
                 self.add({"type": "mass", "name": f"{name} {end} shoulder", "mass": s_mass, "position": at},
                          {"mass": f"{material}: its {end} shoulder, a tube", "position": "the shoulder's middle"})
+                if comp.findtext(f"{end}shouldercapped") == "true":
+                    # A capped shoulder ends in a disc of its radius and wall thickness.
+                    cap = part.x0 + part.length + s_len - s_t / 2 if sign > 0 else part.x0 - s_len + s_t / 2
+                    self.add({"type": "mass", "name": f"{name} {end} shoulder cap",
+                              "mass": density * math.pi * s_r**2 * s_t, "position": cap},
+                             {"mass": f"{material}: the disc capping its {end} shoulder",
+                              "position": "the shoulder's end"})
         self.apply_overrides(comp, entry, notes, part)
         self.add(entry, notes)
         return {"aft": aft, "inner": max(aft - thickness, 0.0) if not filled else 0.0}
