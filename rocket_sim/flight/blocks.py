@@ -154,7 +154,7 @@ def _chute(flight, phase, t, before):
     """The CHUTE_SLOTS values (mass kg, C_D A m^2, the C_D A it inflates from, its opening time and
     inflation s) under the parachute ``phase`` opens at time t after ``before``'s, as the kernel sets them."""
     cfg = _phase_cfg(flight, phase)
-    opened = chute_cda(np.array(_phase_cfg(flight, phase, before)), t) if before[0] > 0 else 0.0
+    opened = chute_cda(_phase_cfg(flight, phase, before), t) if before[0] > 0 else 0.0
     return (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0], phase.deploy_cda * flight.xi_cd,
             opened, t, phase.inflation)
 

@@ -324,7 +324,7 @@ def _drag_devices(sec):
             given = [key for key in ("time", "after_burnout") if sub.has(key)]
             if len(given) != 1:
                 raise c.error(when, "expected {time: s} or {after_burnout: s}")
-            times[f"{when}_{'time' if given[0] == 'time' else 'after_burnout'}"] = sub.number(given[0], minimum=0.0)
+            times[f"{when}_{given[0]}"] = sub.number(given[0], minimum=0.0)
             sub.finish()
         c.finish()
         device = DragDevice(name, cda, **times)
