@@ -8,7 +8,7 @@ import yaml
 
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.config import load_rocket
-from rocket_sim.io.eng import load_eng
+from rocket_sim.io.eng import load_motor
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.columns import load_column_map
 from rocket_sim.io.profile import load_atmosphere, load_forecast, load_profile
@@ -163,7 +163,7 @@ def test_mass_table_and_jet_damping(rocket_dir):
 
 
 def test_thrust_table_motor_equals_the_eng_file(rocket_dir):
-    motor = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    motor = load_motor(DATA / "motors" / "Cesaroni_2765L730-P.eng")
     data = paper_data()
     data["motor"] = {"thrust": {"t": motor.time.tolist(), "values": motor.thrust.tolist()}, "position": 1.951,
                      "propellant_mass": 1.351, "total_mass": 2.247, "length": 0.649, "diameter": 0.054}
@@ -193,12 +193,12 @@ def test_malformed_eng_file(tmp_path, text, message):
     path = tmp_path / "bad.eng"
     path.write_text(text)
     with pytest.raises(InputError) as err:
-        load_eng(path)
+        load_motor(path)
     assert message in str(err.value) and "bad.eng" in str(err.value)
 
 
 def test_the_real_l730_file_parses():
-    motor = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    motor = load_motor(DATA / "motors" / "Cesaroni_2765L730-P.eng")
     # SOURCE.md: 54 mm x 649 mm, propellant 1.351 kg, total 2.247 kg, about 2764 N s over 3.77 s.
     assert (motor.diameter, motor.length, motor.propellant_mass, motor.total_mass) == (0.054, 0.649, 1.351, 2.247)
     assert motor.total_impulse == pytest.approx(2764, rel=0.005)
@@ -213,7 +213,7 @@ L730_RSE = """<engine-database><engine-list>
 def test_motor_files_as_people_have_them_give_the_same_motor(rocket_dir):
     """RockSim .rse (grams, mm), a headerless .eng and a time,thrust CSV with the masses and sizes in
     the description: the same motor as the RASP file, whose values they carry."""
-    reference = load_eng(DATA / "motors" / "Cesaroni_2765L730-P.eng")
+    reference = load_motor(DATA / "motors" / "Cesaroni_2765L730-P.eng")
     samples = list(zip(reference.time.tolist(), reference.thrust.tolist()))
     rse = rocket_dir / "l730.rse"
     rse.write_text(L730_RSE.format(samples="".join(f'<eng-data t="{t}" f="{f}" m="0" cg="0"/>' for t, f in samples)))
@@ -276,7 +276,7 @@ def test_negative_thrust_from_a_load_cell_is_clipped_with_a_warning(tmp_path):
     path = tmp_path / "static_fire.eng"
     path.write_text("X100 38 150 0 0.1 0.3 test\n0 -0.4\n0.1 80\n1.0 60\n1.2 -0.2\n1.3 0\n")
     with pytest.warns(InputWarning, match="static_fire.eng: 2 negative thrust sample"):
-        motor = load_eng(path)
+        motor = load_motor(path)
     assert motor.thrust.min() == 0.0 and motor.total_impulse == pytest.approx(
         np.trapezoid(np.clip([-0.4, 80, 60, -0.2, 0], 0, None), [0, 0.1, 1.0, 1.2, 1.3]))
 

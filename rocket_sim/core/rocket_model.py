@@ -313,27 +313,29 @@ def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
     return y
 
 
+FORCE_SCALARS = {"mass": A_MASS, "mass_rate": A_MDOT, "thrust": A_THRUST, "alpha": A_ALPHA, "alpha_f": A_ALPHA_F,
+                 "mach": A_MACH, "reynolds": A_RE, "dynamic_pressure": A_QBAR, "x_cm": A_X_CM, "x_cp": A_X_CP,
+                 "rail_force": A_RAIL_FORCE}
+FORCE_VECTORS = {"force_body": (A_FX, 3), "torque_body": (A_TX, 3), "omega_body": (A_WX, 3), "inertia": (A_IXX, 3),
+                 "inertia_rate": (A_DIXX, 3), "velocity": (A_VX, 3), "rotation": (A_R, 9)}
+"""Where Forces finds each output in the derivative's scratch (aux): scalars, and (start, length) of
+vectors and of the row-major body-to-pad rotation."""
+
+
 @dataclass
 class Forces:
-    """Everything the model computes at one (t, y), for derivatives and for recorded outputs."""
+    """Everything the model computes at one (t, y), for derivatives and for recorded outputs: the
+    outputs of FORCE_SCALARS as floats and of FORCE_VECTORS as tuples, read from ``aux``."""
     dydt: np.ndarray
     aux: np.ndarray
     constrained: bool
 
     def __getattr__(self, name):
-        a = self.aux
-        index = {"mass": A_MASS, "mass_rate": A_MDOT, "thrust": A_THRUST, "alpha": A_ALPHA, "alpha_f": A_ALPHA_F,
-                 "mach": A_MACH, "reynolds": A_RE, "dynamic_pressure": A_QBAR, "x_cm": A_X_CM, "x_cp": A_X_CP,
-                 "rail_force": A_RAIL_FORCE}
-        vectors = {"force_body": A_FX, "torque_body": A_TX, "omega_body": A_WX, "inertia": A_IXX,
-                   "inertia_rate": A_DIXX, "velocity": A_VX}
-        if name in index:
-            return float(a[index[name]])
-        if name in vectors:
-            k = vectors[name]
-            return tuple(float(v) for v in a[k:k + 3])
-        if name == "rotation":
-            return tuple(float(v) for v in a[A_R:A_R + 9])
+        if name in FORCE_SCALARS:
+            return float(self.aux[FORCE_SCALARS[name]])
+        if name in FORCE_VECTORS:
+            start, length = FORCE_VECTORS[name]
+            return tuple(float(v) for v in self.aux[start:start + length])
         raise AttributeError(name)
 
 

@@ -2,8 +2,8 @@
 
 A phase is a stretch of flight under one model (on the tower, free flight in six degrees of freedom,
 under a parachute in three) with the events armed in it and the phase each leads to. The program is
-built here in Python from the description; ``run_program`` (numba) interprets it: one flight, phase
-after phase, with the one RKF45 of rocket_sim.core.rkf45. The single-flight engine calls it for one
+built in Python from the description (rocket_sim.flight.phases); ``run_program`` (numba) interprets
+it: one flight, phase after phase, with the one RKF45 of rocket_sim.core.rkf45. The single-flight engine calls it for one
 body with its history recorded; the Monte Carlo engine calls it for many flights in parallel threads.
 
 Entering a phase opens its parachute (the rocket's mass at that time under the parachute's C_D A),
@@ -12,7 +12,6 @@ time already past, as the paper's decision blocks do.
 """
 import math
 from collections import namedtuple
-from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit, types
@@ -32,7 +31,6 @@ from rocket_sim.core.rocket_model import (
     CHUTE_SLOTS,
     CHUTE_T0,
     DEVICE_CDA,
-    FREE,
     IGNITION,
     MODE,
     RAIL,
@@ -65,192 +63,6 @@ P_MODE, P_CFG, P_FAILED_NEXT, P_NEXT = 0, 1, 2, 3
 PI_SIZE = P_NEXT + N_EVENTS
 F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, F_DEVICE_CDA, PF_SIZE = range(9)
 E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = range(6)
-
-
-@dataclass
-class Phase:
-    """One phase: ``mode`` RAIL, FREE or CHUTE of configuration ``cfg``; ``events`` maps an armed event
-    kind to the phase name (or LANDED, FAILED, HANDOFF) it leads to; names of its time, altitude and
-    deployment events for the record."""
-    name: str
-    mode: int
-    cfg: int
-    events: dict
-    abs_time: float = math.nan
-    wait: float = 0.0
-    altitude: float = math.nan
-    deploy_cda: float = 0.0
-    tower_length: float = 0.0
-    inflation: float = 0.0
-    descent_rate: float = math.nan
-    device_cda: float = 0.0
-    time_event: str = ""
-    altitude_event: str = ""
-    deploy_name: str = ""
-    failed_next: str = None
-    key: str = None
-
-    def __post_init__(self):
-        self.key = self.key or self.name
-
-
-@dataclass
-class Program:
-    """Phases (the first is where a body starts) as arrays for the kernel, and their names."""
-    phases: list = field(default_factory=list)
-
-    def add(self, phase):
-        self.phases.append(phase)
-        return phase.key
-
-    def arrays(self):
-        index = {p.key: k for k, p in enumerate(self.phases)}
-
-        def target(name):
-            return name if isinstance(name, int) else index[name]
-
-        pi = np.full((len(self.phases), PI_SIZE), NOT_ARMED, dtype=np.int64)
-        pf = np.zeros((len(self.phases), PF_SIZE))
-        for k, p in enumerate(self.phases):
-            pi[k, P_MODE], pi[k, P_CFG] = p.mode, p.cfg
-            pi[k, P_FAILED_NEXT] = NOT_ARMED if p.failed_next is None else target(p.failed_next)
-            for kind, nxt in p.events.items():
-                pi[k, P_NEXT + kind] = target(nxt)
-            pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length, p.inflation, p.descent_rate,
-                     p.device_cda)
-        return pi, pf
-
-    def index(self, key):
-        return next(k for k, p in enumerate(self.phases) if p.key == key)
-
-    def event_name(self, kind, phase):
-        p = self.phases[phase]
-        return {LIFTOFF: "liftoff", TOWER_CLEAR: "tower_clear", TIME: p.time_event, APOGEE: "apogee",
-                GROUND: "landed", ALTITUDE: p.altitude_event, CEILING: "altitude_limit", DESCENT: p.altitude_event,
-                DEPLOY: p.deploy_name}[kind]
-
-
-def descent_plan(recovery, failed=False, burnout_time=math.inf):
-    """The steps of the recovery (Table 5): ("fall_to", altitude, name) until a deployment altitude,
-    ("until", flight time, name) until a time trigger (``burnout_time``: the motor's, for triggers
-    after burnout), ("descend", rate, name) until falling faster than a rate (m/s), ("wait", seconds,
-    name) for a deployment delay, ("deploy", Parachute). A failed
-    deployment has no steps: ballistic to the ground."""
-    steps = []
-    for chute in () if failed else recovery.parachutes:
-        if chute.deploy_altitude is not None:
-            steps.append(("fall_to", chute.deploy_altitude, f"{chute.name}_trigger"))
-        elif chute.descent_rate is not None:
-            steps.append(("descend", chute.descent_rate, f"{chute.name}_trigger"))
-        elif chute.trigger_time(burnout_time) is not None:
-            steps.append(("until", chute.trigger_time(burnout_time), f"{chute.name}_trigger"))
-        if chute.delay > 0:
-            steps.append(("wait", chute.delay, f"{chute.name}_delay"))
-        steps.append(("deploy", chute, chute.name))
-    return steps
-
-
-def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_altitude=math.inf, on_pad=False):
-    """The phases of one body from its start to the ground, or to the staging ``until`` = (event name,
-    time); returns the key of its first phase. A body ``on_pad`` starts on its tower (``tower_length``
-    m, 0 for none: the pad alone); a stage starts in flight."""
-    key = lambda name: f"{prefix}{name}"  # noqa: E731
-    ceiling = {CEILING: FAILED} if math.isfinite(max_altitude) else {}
-    # The descent: under each parachute in turn, or ballistic (six degrees of freedom) if deployment failed.
-    program.add(Phase("ballistic", FREE, cfg, {GROUND: LANDED}, key=key("ballistic")))
-    descent = []
-    mode, name, deploy = FREE, "ballistic", None
-    for kind, value, event in descent_plan(rocket.recovery, burnout_time=rocket.burnout_time):
-        if kind == "deploy":
-            mode, name, deploy = CHUTE, value.name, value
-            continue
-        phase = Phase(name, mode, cfg, {GROUND: LANDED}, key=key(f"descent{len(descent)}"))
-        if kind == "fall_to":
-            phase.events[ALTITUDE], phase.altitude, phase.altitude_event = None, value, event
-        elif kind == "until":
-            phase.events[TIME], phase.abs_time, phase.time_event = None, value, event
-        elif kind == "descend":
-            phase.events[DESCENT], phase.descent_rate, phase.altitude_event = None, value, event
-        else:
-            phase.events[TIME], phase.wait, phase.time_event = None, value, event
-        descent.append((phase, deploy))
-        deploy = None
-    descent.append((Phase(name, mode, cfg, {GROUND: LANDED}, key=key(f"descent{len(descent)}")), deploy))
-    for k, (phase, chute) in enumerate(descent):
-        if chute is not None:
-            phase.deploy_cda, phase.deploy_name, phase.inflation = chute.c_d * chute.area, chute.name, chute.inflation
-        for kind in (ALTITUDE, TIME, DESCENT):
-            if kind in phase.events:
-                phase.events[kind] = descent[k + 1][0].key
-        program.add(phase)
-    first_descent = descent[0][0].key
-    # The climb, split at ignition, burnout and the staging so that no step straddles a discontinuity,
-    # and at a time-triggered first deployment, which may come before apogee.
-    stops = [("ignition", rocket.ignition_time, None), ("burnout", rocket.burnout_time, None)]
-    windows = [(d, *d.window(rocket.burnout_time)) for d in rocket.drag_devices]
-    for device, opens, closes in windows:
-        stops += [(f"{device.name}_open", opens, None)] + ([(f"{device.name}_close", closes, None)]
-                                                           if math.isfinite(closes) else [])
-    opening = None if until else _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling)
-    stops = sorted(stops + ([opening] if opening else []), key=lambda stop: stop[1])
-    stops = [s for s in stops if until is None or s[1] < until[1]] + ([(*until, HANDOFF)] if until else [])
-    apogee = FAILED if until else first_descent
-    climb, since = [], -math.inf
-    for k, (event, t_stop, target) in enumerate(stops):
-        phase_name = "powered" if rocket.ignition_time <= since < rocket.burnout_time or event == "burnout" else "coast"
-        climb.append(Phase(phase_name, FREE, cfg, {TIME: target, APOGEE: apogee, **ceiling}, abs_time=t_stop,
-                           time_event=event, failed_next=None if until else key("ballistic"), key=key(f"climb{k}"),
-                           device_cda=_devices_open(windows, since, t_stop)))
-        since = t_stop
-        if target is not None:
-            break  # the parachute has opened: the climb goes on under it
-    if until is None and opening is None:
-        climb.append(Phase("coast", FREE, cfg, {APOGEE: apogee, **ceiling}, failed_next=key("ballistic"),
-                           key=key(f"climb{len(climb)}"), device_cda=_devices_open(windows, since, math.inf)))
-    for k, phase in enumerate(climb):
-        if TIME in phase.events and phase.events[TIME] is None:
-            phase.events[TIME] = climb[k + 1].key
-        program.add(phase)
-    first = climb[0].key
-    if tower_length > 0:
-        first = program.add(Phase("tower", RAIL, cfg, {LIFTOFF: first, TOWER_CLEAR: first},
-                                  tower_length=tower_length, key=key("tower")))  # liftoff: recorded only
-    elif on_pad:
-        # No tower: the pad holds the rocket until the thrust lifts it, then it flies free.
-        first = program.add(Phase("pad", RAIL, cfg, {LIFTOFF: first}, key=key("pad")))
-    return first
-
-
-def _devices_open(windows, start, end):
-    """The drag area (m^2) of the devices open over the climb's stretch from ``start`` to ``end`` (s)."""
-    return sum(device.cda for device, opens, closes in windows if opens <= start and end <= closes)
-
-
-def _opening_on_the_way_up(program, key, cfg, rocket, descent, ceiling):
-    """For a first parachute opened at a flight time: the climb's stop there, (event name, time, the
-    phase opening it). That phase (a failed parachute leaves the rocket coasting instead) logs the
-    apogee under the parachute and goes on as the descent's phase under it would; a relative delay of
-    the next parachute counts from the opening."""
-    chutes = rocket.recovery.parachutes
-    when = chutes[0].trigger_time(rocket.burnout_time) if chutes else None
-    if when is None:
-        return None
-    at = when + chutes[0].delay
-    under = next(phase for phase, chute in descent if chute is chutes[0])
-    deadline = dict(abs_time=at + under.wait if TIME in under.events and not math.isfinite(under.abs_time)
-                    else under.abs_time, time_event=under.time_event)
-    after_apogee = program.add(Phase(under.name, CHUTE, cfg, dict(under.events), altitude=under.altitude,
-                                     descent_rate=under.descent_rate,
-                                     altitude_event=under.altitude_event, key=f"{under.key}:after_apogee", **deadline))
-    # The next parachute's altitude and descent-rate triggers are for the way down: armed after the apogee.
-    rising = {k: v for k, v in under.events.items() if k not in (ALTITUDE, DESCENT)}
-    unopened = program.add(Phase("coast", FREE, cfg, {APOGEE: key("ballistic"), **ceiling},
-                                 key=f"{under.key}:failed"))
-    opened = program.add(Phase(under.name, CHUTE, cfg, {**rising, APOGEE: after_apogee, **ceiling},
-                               deploy_cda=chutes[0].c_d * chutes[0].area, deploy_name=chutes[0].name,
-                               inflation=chutes[0].inflation, descent_rate=under.descent_rate,
-                               failed_next=unopened, key=f"{under.key}:rising", **deadline))
-    return (chutes[0].name + ("_delay" if chutes[0].delay > 0 else "_trigger")), at, opened
 
 
 FlightModel = namedtuple("FlightModel", ["cfg", "floats", "headers", "thermo", "wind", "aux", "event_data"])
@@ -468,4 +280,4 @@ def _log(log_e, log_p, log_t, log_y, n, kind, p, t, y):
     return n + 1
 
 
-__all__ = ["CFG_SIZE", "FlightModel", "Program", "add_body", "descent_plan", "run_program"]
+__all__ = ["CFG_SIZE", "FlightModel", "run_program"]

@@ -1,13 +1,13 @@
 """Flight scenarios (Figures 4, 6 and 8): programs of the tower, climb and descent phases.
 
-Each scenario builds its program (rocket_sim.flight.program.add_body) and flies it with the compiled
+Each scenario builds its program (rocket_sim.flight.phases.add_body) and flies it with the compiled
 kernel; the Monte Carlo engine flies the same programs (``scenario_program``).
 """
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.constants import gravity_model
 from rocket_sim.core.rocket_model import rebase
 from rocket_sim.flight.blocks import Flight, FlightError, check, initial_state, pad_state, run_body
-from rocket_sim.flight.program import Program, add_body
+from rocket_sim.flight.phases import Program, add_body
 from rocket_sim.flight.result import Body, FlightEvent, FlightResult
 
 

@@ -93,7 +93,3 @@ def load_motor(path, given=None):
     except ValueError as exc:
         raise InputError(path, "", str(exc)) from None
 
-
-def load_eng(path):
-    """Read a RASP file into a Motor (lengths in m, masses in kg)."""
-    return load_motor(path)

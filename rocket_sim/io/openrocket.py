@@ -302,7 +302,7 @@ class _Importer:
             if comp.tag in FIN_SETS:
                 self.fins(comp, part, body)
             elif comp.tag in POINT_PARTS:
-                self.part(comp, part, body, inner_radius, tube_radius)
+                self.point_part(comp, part, body, inner_radius, tube_radius)
             else:
                 raise self.error(comp, "this component type is not supported yet")
 
@@ -360,7 +360,7 @@ class _Importer:
         self.apply_overrides(comp, entry, notes, _Part(comp, x0, length))
         self.add(entry, notes)
 
-    def part(self, comp, parent, body, inner_radius, tube_radius):
+    def point_part(self, comp, parent, body, inner_radius, tube_radius):
         name = comp.findtext("name", comp.tag)
         tag = comp.tag
         density, material = self.density(comp)
@@ -636,8 +636,8 @@ def _put(notes, prefix, entries):
         notes[prefix + key] = note
 
 
-def _part(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf), mass_after=0.0, series=None,
-          prefix=()):
+def _configuration(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf), mass_after=0.0,
+                   series=None, prefix=()):
     """One configuration of the description (components, motor, drag, recovery) and its notes."""
     notes = {}
     components = [dict(c) for c in imp.components]
@@ -679,8 +679,8 @@ def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
     name = rocket.findtext("name", path.stem)
     if len(stages) == 1:
         imp, _ = _stage(path, root, stages[0], 0.0, chosen.configid if chosen else None)
-        part, notes, _ = _part(imp, path, chosen, motor_file, drag)
-        data, warnings = {"name": name, **part}, imp.warnings
+        described, notes, _ = _configuration(imp, path, chosen, motor_file, drag)
+        data, warnings = {"name": name, **described}, imp.warnings
     else:
         data, notes, warnings = _two_stage(path, root, stages, chosen, motor_file, drag, name)
     notes[("name",)] = "<rocket><name>"
@@ -715,11 +715,11 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
         raise InputError(path, f"simulation {chosen.name!r}", "records no stage separation and second ignition")
     t_sep, t_ign = events["stageseparation"], ignitions[1]
     after = chosen.series["Motor mass"][np.searchsorted(chosen.series["Time"], t_sep, side="right")]
-    upper, upper_notes, upper_motor = _part(upper_imp, path, chosen, None, drag, window=(t_ign, math.inf),
-                                            prefix=("stages", "upper"))
-    booster, booster_notes, booster_motor = _part(booster_imp, path, chosen, None, drag, shift=x_sep,
-                                                  window=(0.0, t_sep), mass_after=float(after),
-                                                  series=chosen.branches[1][1], prefix=("stages", "booster"))
+    upper, upper_notes, upper_motor = _configuration(upper_imp, path, chosen, None, drag, window=(t_ign, math.inf),
+                                                     prefix=("stages", "upper"))
+    booster, booster_notes, booster_motor = _configuration(booster_imp, path, chosen, None, drag, shift=x_sep,
+                                                           window=(0.0, t_sep), mass_after=float(after),
+                                                           series=chosen.branches[1][1], prefix=("stages", "booster"))
     notes = {**upper_notes, **booster_notes}
     # The stack: both stages' components, the booster's motor, the upper motor as a mass aboard.
     stack = [dict(c) for c in upper_imp.components + booster_imp.components]

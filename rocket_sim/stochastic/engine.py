@@ -9,7 +9,19 @@ import numpy as np
 from numba import njit, prange
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.rocket_model import ETA, RAIL_X, RAIL_Y, RAIL_Z, XI_CA, kinematics, rebase, state
+from rocket_sim.core.rocket_model import (
+    ETA,
+    FREE,
+    MODE,
+    RAIL,
+    RAIL_X,
+    RAIL_Y,
+    RAIL_Z,
+    XI_CA,
+    kinematics,
+    rebase,
+    state,
+)
 from rocket_sim.flight import program as prog
 from rocket_sim.flight.blocks import initial_state
 
@@ -46,7 +58,7 @@ def _fly_body(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed
                                                         failed, xi_cd, rtol, atol, max_step, t_max, max_altitude,
                                                         max_steps, no_t, no_y, no_p, log_e, log_p, log_t, log_y)
     cfg = cfgs[pi[first, prog.P_CFG]].copy()
-    cfg[prog.MODE] = prog.RAIL if pi[first, prog.P_MODE] == prog.RAIL else prog.FREE
+    cfg[MODE] = RAIL if pi[first, prog.P_MODE] == RAIL else FREE
     _outcome(out, status, t, y, log_e, log_t, log_y, n_log, cfg, floats, headers, steps)
     return status, t, y
 
@@ -78,7 +90,7 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
                        floats, headers)
         else:
             free = mine[0].copy()
-            free[prog.MODE] = prog.FREE
+            free[MODE] = FREE
             t0 = start[0]
             y0 = state(t0, start[1:4].copy(), start[4:8].copy(), start[8:11].copy(), start[11:14].copy(), free,
                        floats, headers)
@@ -102,7 +114,7 @@ def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_st
     if config.initial is not None:
         t0, y0 = initial_state(flight, config.initial)
         free = flight.cfgs[0].copy()
-        free[prog.MODE] = prog.FREE
+        free[MODE] = FREE
         v, w = kinematics(t0, y0, free, flight.floats, flight.headers)
         start_state = np.r_[t0, y0[0:7], v, w]
     """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
