@@ -11,14 +11,24 @@ A description given as a mapping is the YAML description's content and goes thro
 validation (its messages name "<python>" and the key). These are thin adapters over the library:
 rocket_sim.io.config, rocket_sim.flight.scenarios.fly and rocket_sim.stochastic.montecarlo.
 """
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rocket_sim.core.atmosphere import Air, Atmosphere, Profile
+from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.flight import scenarios
-from rocket_sim.flight.result import OUTPUT_COLUMNS
+from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.io.config import rocket_from_data
 from rocket_sim.io.profile import load_atmosphere, load_forecast
+from rocket_sim.stochastic.wind_model import WindModel
+
+if TYPE_CHECKING:
+    import pandas
 
 UNITS = {"t": "s", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s", "qs": "", "qx": "",
          "qy": "", "qz": "", "wx": "rad/s", "wy": "rad/s", "wz": "rad/s", "alpha": "rad", "mach": "",
@@ -34,7 +44,7 @@ class Columns(dict):
         super().__init__(columns)
         self.units = dict(units)
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """A pandas DataFrame whose column names carry their units ("z [m]")."""
         try:
             import pandas
@@ -43,13 +53,14 @@ class Columns(dict):
         return pandas.DataFrame({f"{k} [{u}]" if (u := self.units.get(k)) else k: v for k, v in self.items()})
 
 
-def rocket(description, base="."):
+def rocket(description: Mapping, base: str | Path = ".") -> FlightConfig:
     """A FlightConfig from a description given as a mapping (what a rocket YAML file holds); relative
     file names (motor, drag curve, weather) are under ``base``."""
     return rocket_from_data(description, Path("<python>"), Path(base).resolve())
 
 
-def fly(config, atmosphere=None, scenario=None, **kwargs):
+def fly(config: FlightConfig, atmosphere: Atmosphere | Air | None = None, scenario: str | None = None,
+        **kwargs) -> FlightResult:
     """One flight (rocket_sim.flight.scenarios.fly) in ``atmosphere``, or by default in the
     description's own ``launch.weather`` (still standard air if it names none)."""
     if atmosphere is None and config.weather:
@@ -57,7 +68,7 @@ def fly(config, atmosphere=None, scenario=None, **kwargs):
     return scenarios.fly(config, atmosphere, scenario=scenario, **kwargs)
 
 
-def columns(result, body=None):
+def columns(result: FlightResult, body: str | None = None) -> Columns:
     """A flight's recorded history (one row per integration step) as named columns with units, with a
     ``phase`` column naming the phase of each row."""
     history, phases = result.bodies[body or result.main].history()
@@ -70,7 +81,9 @@ def _unit(name):
     return next((unit for suffix, unit in SUFFIX_UNITS if name.endswith(suffix)), "")
 
 
-def montecarlo(config, n, seed=1, sigmas=None, forecast=None, wind_model=None, scenario=None, workers=2):
+def montecarlo(config: FlightConfig, n: int, seed: int = 1, sigmas: Mapping[str, float] | Iterable[str] | None = None,
+               forecast: str | Path | Profile | None = None, wind_model: WindModel | None = None,
+               scenario: str | None = None, workers: int = 2) -> tuple[Columns, dict]:
     """A Monte Carlo run in memory: (flights, summary). ``flights`` holds one row per flight (landing
     point, apogee, status, the sampled inputs; Columns), ``summary`` the landing statistics.
     ``sigmas``: name -> sigma of the paper's Table 7 (default those); ``forecast``: a profile file or a

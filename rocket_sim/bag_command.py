@@ -1,4 +1,7 @@
 """``rocket-sim bag``: check and repair rosbag2 MCAP bags (``reindex``, as ``ros2 bag reindex``)."""
+from __future__ import annotations
+
+import argparse
 import json
 
 from rocket_sim.io.bag import bag_problem, reindex
@@ -22,7 +25,7 @@ def _check(args):
     return 1 if any(problems.values()) else 0
 
 
-def add_parsers(sub):
+def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bag", help="check or repair rosbag2 MCAP bags")
     verbs = p.add_subparsers(dest="verb", required=True)
     r = verbs.add_parser("reindex", help="rebuild truncated MCAP files (a killed recorder) and a true metadata.yaml")

@@ -3,6 +3,8 @@ times, and (``--ros``) the ROS graph's bag figures.
 
 Figures, not assertions: the README quotes what this prints on the project's machine.
 """
+from __future__ import annotations
+
 import math
 import os
 import platform
@@ -16,6 +18,7 @@ from dataclasses import replace
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.core.tables import Table
 from rocket_sim.flight.blocks import Flight, pad_state
 from rocket_sim.flight.program import run_program
@@ -60,7 +63,7 @@ def _kernel_flight(config, atmosphere, scenario=None):
     return kernel
 
 
-def table_driven_case():
+def table_driven_case() -> tuple[FlightConfig, Atmosphere]:
     """NDRT 2020 flown ballistically (its parachutes failed) off an 85 deg rail in its ERA5 wind, from
     tables: C_N(alpha, Mach), X_cp(Mach), the motor's 212-row mass table."""
     config = load_rocket(default_rocket_path().parent / "ndrt_2020.yaml")
@@ -78,7 +81,7 @@ def _start_up(code, cache_dir):
     return time.perf_counter() - t0
 
 
-def compile_kernels():
+def compile_kernels() -> int:
     """Compile (or load from numba's cache) every kernel a user meets: a single flight, and the Monte
     Carlo engine for one body and for two stages; prints how long it took."""
     from rocket_sim.stochastic import montecarlo as mc
@@ -94,7 +97,7 @@ def compile_kernels():
     return 0
 
 
-def run(repeats=20):
+def run(repeats: int = 20) -> int:
     config = load_rocket(default_rocket_path())
     print(_machine())
     still = Atmosphere(config.site.altitude)
@@ -137,7 +140,7 @@ def run(repeats=20):
     return 0
 
 
-def run_montecarlo(n=1000, workers=2, tolerance=None):
+def run_montecarlo(n: int = 1000, workers: int = 2, tolerance: float | None = None) -> int:
     """Flights per second of full stochastic flights (the embedded forecast and wind model, Table 7
     sigmas), and the memory they take."""
     import resource
@@ -180,7 +183,7 @@ RK_STABILITY = 2.83
 Fehlberg's fourth-order solution propagates)."""
 
 
-def stability_floor(config, atmosphere):
+def stability_floor(config: FlightConfig, atmosphere: Atmosphere) -> dict:
     """The pitch (weathercocking) mode of the nominal flight, omega = sqrt(C_N_alpha q A (X_cp - X_cm) /
     I) along its ascent: its integral (rad), the ascent's duration (s), the largest omega (rad/s) and the
     steps an explicit method needs to keep h omega within its stability region."""
@@ -243,7 +246,7 @@ def _record(mode, factor, bag, env):
     return int(line.group(1)), float(line.group(2)), counts
 
 
-def run_ros(real_time=True):
+def run_ros(real_time: bool = True) -> int:
     """Bag export speed; messages lost per topic at 10x, 20x, 50x and as fast as possible, through
     ``rocket-sim launch`` and with the nodes started by hand; flight_sim's publish-period jitter at
     real-time factor 1 and 100 Hz."""

@@ -1,13 +1,17 @@
 """The ``rocket-sim`` command line."""
+from __future__ import annotations
+
 import argparse
 import json
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 from rocket_sim.bag_command import add_parsers as add_bag_parsers
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.flight.blocks import FlightError
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ
 from rocket_sim.io.config import default_rocket_path, load_rocket
@@ -32,7 +36,7 @@ SUMMARY_ROWS = (
 )
 
 
-def format_summary(result):
+def format_summary(result: FlightResult) -> str:
     lines = []
     for body in result.bodies:
         s = result.summary(body)
@@ -185,7 +189,7 @@ def _bench(args):
     return benchmark.run(repeats=args.repeats)
 
 
-def build_parser():
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rocket-sim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("fly", help="fly one deterministic flight and print its summary")
@@ -248,7 +252,7 @@ def build_parser():
     return parser
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     # Input warnings as one stderr line each: 'rocket-sim: warning: FILE: KEY: WHAT WAS DONE'.
     route_input_warnings(lambda message: print(f"rocket-sim: warning: {message}", file=sys.stderr))

@@ -8,6 +8,8 @@ apogee, total flight time, landing positions and their difference), maximum acce
 altitude RMS error and, in the weathercocking window after tower clearance, the lateral acceleration's
 amplitude, frequency and damping ratio (a fitted damped sinusoid) and its lag against the other side.
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
 
@@ -16,6 +18,7 @@ from scipy.ndimage import median_filter
 from scipy.optimize import curve_fit
 from scipy.signal import correlate, savgol_filter
 
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.telemetry import sample
 from rocket_sim.io.logs.flight_log import G0, FlightLog
 
@@ -23,7 +26,7 @@ GRID_HZ = 1000.0
 BOOST_WINDOW_S = 6.0
 
 
-def log_from_result(result, rate_hz=200.0):
+def log_from_result(result: FlightResult, rate_hz: float = 200.0) -> FlightLog:
     """The simulated flight's telemetry as a FlightLog (accelerometer, gyro, altitude, pressure)."""
     samples = list(sample(result, rate_hz))
     t = np.array([s.t for s in samples])
@@ -45,7 +48,7 @@ def _median_size(t):
     return max(1, int(round(MEDIAN_WINDOW_S / float(np.median(np.diff(t)))))) | 1
 
 
-def max_acceleration(log, launch=None):
+def max_acceleration(log: FlightLog, launch: float | None = None) -> float:
     """Maximum axial specific force (m/s^2) from launch to the end of the boost window, after a
     0.05 s running median: the one definition used by compare and validate."""
     t0 = log.launch_time if launch is None else launch
@@ -55,7 +58,7 @@ def max_acceleration(log, launch=None):
     return float(np.max(median_filter(log.specific_force[boost, 2], size=_median_size(log.accel_time[boost]))))
 
 
-def speed_history(log, launch):
+def speed_history(log: FlightLog, launch: float) -> tuple[np.ndarray, np.ndarray, str]:
     """(t s, speed m/s, source) of a log from launch to apogee: the unit's own velocity when it
     records one; else the axial specific force less g integrated from rest (the near-vertical boost
     and coast, as R-DAS and Raven units compute it); else the smoothed rate of climb of the altitude."""
@@ -76,7 +79,7 @@ def speed_history(log, launch):
     return t, savgol_filter(z, window, 2, deriv=1, delta=float(np.median(np.diff(t)))), "altitude rate"
 
 
-def tower_clear_speed(t, v, rail_length):
+def tower_clear_speed(t: np.ndarray, v: np.ndarray, rail_length: float) -> float:
     """Speed (m/s) where the distance travelled since launch first reaches ``rail_length`` m."""
     s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
     k = np.flatnonzero(s >= rail_length)
@@ -89,7 +92,7 @@ def tower_clear_speed(t, v, rail_length):
 LANDED_M = 5.0
 
 
-def landing_time(log):
+def landing_time(log: FlightLog) -> float:
     """Time (s) the body came down: the simulation's landed event; for a log, where the descent of
     the last 2 s before the altitude first comes within LANDED_M (or three times the pad's noise) of
     the pad's level, extended in a straight line, meets that level; NaN when the log ends in the air."""
@@ -114,7 +117,7 @@ def landing_time(log):
     return float((level - z0) / rate)
 
 
-def altitude_crossing(log, height):
+def altitude_crossing(log: FlightLog, height: float) -> float:
     """Time (s) the altitude first reaches ``height`` m, interpolated between samples."""
     k = np.flatnonzero(log.altitude >= height)
     if not k.size:
@@ -132,7 +135,7 @@ def _on_grid(t, values, grid):
 ALIGN_HEIGHT_M = 50.0
 
 
-def align(reference, other, max_lag=0.5):
+def align(reference: FlightLog, other: FlightLog, max_lag: float = 0.5) -> float:
     """Time shift (s) to add to ``other``'s times so that its boost lines up with ``reference``'s:
     launch detection, refined by cross-correlating the axial specific force; or, when either has no
     accelerometer, the times both climb through ALIGN_HEIGHT_M (a quarter of the lower apogee if
@@ -153,7 +156,7 @@ def align(reference, other, max_lag=0.5):
     return (t_ref - t_oth) + _peak_lag(a, b, 1.0 / GRID_HZ, max_lag)
 
 
-def burnout_time(log, launch=None):
+def burnout_time(log: FlightLog, launch: float | None = None) -> float:
     """Time after launch at which the axial specific force, past its peak, first falls below zero
     (searched before apogee, so that a parachute's opening shock is not taken for the boost)."""
     t0 = log.launch_time if launch is None else launch
@@ -165,7 +168,8 @@ def burnout_time(log, launch=None):
     return float(t[peak + below[0]]) if below.size else math.nan
 
 
-def damped_sinusoid(t, amplitude, zeta, omega, phase, offset):
+def damped_sinusoid(t: np.ndarray, amplitude: float, zeta: float, omega: float, phase: float,
+                    offset: float) -> np.ndarray:
     return amplitude * np.exp(-zeta * omega * t) * np.cos(omega * math.sqrt(max(1 - zeta**2, 1e-9)) * t + phase) + offset
 
 
@@ -178,7 +182,7 @@ class Oscillation:
     offset: float
 
 
-def fit_oscillation(t, y):
+def fit_oscillation(t: np.ndarray, y: np.ndarray) -> Oscillation:
     """Damped sinusoid fitted to (t, y): initial frequency from the spectrum, damping from the envelope."""
     t = np.asarray(t, float) - t[0]
     y = np.asarray(y, float)
@@ -246,13 +250,14 @@ def _flight_figures(log, launch, tmap, rail_length):
     return figures, source
 
 
-def rail_length_of(log):
+def rail_length_of(log: FlightLog) -> float | None:
     """Distance (m) the simulated body travelled to tower clearance, from its event."""
     clear = next((e for e in log.events if e.name == "tower_clear"), None)
     return float(np.linalg.norm(clear.position)) if clear is not None else None
 
 
-def compare(measured, simulated, window=None, lateral_axis=0, rail_length=None):
+def compare(measured: FlightLog, simulated: FlightLog, window: tuple[float, float] | None = None, lateral_axis: int = 0,
+            rail_length: float | None = None) -> dict:
     """Figures of measured against simulated (both FlightLogs). ``window`` = (start, length) s after
     launch for the weathercocking analysis; by default from the simulation's tower clearance, 2 s.
     ``rail_length`` (m) for the measured tower clearance velocity, by default the simulated rocket's."""

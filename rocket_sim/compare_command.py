@@ -1,4 +1,7 @@
 """``rocket-sim compare`` and ``rocket-sim log2bag``: real flight logs against the simulation."""
+from __future__ import annotations
+
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -7,6 +10,7 @@ import numpy as np
 
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
+from rocket_sim.io.logs.flight_log import FlightLog
 
 
 def _load_side(path, kind=None, columns=None, wind=None):
@@ -26,7 +30,7 @@ def _load_side(path, kind=None, columns=None, wind=None):
     return load_log(path, kind, columns)
 
 
-def plot_comparison(measured, simulated, figures, out):
+def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, out: Path) -> list[Path]:
     from rocket_sim.io.plots import plt
     shift, launch = figures["time_shift_s"], figures["launch_s"]
     paths = []
@@ -74,7 +78,7 @@ def plot_comparison(measured, simulated, figures, out):
     return paths
 
 
-def markdown_report(figures, measured_name, simulated_name):
+def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> str:
     rows = [("launch tower clearance velocity (m/s)", "tower_clear_velocity_measured_mps",
              "tower_clear_velocity_simulated_mps"),
             ("maximum velocity (m/s)", "max_velocity_measured_mps", "max_velocity_simulated_mps"),
@@ -123,7 +127,7 @@ def _pair(text, option, expected):
     return a, b
 
 
-def compare_cmd(args):
+def compare_cmd(args: argparse.Namespace) -> int:
     from rocket_sim.compare import compare
     measured = _load_side(args.log, args.kind, args.columns)
     simulated = _load_side(args.sim, wind=args.wind)
@@ -149,7 +153,7 @@ def compare_cmd(args):
     return 0
 
 
-def log2bag_cmd(args):
+def log2bag_cmd(args: argparse.Namespace) -> int:
     from rocket_sim.io.logs import load_log
     from rocket_sim.ros.log_bag import log_to_bag
     log = load_log(args.log, args.kind, args.columns)
@@ -162,7 +166,7 @@ def log2bag_cmd(args):
     return 0
 
 
-def add_parsers(sub):
+def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="a flight log (or bag) against a simulation: Table 8 and Figure 17 figures")
     p.add_argument("log", help="log file (Raven, CATS, AltOS, R-DAS/other with --columns) or bag directory")
     p.add_argument("--sim", required=True, help="rocket description YAML (flown here) or a bag")

@@ -3,13 +3,17 @@
 Centre of pressure, centre of mass and static margin over the burn, normal-force slope, and axial
 force coefficient at a few Mach numbers, from the same tables the dynamics use.
 """
+from __future__ import annotations
+
 import numpy as np
+
+from rocket_sim.core.rocket import FlightConfig, RocketConfiguration
 
 MACH_POINTS = (0.1, 0.3, 0.5, 0.8, 0.9, 1.0, 1.2, 1.5, 2.0)
 ALPHA_SMALL = 1e-4
 
 
-def stability(rocket, mach=0.3, samples=5):
+def stability(rocket: RocketConfiguration, mach: float = 0.3, samples: int = 5) -> list[tuple[float, ...]]:
     """Rows (flight time s, mass kg, x_cm m, x_cp m, static margin calibres) over the burn at ``mach``."""
     burn = rocket.burnout_time - rocket.ignition_time
     x_cp = rocket.aero.x_cp({"alpha": 0.0, "mach": mach})
@@ -20,7 +24,7 @@ def stability(rocket, mach=0.3, samples=5):
     return rows
 
 
-def coefficients(rocket):
+def coefficients(rocket: RocketConfiguration) -> list[tuple[float, ...]]:
     """Rows (Mach, C_N_alpha per rad, x_cp m, C_A power on, C_A power off, c_mq about the CP)."""
     aero = rocket.aero
     rows = []
@@ -32,7 +36,7 @@ def coefficients(rocket):
     return rows
 
 
-def format_description(config):
+def format_description(config: FlightConfig) -> str:
     lines = []
     rockets = [("rocket", config.rocket)]
     if config.stages:

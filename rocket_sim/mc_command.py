@@ -1,8 +1,11 @@
 """``rocket-sim montecarlo`` and ``rocket-sim wind``: the stochastic layer from the command line."""
+from __future__ import annotations
+
 import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,7 +27,9 @@ from rocket_sim.io.wind_pairs import (
     save_wind_model,
 )
 from rocket_sim.stochastic import montecarlo as mc
+from rocket_sim.stochastic.montecarlo import MonteCarloSpec
 from rocket_sim.stochastic.sampling import DRAWS, SigmaError, parse_sigmas
+from rocket_sim.stochastic.sinks import Sink
 from rocket_sim.stochastic.wind_model import fit
 
 
@@ -39,7 +44,7 @@ def _grid(text):
     return np.arange(start, stop + step / 2, step)
 
 
-def bounded(kind, low, high):
+def bounded(kind: type, low: float, high: float) -> Callable[[str], float]:
     """An argparse type: a finite ``kind`` (int or float) in [low, high]."""
     def parse(text):
         try:
@@ -57,7 +62,7 @@ def bounded(kind, low, high):
 MAX_FLIGHTS = 10_000_000
 
 
-def basis_count(text):
+def basis_count(text: str) -> int:
     value = int(text)
     if value < 2:
         raise argparse.ArgumentTypeError(f"at least 2 basis functions, got {value}")
@@ -74,7 +79,7 @@ def _points(text, width, what):
     return values
 
 
-def build_spec(args):
+def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
     """(MonteCarloSpec, inputs): the run, and what it read (paths, SHA-256 of every file, settings)
     for summary.json, so that a run can be reproduced and --rerun checked against it."""
     config_path = Path(args.config or default_rocket_path())
@@ -129,7 +134,7 @@ def _check_rerun_inputs(inputs, out):
                                          "options to compare the same flight")
 
 
-def landing_layers(summary, flights):
+def landing_layers(summary: dict, flights: Sink) -> list[dict]:
     """The landing layers of a run for plots and maps: the main body's landings by outcome (nominal,
     parachute failed) when it has both, else as one; a two-stage run's booster as another layer.
     Dicts of name, points (n, 2), mean and cov (None without statistics). ``flights``: the run's sink."""
@@ -186,7 +191,7 @@ def _outputs(spec, result, out):
     return paths, apogees
 
 
-def montecarlo(args):
+def montecarlo(args: argparse.Namespace) -> int:
     spec, inputs = build_spec(args)
     polygon = _points(args.polygon, 2, "--polygon") if args.polygon else None
     keep_out = _points(args.keep_out, 3, "--keep-out")[0] if args.keep_out else None
@@ -233,7 +238,7 @@ def montecarlo(args):
     return 0
 
 
-def format_mc_summary(s, value=None, name=None, body=None):
+def format_mc_summary(s: dict, value: float | None = None, name: str | None = None, body: str | None = None) -> str:
     head = f"Monte Carlo, {s.get('scenario', '')}, seed {s.get('seed', '')}" + (f", σ({name}) = {value:g}" if name else "")
     if body:
         head = f"  {body}:"
@@ -289,7 +294,7 @@ def _rerun(spec, index, out):
     return 0
 
 
-def wind_fit(args):
+def wind_fit(args: argparse.Namespace) -> int:
     pairs = [parse_pair(p) for p in args.pairs] + (read_pair_list(args.pair_list) if args.pair_list else [])
     if len(pairs) < 2:
         raise InputError("wind fit", "", f"at least two forecast/measured pairs are needed, got {len(pairs)}")
@@ -318,7 +323,7 @@ def wind_fit(args):
     return 0
 
 
-def wind_sample(args):
+def wind_sample(args: argparse.Namespace) -> int:
     model = load_wind_model(args.model or default_wind_model_path())
     samples = model.sample(np.random.default_rng(args.seed), n=args.n, noise=args.noise)
     if args.plot:
@@ -329,7 +334,7 @@ def wind_sample(args):
     return 0
 
 
-def add_parsers(sub):
+def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("montecarlo", help="landing dispersion: stochastic parameters and wind, many flights")
     p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
     p.add_argument("-n", type=bounded(int, 1, MAX_FLIGHTS), default=500, help="number of flights (default 500)")

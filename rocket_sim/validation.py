@@ -4,16 +4,19 @@ The rocket is described from its published facts (launch_configs/rockets/ndrt_20
 coefficients computed from the components, and nothing is tuned to the log. The log's launch (first
 rise of the axial acceleration) is aligned with the simulation's lift-off.
 """
+from __future__ import annotations
+
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from rocket_sim.compare import log_from_result, max_acceleration
-from rocket_sim.flight.result import OUTPUT_COLUMNS
+from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.logs import load_raven
+from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.profile import load_atmosphere
 
 PUBLISHED = {"measured_apogee_m": 1316.8, "rocketpy_apogee_m": 1296.8}
@@ -24,7 +27,7 @@ def _data(*parts):
     return Path(str(resources.files("rocket_sim").joinpath("data", *parts)))
 
 
-def ndrt_2020():
+def ndrt_2020() -> tuple[dict, FlightResult, FlightLog]:
     """Fly NDRT 2020 and compare with its Raven log; returns (figures dict, result, log)."""
     config = load_rocket(_data("rockets", "ndrt_2020.yaml"))
     result = fly(config, load_atmosphere(config.weather, config.site))
@@ -60,7 +63,7 @@ def ndrt_2020():
     return figures, result, log
 
 
-def plot_ndrt(figures, result, log, path):
+def plot_ndrt(figures: dict, result: FlightResult, log: FlightLog, path: Path) -> Path:
     from rocket_sim.io.plots import plot_log_overlay
     return plot_log_overlay(result, log, figures["launch_time_in_log_s"], path,
                             title=f"NDRT 2020: apogee {figures['apogee_simulated_m']:.0f} m simulated, "
@@ -80,7 +83,7 @@ OPENROCKET_ROWS = (
 """Figures of ``openrocket``: key, label, and OpenRocket's series (first sample) or flightdata name."""
 
 
-def openrocket(path, simulation=None):
+def openrocket(path: str | Path, simulation: str | None = None) -> list[dict]:
     """This project against OpenRocket on one design: for each stored simulation (or the one named),
     the same design, motor (rebuilt from that simulation) and launch conditions, flown with this
     project's drag estimate and with OpenRocket's own axial drag coefficient. Rows of dicts:
@@ -122,7 +125,7 @@ def openrocket(path, simulation=None):
     return rows
 
 
-def format_openrocket(rows):
+def format_openrocket(rows: list[dict]) -> str:
     lines = [f"  {'figure':<48} {'OpenRocket':>11} {'rocket_sim':>11} {'diff %':>7} {'with OR drag':>13} {'diff %':>7}"]
     for row in rows:
         if row["figure"] == "warnings":

@@ -18,16 +18,21 @@ cross-section:
 - Roll: C_R = N C_N_alpha,1 alpha_f about the fins' mean-aerodynamic-chord radius r_f = r + y_mac; the
   rocket model turns roll rate into fin angle of attack, which gives the roll damping.
 """
+from __future__ import annotations
+
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from rocket_sim.aero.components import Airframe, FinSet, Shell
 
 BODY_LIFT_K = 1.1
 SUBSONIC_LIMIT = 0.8
 SUPERSONIC_START = 1.2
 
 
-def shell_normal_force(shell, a_ref):
+def shell_normal_force(shell: Shell, a_ref: float) -> tuple[float, float, float, float]:
     """(C_N_alpha, x_cp, planform_area, x_planform) of a body of revolution."""
     x, r = shell.stations()
     area = math.pi * r**2
@@ -47,7 +52,7 @@ def _single_fin_slope_subsonic(fins, a_ref, beta):
     return 2 * math.pi * aspect * (fins.area / a_ref) / (2 + math.sqrt(4 + (beta * aspect / math.cos(gamma_c)) ** 2))
 
 
-def single_fin_slope(fins, a_ref, mach):
+def single_fin_slope(fins: FinSet, a_ref: float, mach: float) -> float:
     """C_N_alpha (per rad) of one fin of the set, reference area a_ref, at Mach ``mach``."""
     if mach <= SUBSONIC_LIMIT:
         return _single_fin_slope_subsonic(fins, a_ref, math.sqrt(1 - mach**2))
@@ -59,18 +64,18 @@ def single_fin_slope(fins, a_ref, mach):
     return (1 - w) * low + w * high
 
 
-def fin_set_normal_force(fins, a_ref, mach):
+def fin_set_normal_force(fins: FinSet, a_ref: float, mach: float) -> tuple[float, float]:
     """(C_N_alpha, x_cp) of a fin set with fin-body interference."""
     mac, _, x_mac, _ = fins.planform
     interference = 1 + fins.body_radius / (fins.span + fins.body_radius)
     return fins.count / 2 * single_fin_slope(fins, a_ref, mach) * interference, fins.position + x_mac + mac / 4
 
 
-def roll_arm(fins):
+def roll_arm(fins: FinSet) -> float:
     return fins.body_radius + fins.planform[1]
 
 
-def contributions(airframe, mach):
+def contributions(airframe: Airframe, mach: float) -> list[tuple[float, float, float, float]]:
     """Per component: (C_N_alpha per rad, its x_cp, body-lift coefficient of sin^2 alpha, its x)."""
     a_ref = airframe.reference_area
     parts = []
@@ -82,7 +87,7 @@ def contributions(airframe, mach):
     return parts
 
 
-def pitch_damping(airframe, mach):
+def pitch_damping(airframe: Airframe, mach: float) -> float:
     """c_mq about the small-angle centre of pressure at a Mach number (per unit omega d / (2 V))."""
     slope, x_cp, _, _ = np.array(contributions(airframe, mach)).T
     if slope.sum() == 0:
@@ -91,7 +96,7 @@ def pitch_damping(airframe, mach):
     return -2.0 / (4.0 * airframe.reference_area / math.pi) * (slope * (x_cp - centre) ** 2).sum()
 
 
-def normal_force(airframe, alpha, mach):
+def normal_force(airframe: Airframe, alpha: ArrayLike, mach: float) -> tuple[np.ndarray, np.ndarray, float]:
     """(C_N, X_cp in m, C_N_alpha per rad) at angles of attack ``alpha`` (rad, scalar or array) and a
     Mach number. At alpha = 0, C_N is 0 and X_cp is its small-angle limit, weighted by C_N_alpha."""
     slope, x_cp, lift, x_lift = np.array(contributions(airframe, mach)).T

@@ -1,11 +1,14 @@
 """Components to the paper's parameter tables, so the dynamics stay unchanged: C_N(alpha, Ma),
 X_cp(alpha, Ma), C_R(alpha_f, Ma), C_A(Ma) power on and off, the pitch damping c_mq(Ma), and the
 geometry the model needs."""
+from __future__ import annotations
+
 import math
 
 import numpy as np
 
 from rocket_sim.aero.barrowman import normal_force, pitch_damping, roll_arm, single_fin_slope
+from rocket_sim.aero.components import Airframe, FinSet
 from rocket_sim.aero.drag import axial_curve
 from rocket_sim.core.rocket import Aerodynamics, Geometry
 from rocket_sim.core.tables import Table
@@ -16,14 +19,14 @@ ALPHA_F_LIMIT = math.radians(20.0)
 """Fin angle of attack up to which C_R grows linearly; beyond, the table clamps (a crude stall)."""
 
 
-def main_fin_set(airframe):
+def main_fin_set(airframe: Airframe) -> FinSet | None:
     """The fin set that dominates the normal force: its plane, roll arm and cant go to the model."""
     if not airframe.fins:
         return None
     return max(airframe.fins, key=lambda f: single_fin_slope(f, airframe.reference_area, 0.0) * f.count)
 
 
-def geometry(airframe, x_accel=0.0):
+def geometry(airframe: Airframe, x_accel: float = 0.0) -> Geometry:
     fins = main_fin_set(airframe)
     if fins is None:
         x_f, r_f, eta = airframe.length, airframe.reference_radius, 0.0
@@ -33,7 +36,7 @@ def geometry(airframe, x_accel=0.0):
     return Geometry(x_rb=airframe.length, a_rb=airframe.reference_area, x_f=x_f, r_f=r_f, eta=eta, x_accel=x_accel)
 
 
-def normal_force_tables(airframe):
+def normal_force_tables(airframe: Airframe) -> tuple[Table, Table]:
     c_n = np.empty((ALPHA_GRID.size, MACH_GRID.size))
     x_cp = np.empty_like(c_n)
     for j, mach in enumerate(MACH_GRID):
@@ -42,7 +45,7 @@ def normal_force_tables(airframe):
     return Table(axes, c_n), Table(axes, x_cp)
 
 
-def roll_table(airframe):
+def roll_table(airframe: Airframe) -> Table:
     """C_R(alpha_f, Ma) summed over the fin sets, referred to the main set's roll arm."""
     main = main_fin_set(airframe)
     if main is None:
@@ -53,7 +56,8 @@ def roll_table(airframe):
     return Table({"alpha_f": alpha_f, "mach": MACH_GRID}, np.outer(alpha_f, slope))
 
 
-def aerodynamics(airframe, axial=None, scale=1.0, motor_radius=0.0):
+def aerodynamics(airframe: Airframe, axial: tuple[Table, Table] | None = None, scale: float = 1.0,
+                 motor_radius: float = 0.0) -> Aerodynamics:
     """Aerodynamics from the components; ``axial`` = (c_a_power_on, c_a_power_off) Tables replaces the
     drag estimate. ``scale`` multiplies the axial force either way."""
     if axial is None:

@@ -5,11 +5,14 @@ positive; lengths in m, masses in kg.
 A nose cone is a transition from radius 0; every body of revolution has a normalised shape
 f(xi), xi in [0, 1] from its fore to its aft end, with radius r = r_fore + (r_aft - r_fore) f(xi).
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 SAMPLES = 401
 """Points along a body (odd, for Simpson's rule) for volumes, areas and inertias."""
@@ -98,10 +101,10 @@ class Shell:
         _check_roughness(self.name, self.roughness)
 
     @property
-    def end(self):
+    def end(self) -> float:
         return self.position + self.length
 
-    def radius(self, x):
+    def radius(self, x: ArrayLike) -> np.ndarray:
         """Radius (m) at body stations x (m from the nose tip), zero outside the component."""
         x = np.asarray(x, dtype=float)
         xi = np.clip((x - self.position) / self.length, 0.0, 1.0)
@@ -111,7 +114,7 @@ class Shell:
         r = self.fore_radius + (self.aft_radius - self.fore_radius) * f
         return np.where((x >= self.position) & (x <= self.end), r, 0.0)
 
-    def stations(self):
+    def stations(self) -> tuple[np.ndarray, np.ndarray]:
         x = np.linspace(self.position, self.end, SAMPLES)
         return x, self.radius(x)
 
@@ -153,7 +156,8 @@ class FinSet:
         _check_roughness(self.name, self.roughness)
 
     @classmethod
-    def trapezoidal(cls, name, count, root_chord, tip_chord, span, sweep, position, body_radius, **kw):
+    def trapezoidal(cls, name: str, count: int, root_chord: float, tip_chord: float, span: float, sweep: float,
+                    position: float, body_radius: float, **kw) -> FinSet:
         """``sweep``: distance (m) from the root to the tip leading edge, aft positive."""
         for label, value in (("root chord", root_chord), ("span", span)):
             if not value > 0:
@@ -164,20 +168,20 @@ class FinSet:
         return cls(name, count, points, position, body_radius, **kw)
 
     @property
-    def outline(self):
+    def outline(self) -> np.ndarray:
         return np.asarray(self.points, dtype=float)
 
     @property
-    def span(self):
+    def span(self) -> float:
         return float(self.outline[:, 1].max())
 
     @property
-    def area(self):
+    def area(self) -> float:
         x, y = self.outline.T
         return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
     @cached_property
-    def chords(self):
+    def chords(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Spanwise stations y and, at each, the leading-edge x and the chord (m)."""
         pts = self.outline
         ys = np.linspace(0.0, self.span, SAMPLES)
@@ -194,7 +198,7 @@ class FinSet:
         return ys, lead, chord
 
     @cached_property
-    def planform(self):
+    def planform(self) -> tuple[float, float, float, float]:
         """Mean aerodynamic chord (m), its spanwise station (m) and leading edge (m from the root LE),
         and the midchord sweep angle (rad)."""
         ys, lead, chord = self.chords
@@ -206,7 +210,7 @@ class FinSet:
         return mac, y_mac, x_mac, math.atan2(mid_tip - mid_root, self.span)
 
     @cached_property
-    def centroid(self):
+    def centroid(self) -> tuple[float, float]:
         """Area centroid (x from the root LE, y from the root)."""
         ys, lead, chord = self.chords
         area = np.trapezoid(chord, ys)
@@ -214,7 +218,7 @@ class FinSet:
 
 
     @cached_property
-    def leading_edge_cos2(self):
+    def leading_edge_cos2(self) -> float:
         """cos^2 of the leading edge's sweep, averaged over the span (the cross-flow principle: the
         edge feels the flow's component normal to it)."""
         ys, lead, _ = self.chords
@@ -239,7 +243,7 @@ class LaunchLug:
         _check_count_and_mass(self)
 
     @property
-    def x_cm(self):
+    def x_cm(self) -> float:
         return self.position + self.length / 2
 
 
@@ -267,17 +271,17 @@ class RailButton:
         _check_count_and_mass(self)
 
     @property
-    def stations(self):
+    def stations(self) -> np.ndarray:
         return self.position + self.separation * np.arange(self.count)
 
     @property
-    def frontal_area(self):
+    def frontal_area(self) -> float:
         """Frontal area of one button (m^2), its waist cut out."""
         inner = self.diameter if self.inner_diameter is None else self.inner_diameter
         return self.height * self.diameter - (self.diameter - inner) * self.inner_height
 
     @property
-    def x_cm(self):
+    def x_cm(self) -> float:
         return float(self.stations.mean())
 
 
@@ -344,13 +348,13 @@ class Airframe:
                                     f"(0 to {self.length:g} m)")
 
     @property
-    def length(self):
+    def length(self) -> float:
         return self.bodies[-1].end
 
     @property
-    def reference_radius(self):
+    def reference_radius(self) -> float:
         return max(max(b.fore_radius, b.aft_radius) for b in self.bodies)
 
     @property
-    def reference_area(self):
+    def reference_area(self) -> float:
         return math.pi * self.reference_radius**2

@@ -29,11 +29,14 @@ body cross-section): the component build-up of Barrowman's thesis as OpenRocket 
 This is an estimate for a rocket without a measured drag curve; the description's ``drag.scale``
 scales it, and a measured C_D(Ma) curve replaces it.
 """
+from __future__ import annotations
+
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from rocket_sim.aero.components import LaunchLug
+from rocket_sim.aero.components import Airframe, LaunchLug
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR
 
 TERMS = ("friction", "pressure", "base", "parasitic")
@@ -41,7 +44,7 @@ LOW_SPEED_MACH = 0.1
 """The Mach number the Ma = 0 row is computed at (about 34 m/s): friction needs a speed."""
 
 
-def friction_coefficient(reynolds, mach, length, roughness):
+def friction_coefficient(reynolds: float, mach: float, length: float, roughness: float) -> float:
     """Skin friction coefficient of a surface of ``roughness`` (m) on a body of ``length`` (m)."""
     turbulent = 1.48e-2 if reynolds < 1e4 else 1.0 / (1.50 * math.log(reynolds) - 5.6) ** 2
     sub, sup = 1 - 0.1 * mach**2, 1 / (1 + 0.15 * mach**2) ** 0.58
@@ -52,7 +55,7 @@ def friction_coefficient(reynolds, mach, length, roughness):
     return max(turbulent, limited)
 
 
-def stagnation(mach):
+def stagnation(mach: float) -> float:
     """Pressure drag coefficient of a blunt face: 0.85 q_stag / q (B.1-B.2)."""
     if mach <= 1:
         ratio = 1 + mach**2 / 4 + mach**4 / 40
@@ -61,7 +64,7 @@ def stagnation(mach):
     return 0.85 * ratio
 
 
-def base(mach):
+def base(mach: float) -> float:
     return 0.12 + 0.13 * mach**2 if mach <= 1 else 0.25 / mach
 
 
@@ -161,7 +164,8 @@ def _button(button, mach, speed, kinematic_viscosity):
     return total
 
 
-def drag_terms(airframe, mach, powered, motor_radius=0.0, speed_of_sound=340.3, kinematic_viscosity=1.46e-5):
+def drag_terms(airframe: Airframe, mach: float, powered: bool, motor_radius: float = 0.0, speed_of_sound: float = 340.3,
+               kinematic_viscosity: float = 1.46e-5) -> dict[str, float]:
     """The parts of C_D0 at ``mach`` (dict over TERMS, each on the reference area), with (powered) or
     without the motor burning; ``motor_radius`` (m), ``speed_of_sound`` (m/s), ``kinematic_viscosity``
     (m^2/s)."""
@@ -189,12 +193,14 @@ def drag_terms(airframe, mach, powered, motor_radius=0.0, speed_of_sound=340.3, 
             "parasitic": parasitic / a_ref}
 
 
-def axial_coefficient(airframe, mach, powered, motor_radius=0.0, speed_of_sound=340.3, kinematic_viscosity=1.46e-5):
+def axial_coefficient(airframe: Airframe, mach: float, powered: bool, motor_radius: float = 0.0,
+                      speed_of_sound: float = 340.3, kinematic_viscosity: float = 1.46e-5) -> float:
     """C_A at zero angle of attack at ``mach``, with (powered) or without the motor burning."""
     return sum(drag_terms(airframe, mach, powered, motor_radius, speed_of_sound, kinematic_viscosity).values())
 
 
-def axial_curve(airframe, mach_grid, powered, motor_radius=0.0, site_temperature=288.15):
+def axial_curve(airframe: Airframe, mach_grid: ArrayLike, powered: bool, motor_radius: float = 0.0,
+                site_temperature: float = 288.15) -> np.ndarray:
     """C_A over ``mach_grid`` (sea-level viscosity, speed of sound at ``site_temperature``)."""
     sound = math.sqrt(GAMMA_AIR * R_AIR * site_temperature)
     return np.array([axial_coefficient(airframe, m, powered, motor_radius, sound) for m in mach_grid])

@@ -2,14 +2,17 @@
 component's centre of mass is given), fins as flat plates, point masses (and launch lugs and rail
 buttons) without inertia of their own.
 """
+from __future__ import annotations
+
 import math
 
 import numpy as np
 
+from rocket_sim.aero.components import Airframe, FinSet, Shell
 from rocket_sim.core.motor import DryMass
 
 
-def shell_mass_properties(shell):
+def shell_mass_properties(shell: Shell) -> tuple[float, float, float, float]:
     """(mass, x_cm, transverse inertia about its own CM, roll inertia) of a thin shell."""
     x, r = shell.stations()
     ds = 2 * math.pi * r * np.sqrt(1 + np.gradient(r, x) ** 2)  # surface area per unit length
@@ -23,7 +26,7 @@ def shell_mass_properties(shell):
     return shell.mass, float(x_cm), float(transverse), float(roll)
 
 
-def fin_mass_properties(fins):
+def fin_mass_properties(fins: FinSet) -> tuple[float, float, float, float]:
     """(mass, x_cm, transverse inertia about its own CM, roll inertia) of the whole fin set."""
     if fins.mass == 0:
         return 0.0, fins.position, 0.0, 0.0
@@ -40,7 +43,7 @@ def fin_mass_properties(fins):
     return fins.mass, fins.position + xc, transverse, roll
 
 
-def dry_mass(airframe):
+def dry_mass(airframe: Airframe) -> DryMass:
     """DryMass (without motor) of the airframe's components."""
     parts = [shell_mass_properties(b) for b in airframe.bodies]
     parts += [fin_mass_properties(f) for f in airframe.fins]

@@ -7,12 +7,16 @@ wind is held at the end values and the thermodynamic state keeps the profile's e
 standard atmosphere (an offset for temperature, a ratio for pressure and density), so nothing jumps
 at the profile's top.
 """
+from __future__ import annotations
+
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
 from fluids.atmosphere import ATMOSPHERE_1976
 from numba import njit
+from numpy.typing import ArrayLike
 
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR
 from rocket_sim.core.constants import gravity as paper_gravity
@@ -30,13 +34,13 @@ def _standard_columns():
             np.array([s.rho for s in states]))
 
 
-def standard_atmosphere(altitude_msl):
+def standard_atmosphere(altitude_msl: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Temperature (K), pressure (Pa), density (kg/m^3) of the 1976 standard at altitudes (m MSL)."""
     z = np.asarray(altitude_msl, dtype=float)
     return tuple(np.interp(z, _STANDARD_GRID, col) for col in _standard_columns())
 
 
-def pressure_altitude(pressure):
+def pressure_altitude(pressure: ArrayLike) -> np.ndarray:
     """Altitude (m MSL) at which the 1976 standard atmosphere has ``pressure`` (Pa): what a barometric
     altimeter reports."""
     p = _standard_columns()[1]
@@ -134,10 +138,11 @@ class Atmosphere:
         """[density, temperature, pressure, wind_east, wind_north, wind_up] at height z (m above the pad)."""
         return self.table(z + self.site_altitude)[0]
 
-    def speed_of_sound(self, temperature):
+    def speed_of_sound(self, temperature: ArrayLike) -> np.ndarray:
         return (GAMMA_AIR * R_AIR * temperature) ** 0.5
 
-    def air(self, gravity=paper_gravity, wind=None):
+    def air(self, gravity: Callable[[float], float] = paper_gravity,
+            wind: tuple[np.ndarray, np.ndarray] | None = None) -> Air:
         """The Air the compiled dynamics read: this atmosphere's state and gravity on its grid, and its
         wind, or ``wind`` = (grid m MSL, (W, 3)) instead (a stochastic flight's)."""
         grid, data = self.table.axis, self.table.data
@@ -169,7 +174,7 @@ class Air:
         rho, temperature, pressure, _, we, wn, wu = air_at(self.thermo, self.wind, z + self.site_altitude)
         return rho, temperature, pressure, we, wn, wu
 
-    def gravity(self, altitude_msl):
+    def gravity(self, altitude_msl: float) -> float:
         return air_at(self.thermo, self.wind, altitude_msl)[3]
 
     speed_of_sound = Atmosphere.speed_of_sound

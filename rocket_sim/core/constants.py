@@ -1,6 +1,11 @@
 """Physical constants of the dynamic models (the paper's Table 1, with its mu_0 typo corrected)."""
+from __future__ import annotations
+
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+
+from numpy.typing import ArrayLike
 
 GAMMA_AIR = 1.4
 """Ratio of specific heats of air."""
@@ -25,7 +30,7 @@ WGS84_GM, WGS84_A, WGS84_F, WGS84_J2 = 3.986004418e14, 6378137.0, 1 / 298.257223
 second zonal harmonic J2 (from the normalised C_20 = -0.484166774985e-3: J2 = -sqrt(5) C_20)."""
 
 
-def gravity(altitude_msl):
+def gravity(altitude_msl: ArrayLike) -> ArrayLike:
     """Gravitational acceleration (m/s^2) at a geometric altitude above sea level (m), eq. (27).
 
     The paper omits G from (27); g = G M_E / (r_E + z)^2.
@@ -66,12 +71,12 @@ GRAVITY_MODELS = ("inverse_square", "constant", "wgs84_j2")
 the WGS-84 ellipsoid's gravitation with J2 at the site's latitude."""
 
 
-def gravity_model(name, site_altitude, latitude=0.0):
+def gravity_model(name: str, site_altitude: float, latitude: float = 0.0) -> Callable[[float], float]:
     if name == "wgs84_j2":
         return J2Gravity(latitude)
     return gravity if name == "inverse_square" else ConstantGravity(gravity(site_altitude))
 
 
-def dynamic_viscosity(temperature):
+def dynamic_viscosity(temperature: ArrayLike) -> ArrayLike:
     """Dynamic viscosity of air (Pa s) at a temperature (K), Sutherland's law, eq. (15)."""
     return MU_0 * (THETA_0 + SUTHERLAND_C) / (temperature + SUTHERLAND_C) * (temperature / THETA_0) ** 1.5

@@ -7,9 +7,12 @@ outwards (a BATES or core-burning grain: its mass leaves from the inside, so its
 grows as it burns); the case (the motor's mass less its propellant) is a thin tube of the motor's
 length and diameter, and the nozzle is at its aft end.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rocket_sim.core.rocket import MASS_COLUMNS
 from rocket_sim.core.tables import ColumnTable
@@ -58,11 +61,11 @@ class Motor:
         object.__setattr__(self, "thrust", f)
 
     @property
-    def impulse(self):
+    def impulse(self) -> np.ndarray:
         """Cumulative impulse (N s) at each time sample."""
         return np.r_[0.0, np.cumsum(np.diff(self.time) * 0.5 * (self.thrust[1:] + self.thrust[:-1]))]
 
-    def impulse_at(self, t):
+    def impulse_at(self, t: ArrayLike) -> np.ndarray:
         """Impulse (N s) delivered by time(s) t: the exact integral of the piecewise-linear curve."""
         t = np.clip(np.asarray(t, dtype=float), self.time[0], self.time[-1])
         k = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, self.time.size - 2)
@@ -71,17 +74,17 @@ class Motor:
         return self.impulse[k] + self.thrust[k] * dt + 0.5 * slope * dt**2
 
     @property
-    def total_impulse(self):
+    def total_impulse(self) -> float:
         return float(self.impulse[-1])
 
     @property
-    def burn_time(self):
+    def burn_time(self) -> float:
         return float(self.time[np.flatnonzero(self.thrust > 0)[-1] + 1])
 
-    def thrust_table(self):
+    def thrust_table(self) -> ColumnTable:
         return ColumnTable(self.time, {"thrust": self.thrust})
 
-    def properties(self, t):
+    def properties(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
         """(mass kg, centre of mass m from the forward end, transverse and roll inertia about it kg m^2,
         mass flow kg/s) at times t (s from ignition), arrays."""
         impulse = self.impulse_at(t)
@@ -136,23 +139,23 @@ class TabulatedMotor:
             object.__setattr__(self, name, column)
 
     @property
-    def propellant_mass(self):
+    def propellant_mass(self) -> float:
         return float(self.mass[0] - self.mass[-1])
 
     @property
-    def total_mass(self):
+    def total_mass(self) -> float:
         return float(self.mass[0])
 
     @property
-    def burn_time(self):
+    def burn_time(self) -> float:
         return float(self.time[np.flatnonzero(self.thrust > 0)[-1] + 1]) if np.any(self.thrust > 0) else 0.0
 
-    def thrust_table(self):
+    def thrust_table(self) -> ColumnTable:
         thrust = self.thrust if self.thrust[-1] == 0 else np.r_[self.thrust, 0.0]
         time = self.time if self.thrust[-1] == 0 else np.r_[self.time, self.time[-1] + 1e-6]
         return ColumnTable(time, {"thrust": thrust})
 
-    def properties(self, t):
+    def properties(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
         """As Motor.properties, from the tables."""
         t = np.asarray(t, dtype=float)
         k = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, self.time.size - 2)
@@ -173,7 +176,8 @@ class DryMass:
     i_yy: float = None
 
 
-def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
+def mass_properties(dry: DryMass, motor: Motor | TabulatedMotor | None = None, motor_position: float = 0.0,
+                    samples: int = 200) -> ColumnTable:
     """ColumnTable of MASS_COLUMNS against time since ignition for a dry rocket carrying ``motor``
     with its forward end ``motor_position`` m from the nose tip (constant without a motor).
 
@@ -201,7 +205,7 @@ def mass_properties(dry, motor=None, motor_position=0.0, samples=200):
     return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
 
 
-def motor_inertia(motor, propellant):
+def motor_inertia(motor: Motor, propellant: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """(transverse, roll) inertia (kg m^2) of the motor about its own centre with ``propellant`` kg
     (scalar or array) left: the case a thin tube of radius R, the grain a hollow cylinder from the core
     radius r to R, r^2 = R^2 - m / (rho pi L) (a grain too heavy for the bore is taken as solid)."""

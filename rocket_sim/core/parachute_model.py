@@ -5,7 +5,10 @@ the unit vector -V_hat (the paper's (41) omits the normalisation). The equations
 the compiled derivative (rocket_sim.core.rocket_model.derivative), on the X and P slots of its state;
 this class gives them the (X, P) form of the paper.
 """
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rocket_sim.core.atmosphere import Air
 from rocket_sim.core.constants import gravity as paper_gravity
@@ -30,13 +33,13 @@ class ParachuteModel:
         self._none = (np.zeros(1), np.zeros(11, dtype=np.int64))
 
     @property
-    def atmosphere(self):
+    def atmosphere(self) -> Air:
         return self.air
 
-    def gravity(self, altitude_msl):
+    def gravity(self, altitude_msl: float) -> float:
         return self.air.gravity(altitude_msl)
 
-    def state(self, position, velocity):
+    def state(self, position: ArrayLike, velocity: ArrayLike) -> np.ndarray:
         return np.r_[position, self.mass * np.asarray(velocity, float)]
 
     def __call__(self, t, y):
@@ -46,5 +49,5 @@ class ParachuteModel:
         return np.r_[dy[0:3], dy[7:10]]
 
     @staticmethod
-    def altitude(t, y):
+    def altitude(t: float, y: np.ndarray) -> float:
         return y[2]

@@ -2,9 +2,11 @@
 
 Compiled (numba) for the dynamics, on scalars; callable from Python as well.
 """
+from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 
 @njit(cache=True)
@@ -52,7 +54,7 @@ def derivative(s, vx, vy, vz, wx, wy, wz):
     )
 
 
-def multiply(a, b):
+def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The Hamilton product a b (the rotation b, then a) of quaternions [s, v]."""
     s1, x1, y1, z1 = a
     s2, x2, y2, z2 = b
@@ -60,7 +62,7 @@ def multiply(a, b):
                      s1 * y2 - x1 * z2 + y1 * s2 + z1 * x2, s1 * z2 + x1 * y2 - y1 * x2 + z1 * s2])
 
 
-def from_two_vectors(a, b):
+def from_two_vectors(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     """The unit quaternion of the shortest rotation taking unit vector a onto unit vector b."""
     ax, ay, az = a
     bx, by, bz = b

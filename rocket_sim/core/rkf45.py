@@ -18,6 +18,8 @@ err_i / (atol + rtol max(|y_i|, |y_new_i|)): every component is held to the tole
 that moves (the altitude) is not averaged with the many that stay still. After a rejected step the
 next one does not grow.
 """
+from __future__ import annotations
+
 import numpy as np
 from numba import njit
 
@@ -42,22 +44,22 @@ ERROR_EXPONENT = -1 / 5  # the error estimate is O(h^5)
 EVENT_TOL = 1e-10
 """Event times are located to this many seconds."""
 
-def rhs(model, t, y, dy):
+def rhs(model: object, t: float, y: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of ``model`` at (t, y) into dy: overloaded for each model type."""
     raise NotImplementedError
 
 
-def events(model, t, y, g):
+def events(model: object, t: float, y: np.ndarray, g: np.ndarray) -> None:
     """The event functions of ``model`` at (t, y) into g: overloaded for each model type."""
     raise NotImplementedError
 
 
-def project(model, y):
+def project(model: object, y: np.ndarray) -> None:
     """Map the accepted state y of ``model`` onto its manifold, in place: overloaded for each model type."""
     raise NotImplementedError
 
 
-def breakpoint(model, t):
+def breakpoint(model: object, t: float) -> float:
     """The first time after t where ``model``'s derivative has a corner (or inf): overloaded per model type."""
     raise NotImplementedError
 

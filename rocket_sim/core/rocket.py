@@ -3,6 +3,8 @@
 Everything here is in SI units, angles in radians, body positions from the nose tip (aft positive).
 Building these objects from a file is the I/O layer's job (rocket_sim.io.config).
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field, replace
 
@@ -56,7 +58,7 @@ class Geometry:
     x_accel: float = 0.0
 
     @property
-    def diameter(self):
+    def diameter(self) -> float:
         return math.sqrt(4.0 * self.a_rb / math.pi)
 
 
@@ -80,10 +82,10 @@ class Parachute:
     inflation: float = 0.0
 
     @property
-    def at_apogee(self):
+    def at_apogee(self) -> bool:
         return self.deploy_altitude is None and self.descent_rate is None and self.trigger_time(0.0) is None
 
-    def trigger_time(self, burnout_time):
+    def trigger_time(self, burnout_time: float) -> float | None:
         """The flight time (s) of a time trigger, for a motor burning out at ``burnout_time``; else None."""
         if self.deploy_time is not None:
             return self.deploy_time
@@ -102,7 +104,7 @@ class DragDevice:
     close_time: float = None
     close_after_burnout: float = None
 
-    def window(self, burnout_time):
+    def window(self, burnout_time: float) -> tuple[float, float]:
         """(open, close) flight times (s) for a motor burning out at ``burnout_time``."""
         def at(time, after):
             return time if time is not None else (burnout_time + after if after is not None else None)
@@ -140,7 +142,7 @@ class RocketConfiguration:
     """DragDevice: air brakes and the like."""
 
     @property
-    def burnout_time(self):
+    def burnout_time(self) -> float:
         """Flight time of the last non-zero thrust sample."""
         t, thrust = self.thrust.axis, self.thrust.column("thrust")
         burning = np.flatnonzero(thrust > 0)
@@ -148,10 +150,10 @@ class RocketConfiguration:
             return self.ignition_time
         return self.ignition_time + t[min(burning[-1] + 1, t.size - 1)]
 
-    def mass_at(self, t):
+    def mass_at(self, t: float) -> float:
         return self.mass_properties(t - self.ignition_time)[0][0]
 
-    def with_ignition(self, ignition_time):
+    def with_ignition(self, ignition_time: float) -> RocketConfiguration:
         return replace(self, ignition_time=ignition_time)
 
 
@@ -164,7 +166,7 @@ class LaunchTower:
     azimuth: float = 0.0
     buttons: tuple = ()
 
-    def guided(self, body_length):
+    def guided(self, body_length: float) -> float:
         """How far the rocket moves along the tower before it is free (m): the whole length, or, on a
         rail, until its last button (the aft-most) leaves the rail, the rocket's tail starting at the
         rail's foot."""
@@ -172,7 +174,7 @@ class LaunchTower:
             return self.length
         return self.length - (body_length - max(self.buttons))
 
-    def direction(self):
+    def direction(self) -> tuple[float, float, float]:
         ce = math.cos(self.elevation)
         return (ce * math.sin(self.azimuth), ce * math.cos(self.azimuth), math.sin(self.elevation))
 
@@ -244,7 +246,7 @@ class FlightConfig:
     earth_rotation: bool = False
     """Fly in the pad's frame turning with the Earth (Coriolis and centrifugal forces)."""
 
-    def frame_rotation(self):
+    def frame_rotation(self) -> tuple[float, float, float]:
         """The Earth's rotation in the pad's ENU frame (rad/s, (3,)); zero when the frame is inertial."""
         if not self.earth_rotation:
             return (0.0, 0.0, 0.0)

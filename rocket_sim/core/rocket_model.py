@@ -27,16 +27,20 @@ layout serves every mode: y = [X (3), Q (4), P (3), L (3)]; under a parachute (S
 degrees of freedom) Q and L are carried unchanged. The same function flies one rocket and every
 flight of a Monte Carlo run, whose noise is the cfg's XI_* factors and offsets.
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.atmosphere import Air, air_at
 from rocket_sim.core.constants import GAMMA_AIR, MU_0, R_AIR, SUTHERLAND_C, THETA_0
 from rocket_sim.core.constants import gravity as paper_gravity
+from rocket_sim.core.rocket import RocketConfiguration
 from rocket_sim.core.tables import Packer, column_bracket, column_value, table_value
 
 X, Q, P, L = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
@@ -64,7 +68,8 @@ CHUTE_SLOTS = (CHUTE_MASS, CHUTE_CDA, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG)
 """Slots of the aux array a derivative fills: what outputs and events read. A_R: the rotation matrix, 9."""
 
 
-def pack_rocket(config, packer, site_altitude=0.0, rail=None):
+def pack_rocket(config: RocketConfiguration, packer: Packer, site_altitude: float = 0.0,
+                rail: ArrayLike | None = None) -> np.ndarray:
     """cfg array of a RocketConfiguration whose tables go into ``packer``; ``rail`` the tower's unit
     direction while on it."""
     aero, geo = config.aero, config.geometry
@@ -366,26 +371,27 @@ class RocketModel:
         self.rail = rail
 
     @property
-    def atmosphere(self):
+    def atmosphere(self) -> Air:
         return self.air
 
-    def gravity(self, altitude_msl):
+    def gravity(self, altitude_msl: float) -> float:
         return self.air.gravity(altitude_msl)
 
-    def state(self, position, quaternion, velocity, omega, t=0.0):
+    def state(self, position: ArrayLike, quaternion: ArrayLike, velocity: ArrayLike, omega: ArrayLike,
+              t: float = 0.0) -> np.ndarray:
         """State vector from position (m), orientation, velocity (m/s) and world angular velocity (rad/s)."""
         f = np.asarray
         return state(float(t), f(position, float), f(quaternion, float), f(velocity, float), f(omega, float), self.cfg,
                      self.floats, self.headers)
 
     @staticmethod
-    def normalise(y):
+    def normalise(y: np.ndarray) -> np.ndarray:
         """Projection applied after each accepted step: |Q| = 1."""
         y = np.array(y, dtype=float)
         y[Q] /= np.linalg.norm(y[Q])
         return y
 
-    def forces(self, t, y):
+    def forces(self, t: float, y: np.ndarray) -> Forces:
         dy, aux = np.zeros(13), np.zeros(64)
         derivative(float(t), np.asarray(y, float), self.cfg, self.floats, self.headers, self.air.thermo, self.air.wind,
                    dy, aux)
@@ -395,7 +401,7 @@ class RocketModel:
         """dy/dt at (t, y); y is (13,) [X, Q, P, L]."""
         return self.forces(t, y).dydt
 
-    def accelerometer(self, t, y, forces=None):
+    def accelerometer(self, t: float, y: ArrayLike, forces: Forces | None = None) -> np.ndarray:
         """Specific force (m/s^2, body axes) at the accelerometer: what an IMU there measures."""
         f = forces or self.forces(t, y)
         return accelerometer(np.asarray(y, float), self.cfg, f.aux, f.dydt)

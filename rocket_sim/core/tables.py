@@ -4,17 +4,20 @@ Tables are validated once when built. The description objects evaluate them in P
 the static margin); the compiled dynamics read them packed into flat arrays (Packer, table_value,
 column_value), with the same interpolation and clamping.
 """
+from __future__ import annotations
+
 from bisect import bisect_right
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 
 class TableError(ValueError):
     """A table whose axes or values cannot be interpolated; the message names the axis."""
 
 
-def check_axis(name, axis):
+def check_axis(name: str, axis: ArrayLike) -> np.ndarray:
     axis = np.asarray(axis, dtype=float)
     if axis.ndim != 1 or axis.size == 0:
         raise TableError(f"axis '{name}' must be a non-empty list of numbers")
@@ -36,7 +39,7 @@ def _bracket(axis, x):
     return i, (x - axis[i]) / (axis[i + 1] - axis[i])
 
 
-def bracket_many(grid, x):
+def bracket_many(grid: np.ndarray, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Segment indices i and weights w in [0, 1] of the points x on an increasing grid (clamped)."""
     i = np.searchsorted(grid, x, side="right") - 1
     np.minimum(np.maximum(i, 0, out=i), grid.size - 2, out=i)
@@ -71,7 +74,7 @@ class Table:
         self._strides = [int(np.prod(shape[k + 1:])) for k in range(len(shape))]
 
     @classmethod
-    def constant(cls, value):
+    def constant(cls, value: float) -> Table:
         return cls({}, float(value))
 
     def __call__(self, point):
@@ -87,7 +90,7 @@ class Table:
         flat = self._flat
         return sum(flat[off] * cw for off, cw in corners)
 
-    def many(self, point):
+    def many(self, point: dict[str, np.ndarray]) -> np.ndarray:
         """Values at arrays of coordinates: ``point`` maps axis name to an (n,) array; returns (n,)."""
         if not self.axis_names:
             return np.full(np.shape(next(iter(point.values()))), self._flat[0])
@@ -109,7 +112,7 @@ class Table:
         flat = self.values.ravel()
         return sum(flat[o] * c for o, c in zip(offsets, weights))
 
-    def scaled(self, factor):
+    def scaled(self, factor: float) -> Table:
         """The same table with every value multiplied by ``factor``."""
         return Table(dict(zip(self.axis_names, self.grids)), self.values * factor)
 
@@ -155,7 +158,7 @@ class ColumnTable:
         a, b = self._rows[i], self._rows[i + 1]
         return [ai + w * (bi - ai) for ai, bi in zip(a, b)], self._slopes[i]
 
-    def many(self, x):
+    def many(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(values (n, k), slopes (n, k)) at an (n,) array, clamped (slope zero beyond the ends)."""
         if x.size and x.min() > self.axis[-1]:  # all past the end (a motor after burnout): no lookup
             return np.broadcast_to(self.data[-1], (x.size, self.data.shape[1])), np.zeros((x.size, self.data.shape[1]))
@@ -166,7 +169,7 @@ class ColumnTable:
         slopes[(x < self.axis[0]) | (x > self.axis[-1])] = 0.0  # fancy indexing made slopes a copy
         return values, slopes
 
-    def column(self, name):
+    def column(self, name: str) -> np.ndarray:
         return self.data[:, self.names.index(name)]
 
 
@@ -191,7 +194,7 @@ class Packer:
         self.floats.extend(np.asarray(values, dtype=float).ravel().tolist())
         return offset
 
-    def table(self, table):
+    def table(self, table: Table) -> int:
         if len(table.axis_names) > 3:
             raise TableError(f"a table has at most three axes, got {table.axis_names}")
         header = [len(table.axis_names), 0, 0, 0, 1, 1, 1, 0, 0, 0, 0]
@@ -201,12 +204,12 @@ class Packer:
         self.headers.extend(header)
         return len(self.headers) // HEADER - 1
 
-    def columns(self, table):
+    def columns(self, table: ColumnTable) -> int:
         self.headers.extend([COLUMNS, 0, 0, 0, table.axis.size, table.data.shape[1], 0, self._put(table.axis), 0, 0,
                              self._put(table.data)])
         return len(self.headers) // HEADER - 1
 
-    def arrays(self):
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         return np.array(self.floats, dtype=float), np.array(self.headers, dtype=np.int64)
 
 

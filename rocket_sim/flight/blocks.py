@@ -5,13 +5,18 @@ rows) and its air; ``run_body`` flies one body's program from a state and turns 
 recorded into Segments and FlightEvents. The Monte Carlo engine flies the same program with the same
 kernel, without the record.
 """
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.core.atmosphere import Air
 from rocket_sim.core.constants import R_EARTH
 from rocket_sim.core.parachute_model import ParachuteModel
+from rocket_sim.core.rocket import InitialState, Integration, LaunchTower, RocketConfiguration
 from rocket_sim.core.rocket_model import (
     CFG_SIZE,
     CHUTE,
@@ -42,7 +47,8 @@ from rocket_sim.core.rocket_model import (
 )
 from rocket_sim.core.tables import Packer
 from rocket_sim.flight import program as prog
-from rocket_sim.flight.result import FlightEvent, Segment, Solution
+from rocket_sim.flight.phases import Program
+from rocket_sim.flight.result import Body, FlightEvent, Segment, Solution
 
 XI_SLOTS = {"c_a": XI_CA, "c_n": XI_CN, "x_cp": XI_XCP, "c_r": XI_CR, "mass": XI_MASS, "inertia": XI_INERTIA,
             "thrust": XI_THRUST}
@@ -67,7 +73,8 @@ class Flight:
     xi_cd: float = 1.0
 
     @classmethod
-    def pack(cls, configs, air, tower, values=None, rotation=(0.0, 0.0, 0.0)):
+    def pack(cls, configs: Sequence[RocketConfiguration], air: Air, tower: LaunchTower,
+             values: dict[str, float] | None = None, rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Flight:
         """``rotation``: the Earth's in the pad's ENU frame (rad/s), zero for an inertial frame."""
         packer = Packer()
         values = values or {}
@@ -84,21 +91,21 @@ class Flight:
         return cls(list(configs), cfgs, floats, headers, air, rail, values.get("c_d", 1.0))
 
 
-def apply_noise(cfg, values):
+def apply_noise(cfg: np.ndarray, values: dict[str, float]) -> None:
     """A draw's factors and offsets into a cfg row (the one place noise meets the physics)."""
     for name, slot in XI_SLOTS.items():
         cfg[slot] = values.get(name, 1.0)
     cfg[ETA] += values.get("eta", 0.0)
 
 
-def pad_state(flight, cfg_index=0):
+def pad_state(flight: Flight, cfg_index: int = 0) -> tuple[float, np.ndarray]:
     """The rocket at rest on the pad, aligned with its tower: (t, y)."""
     q = quat.from_vertical(*flight.rail)
     zero = np.zeros(3)
     return 0.0, state(0.0, zero, q, zero, zero, flight.cfgs[cfg_index], flight.floats, flight.headers)
 
 
-def initial_state(flight, initial, cfg_index=0):
+def initial_state(flight: Flight, initial: InitialState, cfg_index: int = 0) -> tuple[float, np.ndarray]:
     """The state of a flight that starts in the air (rocket_sim.core.rocket.InitialState): (t, y)."""
     ce = np.cos(initial.elevation)
     axis = (ce * np.sin(initial.azimuth), ce * np.cos(initial.azimuth), np.sin(initial.elevation))
@@ -113,7 +120,8 @@ def initial_state(flight, initial, cfg_index=0):
                                omega, cfg, flight.floats, flight.headers)
 
 
-def run_body(body, program, first, flight, integration, t0, y0, failed=False):
+def run_body(body: Body, program: Program, first: str, flight: Flight, integration: Integration, t0: float,
+             y0: np.ndarray, failed: bool = False) -> tuple[int, float, np.ndarray]:
     """Fly ``body`` (a Body) through ``program`` from phase ``first`` at (t0, y0), appending its
     segments and events; returns (status, t, y). A history longer than the buffers is flown again
     with larger ones (a rare, long flight)."""
@@ -193,7 +201,7 @@ def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):
         body.segments.append(Segment(body.name, phase.name, model, solution))
 
 
-def check(status, body, y, integration, source):
+def check(status: int, body: Body, y: np.ndarray, integration: Integration, source: str) -> None:
     """Raise FlightError for a program that did not end as it should (landed, or handed over)."""
     if status in (prog.S_LANDED, prog.S_HANDOFF):
         return

@@ -5,11 +5,14 @@ A body's phases are built back to front: its descent first (the recovery's steps
 climb, split where the thrust or the drag changes and leading into the descent, then the tower or pad
 it starts on. Each phase names the phase its every armed event leads to.
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from rocket_sim.core.rocket import Recovery, RocketConfiguration
 from rocket_sim.core.rocket_model import CHUTE, FREE, RAIL
 from rocket_sim.flight.program import (
     ALTITUDE,
@@ -66,11 +69,11 @@ class Program:
     """Phases (the first is where a body starts) as arrays for the kernel, and their names."""
     phases: list = field(default_factory=list)
 
-    def add(self, phase):
+    def add(self, phase: Phase) -> str:
         self.phases.append(phase)
         return phase.key
 
-    def arrays(self):
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         index = {p.key: k for k, p in enumerate(self.phases)}
 
         def target(name):
@@ -87,17 +90,17 @@ class Program:
                      p.device_cda)
         return pi, pf
 
-    def index(self, key):
+    def index(self, key: str) -> int:
         return next(k for k, p in enumerate(self.phases) if p.key == key)
 
-    def event_name(self, kind, phase):
+    def event_name(self, kind: int, phase: int) -> str:
         p = self.phases[phase]
         return {LIFTOFF: "liftoff", TOWER_CLEAR: "tower_clear", TIME: p.time_event, APOGEE: "apogee",
                 GROUND: "landed", ALTITUDE: p.trigger_event, CEILING: "altitude_limit", DESCENT: p.trigger_event,
                 DEPLOY: p.deploy_name}[kind]
 
 
-def descent_plan(recovery, failed=False, burnout_time=math.inf):
+def descent_plan(recovery: Recovery, failed: bool = False, burnout_time: float = math.inf) -> list[tuple]:
     """The steps of the recovery (Table 5): ("fall_to", altitude, name) until a deployment altitude,
     ("until", flight time, name) until a time trigger (``burnout_time``: the motor's, for triggers
     after burnout), ("descend", rate, name) until falling faster than a rate (m/s), ("wait", seconds,
@@ -117,7 +120,8 @@ def descent_plan(recovery, failed=False, burnout_time=math.inf):
     return steps
 
 
-def add_body(program, prefix, rocket, cfg, tower_length=0.0, until=None, max_altitude=math.inf, on_pad=False):
+def add_body(program: Program, prefix: str, rocket: RocketConfiguration, cfg: int, tower_length: float = 0.0,
+             until: tuple[str, float] | None = None, max_altitude: float = math.inf, on_pad: bool = False) -> str:
     """The phases of one body from its start to the ground, or to the staging ``until`` = (event name,
     time); returns the key of its first phase. A body ``on_pad`` starts on its tower (``tower_length``
     m, 0 for none: the pad alone); a stage starts in flight."""

@@ -1,4 +1,6 @@
 """Flight results: the segments each block integrated, the events, and the Table 8 summary."""
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -25,7 +27,7 @@ class FlightEvent:
     velocity: np.ndarray
     body: str
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         return {"name": self.name, "t": self.t, "position": [float(v) for v in self.position],
                 "velocity": [float(v) for v in self.velocity], "body": self.body}
 
@@ -46,7 +48,7 @@ class Segment:
     solution: object
 
     @cached_property
-    def outputs(self):
+    def outputs(self) -> np.ndarray:
         """(n, len(OUTPUT_COLUMNS)) array of the recorded time histories."""
         sol, model = self.solution, self.model
         rows = np.full((sol.t.size, len(OUTPUT_COLUMNS)), np.nan)
@@ -72,7 +74,7 @@ class Segment:
             rows[:, 23] = model.mass
         return rows
 
-    def column(self, name):
+    def column(self, name: str) -> np.ndarray:
         return self.outputs[:, OUTPUT_COLUMNS.index(name)]
 
 
@@ -84,13 +86,13 @@ class Body:
     events: list = field(default_factory=list)
     nfev: int = 0
 
-    def history(self):
+    def history(self) -> tuple[np.ndarray, list[str]]:
         """(n, len(OUTPUT_COLUMNS)) outputs of all segments in time order, and each row's phase."""
         rows = [seg.outputs for seg in self.segments]
         phases = [seg.phase for seg in self.segments for _ in range(seg.solution.t.size)]
         return np.vstack(rows), phases
 
-    def event(self, name):
+    def event(self, name: str) -> FlightEvent | None:
         return next((ev for ev in self.events if ev.name == name), None)
 
 
@@ -104,10 +106,10 @@ class FlightResult:
     nfev: int = 0
 
     @property
-    def events(self):
+    def events(self) -> list[FlightEvent]:
         return sorted((ev for body in self.bodies.values() for ev in body.events), key=lambda ev: ev.t)
 
-    def summary(self, body=None):
+    def summary(self, body: str | None = None) -> dict:
         """The Table 8 quantities (and a few more) of one body, SI units, as a flat dict."""
         b = self.bodies[body or self.main]
         h, phases = b.history()

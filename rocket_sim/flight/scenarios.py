@@ -3,8 +3,15 @@
 Each scenario builds its program (rocket_sim.flight.phases.add_body) and flies it with the compiled
 kernel; the Monte Carlo engine flies the same programs (``scenario_program``).
 """
-from rocket_sim.core.atmosphere import Atmosphere
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from rocket_sim.core.atmosphere import Air, Atmosphere
 from rocket_sim.core.constants import gravity_model
+from rocket_sim.core.rocket import FlightConfig, Recovery, RocketConfiguration
 from rocket_sim.core.rocket_model import rebase
 from rocket_sim.flight.blocks import Flight, FlightError, check, initial_state, pad_state, run_body
 from rocket_sim.flight.phases import Program, add_body
@@ -15,14 +22,14 @@ class ScenarioError(ValueError):
     """A scenario that does not fit the rocket description."""
 
 
-def deployment_fails(recovery, rng):
+def deployment_fails(recovery: Recovery, rng: np.random.Generator | None) -> bool:
     """The paper's decision block (Figure 6): certain at probability 1, otherwise drawn from ``rng``
     (a deterministic flight without rng deploys)."""
     p = recovery.failure_probability
     return p >= 1.0 or (rng is not None and p > 0 and rng.random() < p)
 
 
-def scenario_program(config, name):
+def scenario_program(config: FlightConfig, name: str) -> tuple[Program, list[RocketConfiguration], dict[str, str]]:
     """(Program, configurations, first phase of each body): one body for the single-stage scenarios;
     for two_stage the complete rocket to separation ("complete"), then "upper" and "booster"."""
     integ, program = config.integration, Program()
@@ -44,12 +51,14 @@ def scenario_program(config, name):
     return program, [config.rocket, upper, stages.booster], firsts
 
 
-def start(flight, config):
+def start(flight: Flight, config: FlightConfig) -> tuple[float, np.ndarray]:
     """(t, y) where the flight starts: on the pad, or the description's launch.initial."""
     return pad_state(flight) if config.initial is None else initial_state(flight, config.initial)
 
 
-def fly(config, atmosphere=None, scenario=None, rng=None, gravity=None, values=None, failed=None):
+def fly(config: FlightConfig, atmosphere: Atmosphere | Air | None = None, scenario: str | None = None,
+        rng: np.random.Generator | None = None, gravity: Callable[[float], float] | None = None,
+        values: dict[str, float] | None = None, failed: bool | dict[str, bool] | None = None) -> FlightResult:
     """Fly one deterministic flight (or, with ``rng``, draw the parachute-failure decision).
 
     Parameters

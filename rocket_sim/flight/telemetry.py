@@ -7,12 +7,17 @@ attitude is not modelled: the body is taken to hang vertically (identity orienta
 Before ignition (``pad_time``) the rocket stands still on the pad in its launch attitude, and the
 accelerometer reads the reaction to gravity, R^T (0, 0, g): +g along the roll axis on a vertical tower.
 """
+from __future__ import annotations
+
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.flight.result import FlightResult
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
 MAX_RATE_HZ = 1000.0
@@ -37,7 +42,7 @@ class Sample:
     """Static pressure, Pa."""
 
 
-def hermite(y0, f0, y1, f1, h, s):
+def hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: float, s: ArrayLike) -> np.ndarray:
     """The cubic Hermite interpolant of a step of size h from (y0, f0) to (y1, f1), at the fraction s of
     the step: a state between accepted steps from their states and derivatives."""
     return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0
@@ -79,7 +84,7 @@ def _pad_samples(first, times, gravity):
                      np.zeros(3), at_rest.copy(), first.pressure)
 
 
-def sample(result, rate_hz, body=None, pad_time=0.0):
+def sample(result: FlightResult, rate_hz: float, body: str | None = None, pad_time: float = 0.0) -> Iterator[Sample]:
     """Samples of one body of a FlightResult every 1/rate_hz seconds from its first to its last time,
     preceded by ``pad_time`` seconds at rest on the pad (negative times, ignition at t = 0)."""
     if not rate_hz > 0:

@@ -21,6 +21,8 @@ does it for every reader of this project.
 Nothing in this module depends on ROS: messages arrive serialised, QoS profiles as dicts
 (``qos_profile``), type definitions and hashes from the ament share directories.
 """
+from __future__ import annotations
+
 import json
 import os
 import re
@@ -30,6 +32,7 @@ import sys
 import tempfile
 import time
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,9 +56,10 @@ CHUNK_SIZE = 768 * 1024
 FLUSH_INTERVAL_S = 0.5
 
 
-def qos_profile(reliability="reliable", durability="volatile", depth=10, history="keep_last",
-                deadline=INFINITE, lifespan=INFINITE, liveliness="automatic", lease_duration=INFINITE,
-                avoid_ros_namespace_conventions=False):
+def qos_profile(reliability: str = "reliable", durability: str = "volatile", depth: int = 10,
+                history: str = "keep_last", deadline: dict = INFINITE, lifespan: dict = INFINITE,
+                liveliness: str = "automatic", lease_duration: dict = INFINITE,
+                avoid_ros_namespace_conventions: bool = False) -> dict:
     """One offered QoS profile in rosbag2's metadata-version-9 form."""
     return {"history": history, "depth": int(depth), "reliability": reliability, "durability": durability,
             "deadline": dict(deadline), "lifespan": dict(lifespan), "liveliness": liveliness,
@@ -78,7 +82,7 @@ def _msg_text(full_type):
     return (_share(package) / kind / f"{name}.msg").read_text()
 
 
-def type_hash(full_type):
+def type_hash(full_type: str) -> str:
     """The RIHS01 type description hash of 'pkg/msg/Type', from the type description rosidl installs
     beside the .msg file; '' when it is not installed."""
     package, kind, name = full_type.split("/")
@@ -109,7 +113,7 @@ def _dependencies(package, text):
     return deps
 
 
-def message_definition(full_type):
+def message_definition(full_type: str) -> str:
     """The concatenated definition rosbag2 stores as a schema for ``pkg/msg/Type``."""
     text = _msg_text(full_type)
     parts, seen, stack = [text.rstrip("\n")], {full_type}, list(_dependencies(full_type.split("/")[0], text))
@@ -228,7 +232,7 @@ class BagWriter:
         self._writer.finish()
         self._fh.close()
 
-    def add_topic(self, topic, full_type, qos=None):
+    def add_topic(self, topic: str, full_type: str, qos: list[dict] | None = None) -> None:
         """Declare ``topic`` of type 'pkg/msg/Type' with its offered QoS profiles (list of
         ``qos_profile`` dicts)."""
         if topic not in self.topics:
@@ -246,14 +250,14 @@ class BagWriter:
                           "topic_type_hash": t.hash})
         return self._channels[topic]
 
-    def write(self, topic, msg, stamp_ns):
+    def write(self, topic: str, msg: object, stamp_ns: int) -> None:
         if self._serialize is None:
             from rclpy.serialization import serialize_message
             self._serialize = serialize_message
         module = type(msg).__module__.split(".")
         self.write_serialized(topic, f"{module[0]}/{module[1]}/{type(msg).__name__}", self._serialize(msg), stamp_ns)
 
-    def write_serialized(self, topic, full_type, data, stamp_ns):
+    def write_serialized(self, topic: str, full_type: str, data: bytes, stamp_ns: int) -> None:
         """Write CDR bytes of type ``full_type`` ('pkg/msg/Type') with log time ``stamp_ns``."""
         stamp_ns = round(stamp_ns)  # a float time in ns: to the nearest, as header stamps are
         if stamp_ns < 0:
@@ -275,19 +279,19 @@ class BagWriter:
         if self.flush_interval_s and time.monotonic() - self._flushed > self.flush_interval_s:
             self.flush()
 
-    def flush(self):
+    def flush(self) -> None:
         """Write the open chunk and push it to the disk."""
         self._writer.flush()
         self._fh.flush()
         self._flushed = time.monotonic()
 
-    def information(self):
+    def information(self) -> dict:
         return _bag_information(self.topics, self.files)
 
     def _write_metadata(self):
         write_text(self.directory / "metadata.yaml", _dump(self.information()))
 
-    def close(self):
+    def close(self) -> Path:
         """Finish the open file and write metadata.yaml; returns the bag directory."""
         if self._writer is not None:
             self._finish_file()
@@ -298,7 +302,7 @@ class BagWriter:
                 self.directory = self._target
         return self.directory
 
-    def abort(self):
+    def abort(self) -> None:
         """Stop writing; an atomic bag is removed, a recorder's bag is left for ``reindex``."""
         if self._writer is not None:
             self._fh.close()
@@ -406,7 +410,7 @@ class ReindexReport:
         return f"{self.directory}: {len(self.files)} file(s), {self.messages} messages{repaired}"
 
 
-def reindex(directory):
+def reindex(directory: str | Path) -> ReindexReport:
     """Make ``directory`` a complete bag again: rebuild every truncated MCAP file from its complete
     records and write a metadata.yaml that describes the files as they are."""
     directory = Path(directory)
@@ -428,7 +432,7 @@ def reindex(directory):
     return ReindexReport(directory, [f.path for f in files], sum(f.count for f in files), repaired)
 
 
-def bag_problem(directory):
+def bag_problem(directory: str | Path) -> str | None:
     """Why ``directory`` is not a complete bag, or None if it is one."""
     directory = Path(directory)
     if not directory.is_dir():
@@ -449,7 +453,7 @@ def bag_problem(directory):
     return None
 
 
-def open_bag(directory, warn=None):
+def open_bag(directory: str | Path, warn: Callable[[str], None] | None = None) -> Path:
     """``directory`` as a readable bag: complete bags as they are; an incomplete one (a recorder that
     was killed) is reindexed in place, or into a temporary copy if it cannot be written, with a warning
     through ``warn``. InputError if it is no bag at all."""

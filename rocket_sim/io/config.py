@@ -4,6 +4,8 @@ Every problem is reported as an InputError naming the file, the dotted key and w
 The format is documented in the README ("Rocket description"); units are SI, angles in radians
 except the keys ending in ``_deg``.
 """
+from __future__ import annotations
+
 import math
 from dataclasses import replace
 from datetime import UTC, datetime
@@ -50,7 +52,7 @@ COEFFICIENT_AXES = {
 ALPHA_GRID = np.linspace(0.0, math.pi, 91)
 
 
-def default_rocket_path():
+def default_rocket_path() -> Path:
     """The embedded demonstration rocket (the paper's Section 5 L730 rocket)."""
     return Path(str(resources.files("rocket_sim") / "data" / "rockets" / "paper_l730.yaml"))
 
@@ -74,18 +76,18 @@ class Section:
             raise InputError(path, key or "top level", f"expected a mapping, got {type(data).__name__}")
         self.data, self.read = data, set()
 
-    def where(self, name):
+    def where(self, name: str) -> str:
         if not name:
             return self.key
         return f"{self.key}.{name}" if self.key else name
 
-    def error(self, name, problem):
+    def error(self, name: str, problem: str) -> InputError:
         return InputError(self.path, self.where(name), problem)
 
-    def has(self, name):
+    def has(self, name: str) -> bool:
         return name in self.data
 
-    def raw(self, name, default=None, required=False):
+    def raw(self, name: str, default: object = None, required: bool = False) -> object:
         self.read.add(name)
         if name not in self.data:
             if required:
@@ -93,7 +95,8 @@ class Section:
             return default
         return self.data[name]
 
-    def number(self, name, default=None, required=False, minimum=None, positive=False):
+    def number(self, name: str, default: float | None = None, required: bool = False, minimum: float | None = None,
+               positive: bool = False) -> float | None:
         value = self.raw(name, default, required)
         if value is None:
             return None
@@ -112,11 +115,11 @@ class Section:
             raise self.error(name, f"must be at least {minimum:g}, got {value:g}")
         return value
 
-    def section(self, name, required=False):
+    def section(self, name: str, required: bool = False) -> Section | None:
         value = self.raw(name, None, required)
         return None if value is None else Section(self.path, self.where(name), value)
 
-    def finish(self):
+    def finish(self) -> None:
         unknown = sorted(set(self.data) - self.read)
         if unknown:
             raise self.error(unknown[0], f"unknown key (known here: {', '.join(sorted(self.read))})")
@@ -631,7 +634,7 @@ def _integration(sec):
     return integ
 
 
-def load_rocket(path):
+def load_rocket(path: str | Path) -> FlightConfig:
     """Read and validate a rocket description; returns a FlightConfig.
 
     Raises InputError (file, key, problem) on any bad input.
@@ -640,7 +643,7 @@ def load_rocket(path):
     return rocket_from_data(read_yaml(path, "rocket description"), path, path.resolve().parent)
 
 
-def rocket_from_data(data, path, base):
+def rocket_from_data(data: object, path: Path, base: Path) -> FlightConfig:
     """A FlightConfig from a description already read (``data``, as the YAML's mapping), whose
     messages name ``path`` and whose relative file names are under ``base``."""
     top = Section(path, "", data if data is not None else {})

@@ -2,6 +2,8 @@
 ``c_d_power_on`` and ``c_d_power_off``, or without a header: columns mach, c_d (and c_d power off).
 At zero angle of attack C_D is the axial coefficient C_A. Rows out of Mach order are sorted, and
 repeated Mach numbers averaged, with a warning."""
+from __future__ import annotations
+
 import csv
 from pathlib import Path
 
@@ -21,7 +23,7 @@ def _is_number(text):
     return True
 
 
-def load_drag_curve(path):
+def load_drag_curve(path: str | Path) -> tuple[Table, Table | None]:
     """(C_A power on, C_A power off or None) Tables over Mach."""
     path = Path(path)
     lines = [line for line in read_input(path, "drag curve").splitlines() if line.strip() and not line.startswith("#")]

@@ -6,7 +6,10 @@ CSV or plain text of 'time,thrust' (a header line optional).
 The description may give the motor's ``name``, ``propellant_mass``, ``total_mass`` (kg), ``length`` and
 ``diameter`` (m) beside the file: they replace the file's, and are required where it has none.
 """
+from __future__ import annotations
+
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -68,7 +71,7 @@ def _rse(path, text):
     return header, [t for t, _ in samples], [f for _, f in samples]
 
 
-def load_motor(path, given=None):
+def load_motor(path: str | Path, given: Mapping[str, object] | None = None) -> Motor:
     """A Motor from a motor file, with the description's ``given`` values (name, masses kg, sizes m)
     replacing or completing the file's. Negative thrust samples are clipped to zero with a warning."""
     path = Path(path)

@@ -9,8 +9,11 @@ their scale_factor and add_offset; the time axis's units attribute says its epoc
 interpolated bilinearly in latitude and longitude and linearly in time. Geopotential becomes geometric
 height through h = R H / (R - H), H = z / g0, R = 6356766 m.
 """
+from __future__ import annotations
+
 import re
 from datetime import UTC, datetime, timedelta
+from pathlib import Path
 
 import numpy as np
 from scipy.io import netcdf_file
@@ -72,7 +75,7 @@ def _hours_since_epoch(values, attributes, path, name):
     return np.asarray(values, dtype=float) * UNIT_SECONDS[match.group(1)] / 3600.0 + offset
 
 
-def load_era5_profile(path, latitude, longitude, time):
+def load_era5_profile(path: str | Path, latitude: float, longitude: float, time: datetime) -> Profile:
     """Profile at (latitude, longitude) in degrees and ``time`` (aware datetime) from an ERA5 file."""
     path = check_input_file(path, "ERA5 file")
     variables = _variables(path)

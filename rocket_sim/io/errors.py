@@ -1,6 +1,9 @@
 """The one error type of bad input files: it names the file, the key or line, and the problem; and the
 YAML reader every YAML input goes through, so all report unreadable and malformed files alike."""
+from __future__ import annotations
+
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import yaml
@@ -19,7 +22,7 @@ class InputWarning(UserWarning):
     'FILE: KEY: WHAT WAS DONE'. The command line prints it on stderr as one line."""
 
 
-def route_input_warnings(emit):
+def route_input_warnings(emit: Callable[[str], None]) -> None:
     """Show every InputWarning as ``emit(message)`` (one stderr line, a node's WARN), other warnings as
     Python shows them."""
     import warnings
@@ -33,7 +36,7 @@ def route_input_warnings(emit):
     warnings.showwarning = show
 
 
-def warn(path, where, what):
+def warn(path: str | Path, where: str, what: str) -> None:
     import warnings
     warnings.warn(InputWarning(f"{path}: {where}: {what}" if where else f"{path}: {what}"), stacklevel=3)
 
@@ -44,7 +47,7 @@ MAX_YAML_NODES = 1_000_000
 """Scalars a YAML document may expand to: a rocket description has hundreds; an alias bomb billions."""
 
 
-def check_input_file(path, what):
+def check_input_file(path: str | Path, what: str) -> Path:
     """InputError unless ``path`` is a regular, readable file of at most MAX_INPUT_BYTES (a device such
     as /dev/zero or a named pipe would be read forever)."""
     path = Path(path)
@@ -61,7 +64,7 @@ def check_input_file(path, what):
     return path
 
 
-def read_input(path, what, errors="strict"):
+def read_input(path: str | Path, what: str, errors: str = "strict") -> str:
     """The text of input file ``path`` (UTF-8), checked by check_input_file; ``errors="replace"`` for
     logs whose comments may hold other encodings."""
     path = check_input_file(path, what)
@@ -73,7 +76,7 @@ def read_input(path, what, errors="strict"):
         raise InputError(path, f"byte {exc.start}", f"{what} is not UTF-8 text") from None
 
 
-def csv_columns(path, text, what):
+def csv_columns(path: str | Path, text: str, what: str) -> dict[str, list[str]]:
     """The columns (header name -> list of the text of its cells) of a CSV input with a header line;
     blank lines and '#' comments skipped. InputError for no header or a row of the wrong length."""
     import csv
@@ -125,7 +128,7 @@ def _expanded_size(data, budget):
     return count
 
 
-def parse_yaml(path, text):
+def parse_yaml(path: str | Path, text: str) -> object:
     """The YAML document ``text`` read from ``path``; InputError naming the line if it is malformed."""
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader)
@@ -139,6 +142,6 @@ def parse_yaml(path, text):
     return data
 
 
-def read_yaml(path, what):
+def read_yaml(path: str | Path, what: str) -> object:
     """The YAML document in file ``path``, a ``what`` (for the message if it cannot be read)."""
     return parse_yaml(path, read_input(path, what))

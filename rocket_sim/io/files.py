@@ -1,11 +1,15 @@
 """Output files written under a temporary name and renamed when complete, so that an interrupted run
 never leaves a truncated file that looks finished."""
+from __future__ import annotations
+
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TextIO
 
 
 @contextmanager
-def atomic_open(path, newline=""):
+def atomic_open(path: str | Path, newline: str = "") -> Iterator[TextIO]:
     """A text file handle that becomes ``path`` when the block ends without an error; on an error the
     partial file is removed and ``path`` is left as it was."""
     path = Path(path)
@@ -19,14 +23,14 @@ def atomic_open(path, newline=""):
     tmp.replace(path)
 
 
-def write_text(path, text):
+def write_text(path: str | Path, text: str) -> Path:
     """``text`` to ``path``, atomically; returns the path."""
     with atomic_open(path) as fh:
         fh.write(text)
     return Path(path)
 
 
-def sha256(path):
+def sha256(path: str | Path) -> str:
     """Hex SHA-256 of a file's bytes: what a run records to say which input it read."""
     import hashlib
     digest = hashlib.sha256()

@@ -2,7 +2,10 @@
 rocket_sim.stochastic.montecarlo.fields. CsvSink is the runner's sink for it: rows are written as
 chunks arrive to flights.csv.part, renamed to flights.csv only when the run is complete, and removed
 (with the directory, if the run made it) when it is not."""
+from __future__ import annotations
+
 import csv
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +21,7 @@ class CsvSink:
         self._fh = self._writer = None
         self._made = False
 
-    def begin(self, columns):
+    def begin(self, columns: Sequence[str]) -> None:
         self._made = not self.out_dir.exists()
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.columns = tuple(columns)
@@ -26,25 +29,26 @@ class CsvSink:
         self._writer = csv.writer(self._fh)
         self._writer.writerow(self.columns)
 
-    def write(self, block):
+    def write(self, block: Mapping[str, np.ndarray]) -> None:
         self._writer.writerows(zip(*[[f"{v:.10g}" for v in block[name]] for name in self.columns]))
 
-    def commit(self):
+    def commit(self) -> None:
         self._fh.close()
         self._part.replace(self.path)
 
-    def abort(self):
+    def abort(self) -> None:
         if self._fh is not None:
             self._fh.close()
         self._part.unlink(missing_ok=True)
         if self._made and self.out_dir.exists() and not any(self.out_dir.iterdir()):
             self.out_dir.rmdir()
 
-    def rows(self, columns, status="status", landed_only=True):
+    def rows(self, columns: Sequence[str], status: str = "status", landed_only: bool = True) -> Iterator[np.ndarray]:
         return iter_landings(self.path, columns=columns, landed_only=landed_only, status=status)
 
 
-def iter_landings(path, chunk=20000, columns=("landing_east_m", "landing_north_m"), landed_only=True, status="status"):
+def iter_landings(path: str | Path, chunk: int = 20000, columns: Sequence[str] = ("landing_east_m", "landing_north_m"),
+                  landed_only: bool = True, status: str = "status") -> Iterator[np.ndarray]:
     """(k, len(columns)) arrays of the landed flights of a flights.csv (those whose ``status`` column
     is 0, unless ``landed_only`` is False), ``chunk`` rows at a time."""
     with open(path, newline="") as fh:

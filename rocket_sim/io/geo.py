@@ -1,15 +1,20 @@
 """Landing points and ellipses as GeoJSON and KML, from the launch site's latitude and longitude
 (ENU to geodetic with pymap3d on the WGS 84 ellipsoid)."""
+from __future__ import annotations
+
 import json
+from pathlib import Path
 
 import numpy as np
 import pymap3d
+from numpy.typing import ArrayLike
 
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.files import write_text
 from rocket_sim.stochastic.statistics import ellipse_outline
 
 
-def to_geodetic(east, north, site):
+def to_geodetic(east: ArrayLike, north: ArrayLike, site: LaunchSite) -> tuple[np.ndarray, np.ndarray]:
     lat, lon, _ = pymap3d.enu2geodetic(np.asarray(east), np.asarray(north), np.zeros_like(np.asarray(east, float)),
                                        site.latitude, site.longitude, site.altitude)
     return np.asarray(lat), np.asarray(lon)
@@ -38,11 +43,11 @@ def _features(layers, site):
     return features
 
 
-def write_geojson(path, layers, site):
+def write_geojson(path: str | Path, layers: list[dict], site: LaunchSite) -> Path:
     return write_text(path, json.dumps({"type": "FeatureCollection", "features": _features(layers, site)}))
 
 
-def write_kml(path, layers, site):
+def write_kml(path: str | Path, layers: list[dict], site: LaunchSite) -> Path:
     placemarks = []
     for feature in _features(layers, site):
         geom, name = feature["geometry"], feature["properties"]["name"]

@@ -12,6 +12,8 @@ came from. OpenRocket stores only a motor's designation: the thrust curve comes 
 or is rebuilt from the chosen simulation's Thrust and Motor mass series. Components this project cannot
 model yet (pods, tube fins, parallel boosters, clusters) are refused with one line naming the component.
 """
+from __future__ import annotations
+
 import io
 import math
 import zipfile
@@ -24,6 +26,7 @@ import yaml
 
 from rocket_sim.aero.components import Shell
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.io.errors import InputError, check_input_file
 
 MAX_ORK_XML_BYTES = 100 * 1024 * 1024
@@ -71,7 +74,7 @@ class Imported:
     """(speed m/s, direction deg it blows from), the chosen simulation's average wind."""
 
 
-def read_ork(path):
+def read_ork(path: str | Path) -> ElementTree.Element:
     """The root element of an .ork file (a zip holding rocket.ork, or the XML itself)."""
     path = check_input_file(path, "OpenRocket design")
     try:
@@ -110,7 +113,7 @@ def _float(text):
     return value
 
 
-def simulations(root):
+def simulations(root: ElementTree.Element) -> list[StoredSimulation]:
     """The stored simulations that hold data."""
     out = []
     for sim in root.findall("simulations/simulation"):
@@ -516,7 +519,8 @@ def _motor_from_series(series, motor_el, start=0.0, stop=math.inf, mass_after=0.
             "length": _float(motor_el.findtext("length")), "diameter": _float(motor_el.findtext("diameter"))}
 
 
-def drag_curves(sim, bin_width=0.01, start=0.0, stop=math.inf, series=None):
+def drag_curves(sim: StoredSimulation, bin_width: float = 0.01, start: float = 0.0, stop: float = math.inf,
+                series: dict[str, np.ndarray] | None = None) -> tuple[dict | None, dict | None]:
     """OpenRocket's axial drag coefficient of a stored simulation over Mach, powered and coasting,
     as drag tables ({mach, values}; None where the ascent has no such samples): the median of each
     Mach bin of the ascent between flight times ``start`` and ``stop`` (its samples rounded to 3
@@ -662,7 +666,8 @@ def _configuration(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, 
     return data, notes, motor_el
 
 
-def import_ork(path, motor_file=None, simulation=None, drag="estimate"):
+def import_ork(path: str | Path, motor_file: str | Path | None = None, simulation: str | None = None,
+               drag: str = "estimate") -> Imported:
     """An OpenRocket design as an Imported description. ``motor_file``: a RASP .eng file for the
     motor (single-stage designs); else each motor is rebuilt from the chosen simulation
     (``simulation``: its name; default the first that holds data). ``drag``: "estimate" (this
@@ -746,7 +751,7 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
     return data, notes, upper_imp.warnings + booster_imp.warnings
 
 
-def wind_profile(imported, top=100_000.0):
+def wind_profile(imported: Imported, top: float = 100000.0) -> tuple[Profile | None, str | None]:
     """A Profile of the chosen simulation's steady average wind (m above the site, as CSV text too),
     or None in still air."""
     if not imported.wind or not imported.wind[0]:
@@ -760,7 +765,7 @@ def wind_profile(imported, top=100_000.0):
     return profile, text
 
 
-def atmosphere(imported):
+def atmosphere(imported: Imported) -> Atmosphere:
     """The standard atmosphere over the launch site, in the chosen simulation's wind."""
     return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), wind_profile(imported)[0])
 
@@ -816,7 +821,7 @@ def _launch(sim, notes):
     return {"tower": tower, "site": site}
 
 
-def to_yaml(imported):
+def to_yaml(imported: Imported) -> str:
     """The description as YAML, each value with a comment saying where it came from."""
     lines = [f"# Imported from the OpenRocket design {Path(imported.source).name} by rocket-sim import.",
              "# Each value's comment says where it came from; masses come from OpenRocket's materials."]
@@ -853,7 +858,8 @@ def _emit(value, key_path, indent, lines, notes, prefix=""):
             _emit(item, key_path + (k,), indent, lines, notes, prefix="- ")
 
 
-def load_ork(path, motor_file=None, simulation=None, drag="estimate"):
+def load_ork(path: str | Path, motor_file: str | Path | None = None, simulation: str | None = None,
+             drag: str = "estimate") -> tuple[FlightConfig, Imported]:
     """(FlightConfig, Imported) of an OpenRocket design, through the same validation as a YAML file."""
     from rocket_sim.io.config import rocket_from_data
     imported = import_ork(path, motor_file, simulation, drag)

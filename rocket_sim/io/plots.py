@@ -1,4 +1,6 @@
 """PNG plots of a flight: the 3-D path and altitude, speed and acceleration against time."""
+from __future__ import annotations
+
 from pathlib import Path
 
 import matplotlib
@@ -6,10 +8,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from numpy.typing import ArrayLike  # noqa: E402
 
-from rocket_sim.flight.result import OUTPUT_COLUMNS  # noqa: E402
+from rocket_sim.core.rocket import RocketConfiguration  # noqa: E402
+from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult  # noqa: E402
+from rocket_sim.io.logs.flight_log import FlightLog  # noqa: E402
+from rocket_sim.stochastic.wind_model import WindModel  # noqa: E402
 
 _C = OUTPUT_COLUMNS.index
+
+
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -27,7 +35,7 @@ def _enu_axes_3d(ax, vertical="altitude (m)"):
 _MARKED = ("tower_clear", "burnout", "apogee", "separation", "drogue", "main", "parachute_failure", "landed")
 
 
-def plot_path(result, path):
+def plot_path(result: FlightResult, path: Path) -> Path:
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     for name, body in result.bodies.items():
@@ -46,7 +54,7 @@ def plot_path(result, path):
     return _save(fig, path)
 
 
-def plot_histories(result, path):
+def plot_histories(result: FlightResult, path: Path) -> Path:
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     for name, body in result.bodies.items():
         h, _ = body.history()
@@ -70,13 +78,13 @@ def plot_histories(result, path):
     return _save(fig, path)
 
 
-def plot_flight(result, directory):
+def plot_flight(result: FlightResult, directory: Path) -> list[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     return [plot_path(result, directory / "flight_path.png"), plot_histories(result, directory / "histories.png")]
 
 
-def plot_profile(rocket, path):
+def plot_profile(rocket: RocketConfiguration, path: Path) -> Path:
     """Side view of the rocket with its centres of pressure (Mach 0.3) and of mass (loaded, burnt out),
     like OpenRocket's design view."""
     fig, ax = plt.subplots(figsize=(10, 3))
@@ -111,7 +119,7 @@ def plot_profile(rocket, path):
     return _save(fig, path)
 
 
-def plot_log_overlay(result, log, launch_time, path, title=""):
+def plot_log_overlay(result: FlightResult, log: FlightLog, launch_time: float, path: Path, title: str = "") -> Path:
     """Simulated against measured altitude, and axial specific force during the boost."""
     body = result.bodies[result.main]
     h, _ = body.history()
@@ -143,7 +151,8 @@ def _ellipses(ax, mean, cov, label="", color="C1"):
         ax.plot(outline[:, 0], outline[:, 1], style, color=color, label=f"{label}{k:.0f}σ ellipse")
 
 
-def plot_landing(layers, path, title="", max_points=5000, pooled=None):
+def plot_landing(layers: list[dict], path: Path, title: str = "", max_points: int = 5000,
+                 pooled: tuple[np.ndarray, np.ndarray] | None = None) -> Path:
     """Landing scatter with the Gaussian 1σ and 2σ ellipses (the paper's Figures 11 and 16), one colour
     per layer (an outcome, a body): dicts with name, points (n, 2), and mean and cov (None: points
     only). ``pooled`` = (mean, cov) of all the main body's landings, drawn in grey, when it has more
@@ -171,7 +180,7 @@ def plot_landing(layers, path, title="", max_points=5000, pooled=None):
     return _save(fig, path)
 
 
-def plot_mean_path(result, mean, cov, path):
+def plot_mean_path(result: FlightResult, mean: ArrayLike, cov: np.ndarray, path: Path) -> Path:
     """The nominal flight path in 3-D with the landing ellipses on the ground (Figure 11, right)."""
     from rocket_sim.stochastic.statistics import ellipse_outline
     fig = plt.figure(figsize=(7, 7))
@@ -186,7 +195,7 @@ def plot_mean_path(result, mean, cov, path):
     return _save(fig, path)
 
 
-def plot_apogees(runs, path, max_points=100):
+def plot_apogees(runs: list[tuple[str, np.ndarray]], path: Path, max_points: int = 100) -> Path:
     """Apogee scatter, one colour per run (Figures 20 and 22); runs: [(label, (k, 3) east/north/altitude)]."""
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
@@ -197,7 +206,7 @@ def plot_apogees(runs, path, max_points=100):
     return _save(fig, path)
 
 
-def plot_sweep(runs, path, parameter):
+def plot_sweep(runs: list[tuple[float, np.ndarray, np.ndarray]], path: Path, parameter: str) -> Path:
     """2σ landing ellipses for each value of a swept sigma (Figures 19, 21 and 23); runs: [(value, mean, cov)]."""
     from rocket_sim.stochastic.statistics import ellipse_outline
     fig, ax = plt.subplots(figsize=(7, 7))
@@ -215,7 +224,7 @@ def plot_sweep(runs, path, parameter):
     return _save(fig, path)
 
 
-def plot_wind_samples(model, samples, path):
+def plot_wind_samples(model: WindModel, samples: dict[str, np.ndarray], path: Path) -> Path:
     """Sampled wind difference profiles against height (the paper's Figure 13)."""
     fig, axes = plt.subplots(1, len(samples), figsize=(4 * len(samples), 6), sharey=True)
     axes = np.atleast_1d(axes)

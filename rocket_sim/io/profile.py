@@ -6,12 +6,15 @@ Columns (CSV header or YAML keys, each a list): ``altitude`` (m above mean sea l
 ``wind_speed`` (m/s) and ``wind_direction_deg`` (where the wind blows from, clockwise from north);
 optionally ``wind_up`` (m/s), ``temperature`` (K), ``pressure`` (Pa), ``density`` (kg/m^3).
 """
+from __future__ import annotations
+
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io import soundings
 from rocket_sim.io.era5 import load_era5_profile
 from rocket_sim.io.errors import InputError, csv_columns, parse_yaml, read_input, warn
@@ -35,7 +38,7 @@ def _read_columns(path, text):
     return csv_columns(path, text, "profile")
 
 
-def load_profile(path, site_altitude=0.0):
+def load_profile(path: str | Path, site_altitude: float = 0.0) -> Profile:
     """Read a profile file into a Profile (altitudes above mean sea level)."""
     path = Path(path)
     text = read_input(path, "profile", errors="replace")
@@ -79,12 +82,12 @@ def load_profile(path, site_altitude=0.0):
         raise InputError(path, "", str(exc)) from None
 
 
-def default_forecast_path():
+def default_forecast_path() -> Path:
     """The embedded illustrative forecast (south-westerly, 3 m/s at the ground to 12 m/s at 5 km)."""
     return Path(str(resources.files("rocket_sim") / "data" / "weather" / "default_forecast.csv"))
 
 
-def load_forecast(path, site):
+def load_forecast(path: str | Path | None, site: LaunchSite) -> Profile | None:
     """The Profile of a forecast file (any format above; ERA5 at the site and launch time), or None.
     A profile an atmosphere over the site cannot use (one that does not reach down to the site) is
     refused here, naming the file, before any flight is flown."""
@@ -108,7 +111,7 @@ def load_forecast(path, site):
     return profile
 
 
-def load_atmosphere(path, site):
+def load_atmosphere(path: str | Path | None, site: LaunchSite) -> Atmosphere:
     """Atmosphere over a LaunchSite from a profile file: CSV, YAML, or ERA5 netCDF (``.nc``, read at the
     site's latitude, longitude and launch time). None gives the still standard atmosphere."""
     return Atmosphere(site.altitude, load_forecast(path, site))

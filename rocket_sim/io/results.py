@@ -1,15 +1,17 @@
 """Flight results to files: CSV time histories and events, JSON summary (each written atomically,
 rocket_sim.io.files)."""
+from __future__ import annotations
+
 import csv
 import json
 import math
 from pathlib import Path
 
-from rocket_sim.flight.result import OUTPUT_COLUMNS
+from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.io.files import atomic_open
 
 
-def write_csv(result, directory):
+def write_csv(result: FlightResult, directory: Path) -> list[Path]:
     """<body>.csv (time histories, OUTPUT_COLUMNS plus phase) and events.csv; returns the paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -33,14 +35,14 @@ def write_csv(result, directory):
     return paths
 
 
-def summary_json(result):
+def summary_json(result: FlightResult) -> dict:
     """The main body's summary with the events, as a JSON-ready dict (NaN becomes null)."""
     summary = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in result.summary().items()}
     summary["events"] = [ev.as_dict() for ev in result.events]
     return summary
 
 
-def write_summary(result, directory):
+def write_summary(result: FlightResult, directory: Path) -> Path:
     path = Path(directory) / "summary.json"
     with atomic_open(path) as fh:
         json.dump(summary_json(result), fh, indent=2)

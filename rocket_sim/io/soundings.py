@@ -5,7 +5,10 @@ WSPD (knots)`` up to ``%END%``; -9999 marks a missing value. Wyoming TEXT:LIST: 
 ``PRES HGHT TEMP DWPT RELH MIXR DRCT SKNT THTA THTE THTV`` then fixed 7-character columns, blank where
 missing. Levels without height or wind are dropped; a level repeating a height is dropped.
 """
+from __future__ import annotations
+
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -16,11 +19,11 @@ KNOT = 0.514444
 MISSING = -9999.0
 
 
-def is_sharppy(text):
+def is_sharppy(text: str) -> bool:
     return "%RAW%" in text
 
 
-def is_wyoming(text):
+def is_wyoming(text: str) -> bool:
     return "PRES" in text and "HGHT" in text and "SKNT" in text
 
 
@@ -40,7 +43,7 @@ def _profile(path, rows):
                    pressure=pressure * 100.0, source=str(path))
 
 
-def parse_sharppy(path, text):
+def parse_sharppy(path: str | Path, text: str) -> Profile:
     try:
         block = text.split("%RAW%", 1)[1].split("%END%", 1)[0]
     except IndexError:
@@ -57,7 +60,7 @@ def parse_sharppy(path, text):
     return _profile(path, rows)
 
 
-def parse_wyoming(path, text):
+def parse_wyoming(path: str | Path, text: str) -> Profile:
     lines = text.splitlines()
     try:
         start = next(i for i, line in enumerate(lines) if line.split()[:2] == ["PRES", "HGHT"])

@@ -5,12 +5,16 @@ given as ``FORECAST,MEASURED``; or a CSV list with columns ``forecast, measured`
 ``lead_time_h`` (paths relative to the list). Differences measured - forecast are resampled on heights
 above the site, which both profiles must cover.
 """
+from __future__ import annotations
+
 import csv
 import json
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import write_text
@@ -18,14 +22,14 @@ from rocket_sim.io.profile import load_profile
 from rocket_sim.stochastic.wind_model import WindModel
 
 
-def parse_pair(text):
+def parse_pair(text: str) -> tuple[Path, Path, float | None]:
     if text.count(",") != 1:
         raise InputError(text, "", "a pair is FORECAST,MEASURED (two profile files separated by one comma)")
     forecast, measured = text.split(",")
     return Path(forecast), Path(measured), None
 
 
-def read_pair_list(path):
+def read_pair_list(path: str | Path) -> list[tuple[Path, Path, float | None]]:
     path = Path(path)
     rows = list(csv.DictReader(read_input(path, "pair list").splitlines()))
     pairs = []
@@ -37,7 +41,8 @@ def read_pair_list(path):
     return pairs
 
 
-def differences(pairs, heights, site_altitude, lead_time=None, components=("east", "north")):
+def differences(pairs: Sequence[tuple[Path, Path, float | None]], heights: ArrayLike, site_altitude: float,
+                lead_time: float | None = None, components: Sequence[str] = ("east", "north")) -> dict[str, np.ndarray]:
     """name -> (N, M) measured - forecast on ``heights`` (m above the site) for pairs of that lead time."""
     out = {name: [] for name in components}
     for forecast_path, measured_path, lead in pairs:
@@ -56,17 +61,17 @@ def differences(pairs, heights, site_altitude, lead_time=None, components=("east
     return {name: np.array(rows) for name, rows in out.items()}
 
 
-def default_wind_model_path():
+def default_wind_model_path() -> Path:
     """The shipped placeholder model (rocket_sim.stochastic.default_wind)."""
     return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
 
 
-def save_wind_model(model, path):
+def save_wind_model(model: WindModel, path: str | Path) -> Path:
     """A WindModel to a JSON file (atomically); returns the path."""
     return write_text(path, json.dumps(model.to_dict(), indent=1))
 
 
-def load_wind_model(path):
+def load_wind_model(path: str | Path) -> WindModel:
     path = Path(path)
     try:
         data = json.loads(read_input(path, "wind model"))

@@ -1,5 +1,7 @@
 """``avionics_replay``: publishes a recorded flight-computer log (or a bag) on the avionics topics,
 with /clock, at a chosen rate factor, so ground-station software can be run against a real flight."""
+from __future__ import annotations
+
 import sys
 import threading
 import time
@@ -40,7 +42,7 @@ class AvionicsReplay(Node):
         self.streams = {topic: self.create_publisher(kind, topic, replay_qos(self.messages, topic))
                         for topic, kind in AVIONICS_TYPES.items()}
 
-    def replay(self):
+    def replay(self) -> bool:
         wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
         while wanted and self.streams["/imu/data"].get_subscription_count() < wanted and time.monotonic() < deadline:
             time.sleep(0.02)
@@ -60,7 +62,7 @@ class AvionicsReplay(Node):
         return True
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     return run_node(AvionicsReplay, lambda node: node.replay(), args)
 
 

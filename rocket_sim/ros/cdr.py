@@ -7,6 +7,9 @@ by asking rclpy's own serializer where a probe value lands, and the encoder refu
 probe does not land exactly once. Serialising 17,000 samples of seven topics then costs tens of
 milliseconds instead of two seconds of message construction.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping
 from functools import reduce
 
 import numpy as np
@@ -57,7 +60,7 @@ class Encoder:
                 raise ValueError(f"{type(template).__name__}.{path}: not a fixed-size numeric field of this message")
             self.fields.append((path, at, dtype, size))
 
-    def encode(self, columns):
+    def encode(self, columns: Mapping[str, np.ndarray]) -> list[bytes]:
         """[bytes] of n messages; ``columns`` maps every field path to an array of n values."""
         n = len(next(iter(columns.values())))
         buffer = np.tile(self.template, (n, 1))

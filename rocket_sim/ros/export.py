@@ -1,7 +1,13 @@
 """A flown flight to a rosbag2 MCAP bag without DDS: the topics flight_sim publishes, at its rate, with
 the QoS it offers them with."""
+from __future__ import annotations
+
+from pathlib import Path
+
 from rocket_sim_msgs.msg import FlightEvent
 
+from rocket_sim.core.rocket import LaunchSite
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.telemetry import sample
 from rocket_sim.io.bag import BagWriter
 from rocket_sim.ros.messages import (
@@ -20,7 +26,8 @@ from rocket_sim.ros.messages import (
 FRAMES = ("map", "base_link", "base_link")
 
 
-def export_bag(result, site, directory, rate_hz=100.0, frames=FRAMES):
+def export_bag(result: FlightResult, site: LaunchSite, directory: str | Path, rate_hz: float = 100.0,
+               frames: tuple[str, str, str] = FRAMES) -> Path:
     """Write ``result``'s main body as a bag in ``directory``; returns the directory. Nothing is left
     behind if it fails."""
     events = sorted(result.bodies[result.main].events, key=lambda e: e.t)

@@ -4,6 +4,8 @@ Topics (relative, remappable): /clock, pose, twist, odom, imu/data, pressure, na
 Service ~/fly (std_srvs/Trigger) flies again. The forecast comes from the weather node's ``forecast``
 topic when one is published within ``weather_timeout``; otherwise the ``wind`` file, or still air.
 """
+from __future__ import annotations
+
 import sys
 import threading
 import time
@@ -16,6 +18,7 @@ from rocket_sim_msgs.msg import FlightEvent, WindProfile
 from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import SCENARIOS, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
@@ -90,7 +93,7 @@ class FlightSim(Node):
         self.stopping = threading.Event()
         self.jitter = []
 
-    def wait_idle(self, timeout):
+    def wait_idle(self, timeout: float) -> None:
         """Wait for a flight being published to stop (it does at the next sample once ``stopping``)."""
         if self._busy.acquire(timeout=timeout):
             self._busy.release()
@@ -98,7 +101,7 @@ class FlightSim(Node):
     def _on_forecast(self, msg):
         self.forecast = msg
 
-    def atmosphere(self):
+    def atmosphere(self) -> Atmosphere:
         timeout = self.p["weather_timeout"]
         deadline = time.monotonic() + timeout
         while self.forecast is None and time.monotonic() < deadline:
@@ -119,7 +122,7 @@ class FlightSim(Node):
                                f"{source or 'still air (standard atmosphere)'}")
         return load_atmosphere(source, site)
 
-    def fly_and_publish(self):
+    def fly_and_publish(self) -> FlightResult:
         with self._busy:
             result = fly(self.config, self.atmosphere(), scenario=self.p["scenario"] or None)
             self._wait_for_subscribers()
@@ -200,7 +203,7 @@ class FlightSim(Node):
         return response
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     def work(node):
         if node.p["autostart"]:
             node.fly_and_publish()

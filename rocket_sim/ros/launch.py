@@ -9,6 +9,8 @@ or the failure of any node (a non-zero exit) stops every node with SIGINT (then 
 after a grace period each); a failure is the launch's exit status. Every node dies with the launcher
 (Linux), so none outlives it even if it is killed.
 """
+from __future__ import annotations
+
 import ctypes
 import os
 import re
@@ -17,6 +19,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
@@ -27,7 +30,7 @@ NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "on_exit", "o
 GRACE_S = 10.0
 
 
-def package_share(package):
+def package_share(package: str) -> Path:
     """The package's share directory: the ament index on a ROS install, else this source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
@@ -38,7 +41,7 @@ def package_share(package):
         raise
 
 
-def substitute(text, args, path):
+def substitute(text: object, args: Mapping[str, str], path: Path) -> str:
     def one(match):
         kind, value = match.group(1), match.group(2).strip()
         if kind == "var":
@@ -52,7 +55,7 @@ def substitute(text, args, path):
     return re.sub(r"\$\((var|find-pkg-share)\s+([^)]+)\)", one, str(text))
 
 
-def parse(path, overrides):
+def parse(path: str | Path, overrides: Mapping[str, str]) -> list[tuple[str, list[str], bool]]:
     """[(name, argv, shutdown_on_exit)] of the file's nodes, with launch arguments applied."""
     path = Path(path)
     data = read_yaml(path, "launch file")
@@ -133,7 +136,7 @@ def _stop(processes):
             time.sleep(0.05)
 
 
-def run(path, overrides):
+def run(path: str | Path, overrides: Mapping[str, str]) -> int:
     nodes = parse(path, dict(overrides))
     processes = []
     stopping = False
@@ -175,7 +178,7 @@ def run(path, overrides):
     return status
 
 
-def main(argv):
+def main(argv: list[str]) -> int:
     path, overrides = argv[0], {}
     for item in argv[1:]:
         if ":=" not in item:

@@ -6,6 +6,11 @@ recorded), /pressure (sensor_msgs/FluidPressure), /altitude (std_msgs/Float64, m
 time is never negative, and a log records the pad before the launch), and a bag's log time is each
 message's header stamp.
 """
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -21,7 +26,7 @@ from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, header
 
 AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
 
-def replay_qos(messages, topic=None):
+def replay_qos(messages: Sequence[tuple[float, str, object]], topic: str | None = None) -> QoSProfile:
     """The QoS a log's ``topic`` (None: /clock, one tick per message) is published with: reliable, with
     a history that holds the whole log (as flight_sim's telemetry holds a whole flight), so that a
     subscriber that falls behind a replay at 5x catches up instead of losing samples."""
@@ -31,7 +36,7 @@ def replay_qos(messages, topic=None):
     return QoSProfile(depth=min(MAX_DEPTH, max(100, count)), reliability=ReliabilityPolicy.RELIABLE)
 
 
-def log_messages(log, frame="base_link", world="map"):
+def log_messages(log: FlightLog, frame: str = "base_link", world: str = "map") -> list[tuple[float, str, object]]:
     """Time-ordered (t, topic, message) of a FlightLog, t from its first sample."""
     firsts = [a[0] for a in (log.accel_time, log.baro_time) if a is not None and len(a)]
     if not firsts:
@@ -69,7 +74,7 @@ def log_messages(log, frame="base_link", world="map"):
     return out
 
 
-def log_to_bag(log, directory):
+def log_to_bag(log: FlightLog, directory: str | Path) -> Path:
     """Write a FlightLog as a bag; the messages are all made before the bag is, and a failed write
     leaves no bag."""
     try:
@@ -84,7 +89,7 @@ def log_to_bag(log, directory):
     return bag.directory
 
 
-def bag_to_log(directory):
+def bag_to_log(directory: str | Path) -> FlightLog:
     """FlightLog of a bag's avionics topics (a log2bag bag, a recorded or exported simulation)."""
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore

@@ -4,14 +4,20 @@ Frames (REP 103/105): ``map`` is ENU with its origin at the launch pad; ``base_l
 body frame, x yaw, y pitch, z the roll axis towards the nose (on a vertical tower at azimuth 0 it is
 aligned with map). The IMU reports specific force (REP 145: +9.81 m/s^2 along the up axis at rest).
 """
+from __future__ import annotations
+
 import math
 import time
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import pymap3d
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, Quaternion, TwistStamped, Vector3
 from nav_msgs.msg import Odometry
+from numpy.typing import ArrayLike
+from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 from rocket_sim_msgs.msg import Ellipse, FlightEvent, LandingStatistics, WindProfile
 from rosgraph_msgs.msg import Clock
@@ -20,6 +26,9 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.core.rocket import LaunchSite
+from rocket_sim.flight.result import FlightEvent as SimulatedEvent
+from rocket_sim.flight.telemetry import Sample
 from rocket_sim.io.bag import INFINITE, qos_profile
 from rocket_sim.ros.cdr import Encoder
 
@@ -45,7 +54,7 @@ ACK_TIMEOUT = (60.0, "after publishing, seconds at most to stay until every reli
 """The ``ack_timeout`` parameter of the publishing nodes: (default, description)."""
 
 
-def wait_for_acks(node, publishers, timeout):
+def wait_for_acks(node: Node, publishers: Iterable[Publisher], timeout: float) -> None:
     """Stay until every reliable subscriber of ``publishers`` has every message, ``timeout`` s at most
     (a subscriber that fell behind on a busy machine: the node's end would drop what its writers still
     hold); a WARN names the topics still behind."""
@@ -58,7 +67,7 @@ def wait_for_acks(node, publishers, timeout):
                                f"{', '.join(behind)}")
 
 
-def telemetry_qos(rate_hz):
+def telemetry_qos(rate_hz: float) -> QoSProfile:
     return QoSProfile(depth=min(MAX_DEPTH, max(100, math.ceil(rate_hz * BACKLOG_S))), reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
@@ -70,7 +79,7 @@ def _duration(d):
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
 
-def offered_qos(profile):
+def offered_qos(profile: QoSProfile) -> dict:
     """rosbag2's record (``rocket_sim.io.bag.qos_profile``) of an rclpy QoSProfile as offered."""
     # A publisher left at the system default offers (and the graph reports) automatic liveliness.
     liveliness = "automatic" if profile.liveliness == LivelinessPolicy.SYSTEM_DEFAULT else profile.liveliness.short_key
@@ -81,7 +90,7 @@ def offered_qos(profile):
                        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions)
 
 
-def stamp_parts(t):
+def stamp_parts(t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """(sec, nanosec) of times ``t`` (s, scalar or array), rounded to the nanosecond; a ROS time is
     never negative (rclpy refuses it), so neither may ``t`` be."""
     ns = np.round(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
@@ -90,12 +99,12 @@ def stamp_parts(t):
     return ns // 1_000_000_000, ns % 1_000_000_000
 
 
-def stamp(t):
+def stamp(t: float) -> Time:
     sec, nanosec = stamp_parts(t)
     return Time(sec=int(sec), nanosec=int(nanosec))
 
 
-def header(t, frame):
+def header(t: float, frame: str) -> Header:
     return Header(stamp=stamp(t), frame_id=frame)
 
 
@@ -111,7 +120,7 @@ def _point(v):
     return Point(x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
-def geodetic(positions, site):
+def geodetic(positions: np.ndarray, site: LaunchSite) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(latitude, longitude, altitude) arrays of ENU positions (n, 3) about the launch site."""
     p = np.atleast_2d(np.asarray(positions, dtype=float))
     return pymap3d.enu2geodetic(p[:, 0], p[:, 1], p[:, 2], site.latitude, site.longitude, site.altitude)
@@ -129,7 +138,9 @@ def _stamped(prefix, sec, nanosec):
     return {f"{prefix}.sec": sec, f"{prefix}.nanosec": nanosec}
 
 
-def telemetry_streams(samples, fixes, frames, imu_noise=None, origin=0.0):
+def telemetry_streams(samples: Sequence[Sample], fixes: tuple[np.ndarray, np.ndarray, np.ndarray],
+                      frames: tuple[str, str, str], imu_noise: tuple | None = None,
+                      origin: float = 0.0) -> dict[str, list[bytes]]:
     """{topic key: [CDR bytes]} of telemetry Samples, one message per sample and topic.
 
     ``fixes``: (latitude, longitude, altitude) arrays of the samples; ``frames``: (map, base_link, imu
@@ -175,13 +186,14 @@ def telemetry_streams(samples, fixes, frames, imu_noise=None, origin=0.0):
     return {key: Encoder(template, list(columns)).encode(columns) for key, (template, columns) in streams.items()}
 
 
-def event_message(event, world):
+def event_message(event: SimulatedEvent, world: str) -> FlightEvent:
     return FlightEvent(header=header(event.t, world), kind=EVENT_KINDS.get(event.name, FlightEvent.OTHER),
                        name=event.name, body=event.body, position=_point(event.position),
                        velocity=_vector(event.velocity))
 
 
-def wind_profile_message(altitude, wind, t, world, source, temperature=None, pressure=None):
+def wind_profile_message(altitude: ArrayLike, wind: np.ndarray, t: float, world: str, source: str,
+                         temperature: ArrayLike | None = None, pressure: ArrayLike | None = None) -> WindProfile:
     """WindProfile from altitudes (m MSL) and (G, 3) wind."""
     msg = WindProfile(header=header(t, world), altitude=[float(a) for a in altitude], source=source)
     msg.east, msg.north, msg.up = ([float(v) for v in wind[:, k]] for k in range(3))
@@ -195,7 +207,7 @@ def _ellipse(values, gaussian, empirical):
                    gaussian_content=float(gaussian), empirical_content=float(empirical))
 
 
-def statistics_message(summary, site, t, world):
+def statistics_message(summary: Mapping, site: LaunchSite, t: float, world: str) -> LandingStatistics:
     msg = LandingStatistics(header=header(t, world), n=summary["n"], n_failed=summary["n_failed"],
                             n_parachute_failures=summary["n_parachute_failures"], seed=summary["seed"],
                             scenario=summary["scenario"], site_latitude=site.latitude,
@@ -212,12 +224,12 @@ def statistics_message(summary, site, t, world):
     return msg
 
 
-def landing_poses(points, t, world):
+def landing_poses(points: np.ndarray, t: float, world: str) -> PoseArray:
     return PoseArray(header=header(t, world), poses=[Pose(position=Point(x=float(e), y=float(n), z=0.0),
                                                           orientation=Quaternion(w=1.0)) for e, n in points])
 
 
-def landing_markers(points, mean, cov, t, world):
+def landing_markers(points: np.ndarray, mean: ArrayLike, cov: np.ndarray, t: float, world: str) -> MarkerArray:
     """Landing points and 1σ/2σ ellipses for Foxglove or RViz."""
     from rocket_sim.stochastic.statistics import ellipse_outline
     h = header(t, world)
@@ -244,10 +256,10 @@ TELEMETRY_TYPES = {"clock": Clock, "pose": PoseStamped, "twist": TwistStamped, "
                    "pressure": FluidPressure, "navsat": NavSatFix}
 
 
-def type_name(kind):
+def type_name(kind: type) -> str:
     """'pkg/msg/Type' of a message class."""
     return f"{kind.__module__.split('.')[0]}/msg/{kind.__name__}"
 
 
-def absolute(topic):
+def absolute(topic: str) -> str:
     return topic if topic.startswith("/") else "/" + topic

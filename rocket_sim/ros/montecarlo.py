@@ -9,10 +9,13 @@ result, and the node goes on serving. A cancel stops the threads within a second
 CANCELED with the statistics of the flights completed. SIGINT or SIGTERM stop a running goal the same
 way and shut the node down.
 """
+from __future__ import annotations
+
 import math
 import sys
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
@@ -64,7 +67,7 @@ class MonteCarlo(Node):
         ActionServer(self, RunMonteCarlo, "run_montecarlo", self._execute,
                      cancel_callback=lambda handle: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
 
-    def problem(self, goal):
+    def problem(self, goal: RunMonteCarlo.Goal) -> str | None:
         if not 1 <= goal.n <= self.p["max_flights"]:
             return f"n must be between 1 and max_flights = {self.p['max_flights']}, got {goal.n}"
         if goal.scenario and goal.scenario not in SCENARIOS:
@@ -75,7 +78,7 @@ class MonteCarlo(Node):
             return str(exc)
         return None
 
-    def winds(self, seed, n, stop):
+    def winds(self, seed: int, n: int, stop: Callable[[], bool]) -> tuple[np.ndarray, np.ndarray]:
         timeout = self.p["weather_timeout"]
         if not self.weather.wait_for_service(timeout_sec=timeout):
             raise RuntimeError(f"the weather node's sample_wind_profiles service is not available within {timeout:g} s")
@@ -103,7 +106,7 @@ class MonteCarlo(Node):
                 winds[first + k] = np.stack([profile.east, profile.north, profile.up], axis=1)
         return grid, winds
 
-    def wait_idle(self, timeout):
+    def wait_idle(self, timeout: float) -> None:
         """Wait for a running goal to finish (it stops when the node shuts down)."""
         self._idle.wait(timeout)
 
@@ -190,7 +193,7 @@ class MonteCarlo(Node):
         return result
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     return run_node(MonteCarlo, None, args)
 
 

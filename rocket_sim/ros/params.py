@@ -1,15 +1,19 @@
 """Shared by the nodes: parameters declared with descriptions, and a main() that reports bad input as
 one clear log line and a non-zero exit instead of a traceback."""
+from __future__ import annotations
+
 import math
 import signal
 import sys
 import threading
+from collections.abc import Callable, Iterable, Mapping
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.flight.blocks import FlightError
@@ -26,7 +30,7 @@ class NodeParameterError(ValueError):
     """A parameter value the node cannot work with."""
 
 
-def number(low=-math.inf, high=math.inf, above=False):
+def number(low: float = -math.inf, high: float = math.inf, above: bool = False) -> Callable[[object], str | None]:
     """Check: a finite number in [low, high] (``above``: strictly above ``low``)."""
     def check(value):
         if not math.isfinite(value) or value < low or value > high or (above and value == low):
@@ -37,7 +41,7 @@ def number(low=-math.inf, high=math.inf, above=False):
     return check
 
 
-def integer(low=0, high=None):
+def integer(low: int = 0, high: int | None = None) -> Callable[[object], str | None]:
     def check(value):
         if low <= value and (high is None or value <= high):
             return None
@@ -46,11 +50,11 @@ def integer(low=0, high=None):
     return check
 
 
-def nonempty(value):
+def nonempty(value: str) -> str | None:
     return None if value.strip() else "must not be empty"
 
 
-def vector(n):
+def vector(n: int) -> Callable[[object], str | None]:
     def check(value):
         if len(value) != n or not all(math.isfinite(v) for v in value):
             return f"must be {n} finite numbers, got {list(value)}"
@@ -76,7 +80,8 @@ def _coerce(pname, default, value):
     return value
 
 
-def declare(node, spec, dynamic=(), refuse=None):
+def declare(node: Node, spec: Mapping[str, tuple], dynamic: Iterable[str] = (),
+            refuse: Mapping[str, str] | None = None) -> dict[str, object]:
     """Declare ``spec`` {name: (default, description[, check])} on ``node``; returns {name: value}.
 
     ``check(value)`` returns what is wrong with a value, or None. Parameters named in ``dynamic`` may be
@@ -122,7 +127,7 @@ def declare(node, spec, dynamic=(), refuse=None):
     return values
 
 
-def init(node_class, args=None, **options):
+def init(node_class: type, args: list[str] | None = None, **options) -> bool:
     """rclpy.init with the process's arguments; False (one line on stderr) if rclpy refuses them, as it
     does a malformed ``-p name:=value``."""
     try:
@@ -134,7 +139,7 @@ def init(node_class, args=None, **options):
     return True
 
 
-def start_node(node_class):
+def start_node(node_class: type[Node]) -> Node | None:
     """The node, or None (logged as one line, rclpy shut down) if its parameters or input are bad."""
     route_input_warnings(rclpy.logging.get_logger(node_class.NAME).warn)
     try:
@@ -145,7 +150,7 @@ def start_node(node_class):
         return None
 
 
-def start(node_class, args=None):
+def start(node_class: type[Node], args: list[str] | None = None) -> tuple[Node | None, threading.Event | None]:
     """(node, stop event), or (None, None) after one logged line if rclpy or the node refuses the
     arguments. SIGINT and SIGTERM set the event instead of rclpy shutting the context down, so the
     caller decides what must finish before the node goes."""
@@ -160,7 +165,7 @@ def start(node_class, args=None):
     return node, stop
 
 
-def run_node(node_class, work=None, args=None):
+def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None, args: list[str] | None = None) -> int:
     """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
     returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
 

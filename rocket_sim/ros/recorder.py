@@ -11,16 +11,20 @@ Split by ``max_bag_duration`` (s) or ``max_bag_size`` (bytes); the open chunk re
 ``drain_timeout`` s), the bag is closed, exit 0. A SIGKILL loses at most the last 0.5 s;
 ``rocket-sim bag reindex`` (or any reader of this project) repairs the bag.
 """
+from __future__ import annotations
+
 import importlib
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.topic_endpoint_info import TopicEndpointInfo
 
 from rocket_sim.io.bag import BagWriter
 from rocket_sim.ros.messages import offered_qos
@@ -35,12 +39,12 @@ IDLE_S = 0.5
 """On shutdown, the recorder stops once no message has arrived for this long."""
 
 
-def message_class(full_type):
+def message_class(full_type: str) -> type:
     package, kind, name = full_type.split("/")
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
-def request_qos(endpoints):
+def request_qos(endpoints: Sequence[TopicEndpointInfo]) -> QoSProfile:
     """The subscription QoS that connects to every publisher in ``endpoints`` (rosbag2's
     adapt_request_to_offers)."""
     reliable = all(e.qos_profile.reliability == ReliabilityPolicy.RELIABLE for e in endpoints)
@@ -106,7 +110,7 @@ class Recorder(Node):
             if not self._closed:
                 self.bag.flush()
 
-    def close(self):
+    def close(self) -> None:
         with self._lock:
             if not self._closed:
                 self._closed = True
@@ -126,7 +130,7 @@ def _executor():
         return SingleThreadedExecutor()
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     # Signals are handled here, not by rclpy: its handler would shut the context down before the
     # messages already delivered are written.
     node, stopping = start(Recorder, args)

@@ -5,8 +5,11 @@ subscribers get it) and serves ``sample_wind_profiles`` (rocket_sim_msgs/SampleW
 flights first_index.. of a run with a seed, the forecast plus the same difference profiles the Monte
 Carlo runner draws for those flights.
 """
+from __future__ import annotations
+
 import sys
 
+import numpy as np
 from rclpy.node import Node
 from rocket_sim_msgs.msg import WindProfile
 from rocket_sim_msgs.srv import SampleWindProfiles
@@ -45,7 +48,7 @@ class Weather(Node):
         self.create_service(SampleWindProfiles, "sample_wind_profiles", self._on_sample)
         self.get_logger().info(f"forecast {forecast_path}, wind model lead time {self.model.lead_time_h:g} h")
 
-    def profiles(self, seed, first, count):
+    def profiles(self, seed: int, first: int, count: int) -> tuple[np.ndarray, list[np.ndarray]]:
         """(grid, [(G, 3) wind]) of flights first..first+count-1 of a run with ``seed``."""
         grid = wind_grid(self.forecast, self.site.altitude, self.model)
         winds = []
@@ -71,7 +74,7 @@ class Weather(Node):
         return response
 
 
-def main(args=None):
+def main(args: list[str] | None = None) -> int:
     return run_node(Weather, None, args)
 
 

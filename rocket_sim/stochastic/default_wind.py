@@ -8,9 +8,11 @@ of 0.5 m/s; independent east and north components; 500 profiles; seed 2026; lead
 for a typical short-range forecast error and is a placeholder: fit a site's own pairs with
 ``rocket-sim wind fit``.
 """
+from __future__ import annotations
+
 import numpy as np
 
-from rocket_sim.stochastic.wind_model import fit
+from rocket_sim.stochastic.wind_model import WindModel, fit
 
 HEIGHTS = np.arange(0.0, 6001.0, 200.0)
 N_BASIS = 13
@@ -18,18 +20,19 @@ SEED = 2026
 N_PROFILES = 500
 
 
-def prior_covariance(heights=HEIGHTS):
+def prior_covariance(heights: np.ndarray = HEIGHTS) -> np.ndarray:
     sd = 1.5 + 2.0 * heights / 6000.0
     corr = np.exp(-((heights[:, None] - heights[None, :]) ** 2) / (2 * 1000.0**2))
     return np.outer(sd, sd) * corr + 0.5**2 * np.eye(heights.size)
 
 
-def synthetic_differences(rng, n=N_PROFILES, heights=HEIGHTS):
+def synthetic_differences(rng: np.random.Generator, n: int = N_PROFILES,
+                          heights: np.ndarray = HEIGHTS) -> dict[str, np.ndarray]:
     cov = prior_covariance(heights)
     return {name: rng.multivariate_normal(np.zeros(heights.size), cov, size=n) for name in ("east", "north")}
 
 
-def make_default_model():
+def make_default_model() -> WindModel:
     rng = np.random.default_rng(SEED)
     return fit(synthetic_differences(rng), HEIGHTS, n_basis=N_BASIS, lead_time_h=1.0,
                description="placeholder fitted to synthetic differences from the prior in "

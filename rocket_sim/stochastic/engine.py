@@ -2,13 +2,17 @@
 chunk in parallel threads (numba prange), each flight with its own noise, wind and adaptive steps, so
 none waits for another. The kernel is the one a single flight runs; only the record is left out.
 """
+from __future__ import annotations
+
 import time
+from collections.abc import Callable, Sequence
 
 import numba
 import numpy as np
 from numba import njit, prange
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.core.rocket_model import (
     ETA,
     FREE,
@@ -23,7 +27,9 @@ from rocket_sim.core.rocket_model import (
     state,
 )
 from rocket_sim.flight import program as prog
-from rocket_sim.flight.blocks import initial_state
+from rocket_sim.flight.blocks import Flight, initial_state
+from rocket_sim.flight.phases import Program
+from rocket_sim.stochastic.sampling import FlightDraw
 
 BODY_FIELDS = ("status", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m", "apogee_east_m",
                "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
@@ -109,7 +115,14 @@ SLICE_S = 0.2
 """Wall time a slice of flights is sized to: between slices progress is reported and a stop obeyed."""
 
 
-def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_stop=None, progress=None):
+def run_flights(config: FlightConfig, program: Program, firsts: Sequence[str], flight: Flight,
+                draws: Sequence[FlightDraw], wind_z: np.ndarray, winds: np.ndarray,
+                should_stop: Callable[[], bool] | None = None,
+                progress: Callable[[int], None] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
+    packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
+    flights go to the engine in slices of about SLICE_S of work (it holds no GIL meanwhile); after
+    each, ``progress(flights done)`` is called and, when ``should_stop()`` is True, the rest is left."""
     start_state = np.zeros(0)
     if config.initial is not None:
         t0, y0 = initial_state(flight, config.initial)
@@ -117,10 +130,6 @@ def run_flights(config, program, firsts, flight, draws, wind_z, winds, should_st
         free[MODE] = FREE
         v, w = kinematics(t0, y0, free, flight.floats, flight.headers)
         start_state = np.r_[t0, y0[0:7], v, w]
-    """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
-    packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
-    flights go to the engine in slices of about SLICE_S of work (it holds no GIL meanwhile); after
-    each, ``progress(flights done)`` is called and, when ``should_stop()`` is True, the rest is left."""
     pi, pf = program.arrays()
     n = len(draws)
     two_stage = len(firsts) == 3

@@ -8,18 +8,25 @@ is split. Chunks go to the sink the caller gives (rocket_sim.stochastic.sinks) a
 statistics come from streaming sums and one more pass over what was written, so with a file sink
 memory does not grow with the number of flights.
 """
+from __future__ import annotations
+
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.core.atmosphere import Air, Atmosphere
 from rocket_sim.core.constants import gravity_model
+from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.flight.blocks import Flight
 from rocket_sim.flight.program import STATUS_NAMES
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
 from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
-from rocket_sim.stochastic.sampling import PARAMETERS, draw_flight, stage_rng, stochastic_wind
+from rocket_sim.stochastic.sampling import PARAMETERS, FlightDraw, draw_flight, stage_rng, stochastic_wind
+from rocket_sim.stochastic.sinks import Sink
 from rocket_sim.stochastic.statistics import ADDED, LandingAccumulator, mahalanobis_squared
 
 OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
@@ -40,7 +47,7 @@ forecast (tested); at 1e-4 its apogee is 1.5 m off, the drag tables' corners at 
 number being stepped across."""
 
 
-def fields(spec):
+def fields(spec: MonteCarloSpec) -> tuple[str, ...]:
     """The columns of a run's flights (one row per flight)."""
     return OUTCOME_FIELDS + (BOOSTER_FIELDS if spec.scenario_name == "two_stage" else ()) + INPUT_FIELDS
 
@@ -62,10 +69,10 @@ class MonteCarloSpec:
     """How scale coefficients are drawn (rocket_sim.stochastic.sampling.DRAWS)."""
 
     @property
-    def scenario_name(self):
+    def scenario_name(self) -> str:
         return self.scenario or self.config.scenario or ("two_stage" if self.config.stages else "simple")
 
-    def draw(self, index):
+    def draw(self, index: int) -> FlightDraw:
         draw = draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
                            None if self.winds else self.wind_model, self.wind_noise, self.draws)
         if self.winds:
@@ -79,19 +86,19 @@ class MonteCarloSpec:
         draw.failed = draw.failed and bool(self.config.rocket.recovery.parachutes)
         return draw
 
-    def forecast_atmosphere(self):
+    def forecast_atmosphere(self) -> Atmosphere:
         return Atmosphere(self.config.site.altitude, self.forecast)
 
-    def air(self):
+    def air(self) -> Air:
         """The forecast's air (thermodynamic state and gravity) that every flight shares."""
         return self.forecast_atmosphere().air(gravity_model(self.config.gravity, self.config.site.altitude,
                                                             self.config.site.latitude))
 
-    def wind(self, draw):
+    def wind(self, draw: FlightDraw) -> tuple[np.ndarray, np.ndarray]:
         return stochastic_wind(self.forecast, self.config.site.altitude, self.wind_model, draw)
 
 
-def rerun(spec, index):
+def rerun(spec: MonteCarloSpec, index: int) -> FlightResult:
     """Fly flight ``index`` of a run alone, with its history: a FlightResult. The same kernel, noise and
     deployment decisions as in the run, so the same outcome."""
     draw = spec.draw(index)
@@ -103,7 +110,8 @@ def rerun(spec, index):
     return fly(spec.config, air, scenario=spec.scenario_name, values=draw.values, failed=failed)
 
 
-def run_chunk(spec, indices, should_stop=None, progress=None):
+def run_chunk(spec: MonteCarloSpec, indices: Iterable[int], should_stop: Callable[[], bool] | None = None,
+              progress: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
     """Outcomes and sampled inputs of the flights ``indices``: dict of fields(spec) -> (k,) arrays,
     the completed flights only when ``should_stop`` stopped it (then "cancelled" is True)."""
     indices = list(indices)
@@ -187,8 +195,10 @@ class MonteCarloResult:
     """Where the flights went (the sink given to run)."""
 
 
-def run(spec, sink, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=None, keep_out=None, progress=False,
-        on_chunk=None, should_stop=None):
+def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers: int = 2, scheduler: str | None = None,
+        polygon: ArrayLike | None = None, keep_out: ArrayLike | None = None, progress: bool = False,
+        on_chunk: Callable[[int, int], None] | None = None,
+        should_stop: Callable[[], bool] | None = None) -> MonteCarloResult:
     """Fly the run, every flight written through ``sink`` (rocket_sim.stochastic.sinks); returns
     MonteCarloResult.
 
@@ -257,5 +267,5 @@ def run(spec, sink, chunk_size=BATCH_SIZE, workers=2, scheduler=None, polygon=No
     return MonteCarloResult(summary, sink)
 
 
-def with_tolerance(config, tolerance):
+def with_tolerance(config: FlightConfig, tolerance: float) -> FlightConfig:
     return replace(config, integration=replace(config.integration, rtol=tolerance, atol=tolerance))

@@ -10,11 +10,17 @@ not on batch size, worker count or executor, and any flight can be re-run alone.
 rescales the same normals (common random numbers), which keeps sensitivity sweeps (Section 5.4) free
 of sampling noise between their runs.
 """
+from __future__ import annotations
+
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.special import ndtr, ndtri
+
+from rocket_sim.core.atmosphere import Profile
+from rocket_sim.stochastic.wind_model import WindModel
 
 # name: (kind, default sigma, what it perturbs). "scale": xi ~ N(1, sigma^2) multiplies every value;
 # "offset": N(0, sigma^2) is added (zero-mean parameters). Defaults are the paper's Table 7.
@@ -38,7 +44,8 @@ class SigmaError(ValueError):
     """An unknown stochastic parameter or an invalid sigma."""
 
 
-def parse_sigmas(items, base=None):
+def parse_sigmas(items: Iterable[str] | Mapping[str, float],
+                 base: Mapping[str, float] | None = None) -> dict[str, float]:
     """Sigmas from 'name=value' strings (or a dict) over the defaults; rejects unknown names and
     negative or non-finite values."""
     sigmas = dict(DEFAULT_SIGMAS if base is None else base)
@@ -86,7 +93,7 @@ unstable, a negative C_D falls faster than free fall. ``gaussian``: the paper's 
 Offsets (eta and the tower angles) are Gaussian in both."""
 
 
-def truncated_scale(z, sigma):
+def truncated_scale(z: float, sigma: float) -> float:
     """xi = 1 + sigma z' with z' the standard normal z carried, quantile for quantile, onto the normal
     truncated to z' > -1/sigma: the same uniform as the Gaussian draw, so sweeps keep common random
     numbers; at sigma = 0.2 only Phi(-5) = 2.9e-7 of the probability moves, and typical draws by about
@@ -97,7 +104,8 @@ def truncated_scale(z, sigma):
     return 1.0 + sigma * float(ndtri(low + ndtr(z) * (1.0 - low)))
 
 
-def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, wind_noise=False, draws="truncated"):
+def draw_flight(seed: int, index: int, sigmas: Mapping[str, float], failure_probability: float = 0.0,
+                wind_model: WindModel | None = None, wind_noise: bool = False, draws: str = "truncated") -> FlightDraw:
     if draws not in DRAWS:
         raise SigmaError(f"draws must be one of {', '.join(DRAWS)}, got '{draws}'")
     rng = np.random.default_rng([seed, index])
@@ -114,21 +122,21 @@ def draw_flight(seed, index, sigmas, failure_probability=0.0, wind_model=None, w
     return FlightDraw(index, values, bool(failed), wind)
 
 
-def wind_rng(seed, index):
+def wind_rng(seed: int, index: int) -> np.random.Generator:
     return np.random.default_rng([seed, index, 1])
 
 
-def stage_rng(seed, index):
+def stage_rng(seed: int, index: int) -> np.random.Generator:
     """The generator of a two-stage flight's per-stage deployment decisions."""
     return np.random.default_rng([seed, index, 2])
 
 
-def sample_wind(seed, index, wind_model, noise=False):
+def sample_wind(seed: int, index: int, wind_model: WindModel, noise: bool = False) -> dict[str, np.ndarray]:
     """Flight ``index``'s wind difference profiles: component -> (M,) on the model's heights."""
     return wind_model.sample(wind_rng(seed, index), noise=noise)
 
 
-def wind_grid(forecast, site_altitude, wind_model):
+def wind_grid(forecast: Profile | None, site_altitude: float, wind_model: WindModel | None) -> np.ndarray:
     """Altitudes (m MSL) on which stochastic winds are tabulated: the forecast's and the model's."""
     grids = [np.array([site_altitude])]
     if forecast is not None:
@@ -138,7 +146,7 @@ def wind_grid(forecast, site_altitude, wind_model):
     return np.unique(np.concatenate(grids))
 
 
-def forecast_wind(forecast, grid):
+def forecast_wind(forecast: Profile | None, grid: np.ndarray) -> np.ndarray:
     """(G, 3) forecast wind on ``grid`` (still air without a forecast)."""
     if forecast is None:
         return np.zeros((grid.size, 3))
@@ -146,7 +154,7 @@ def forecast_wind(forecast, grid):
                      for c in (forecast.wind_east, forecast.wind_north, forecast.wind_up)], axis=1)
 
 
-def difference_on_grid(draw, wind_model, grid, site_altitude):
+def difference_on_grid(draw: FlightDraw, wind_model: WindModel, grid: np.ndarray, site_altitude: float) -> np.ndarray:
     """(G, 3) sampled difference profile on ``grid``, held at its end values beyond the model."""
     out = np.zeros((grid.size, 3))
     if draw.wind is None:
@@ -158,7 +166,8 @@ def difference_on_grid(draw, wind_model, grid, site_altitude):
     return out
 
 
-def stochastic_wind(forecast, site_altitude, wind_model, draw):
+def stochastic_wind(forecast: Profile | None, site_altitude: float, wind_model: WindModel | None,
+                    draw: FlightDraw) -> tuple[np.ndarray, np.ndarray]:
     """(grid m MSL, (G, 3) wind) of one flight: the forecast plus its difference profile."""
     if draw.profile_wind is not None:
         return draw.profile_wind

@@ -11,7 +11,26 @@ back through it for its second pass. A sink:
 MemorySink keeps the flights in memory (the Python API, the ROS node); rocket_sim.io.flights.CsvSink
 streams them to a flights.csv file.
 """
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Protocol
+
 import numpy as np
+
+
+class Sink(Protocol):
+    """What the runner writes a run's flights through (the calls as the module says)."""
+
+    def begin(self, columns: Sequence[str]) -> None: ...
+
+    def write(self, block: Mapping[str, np.ndarray]) -> None: ...
+
+    def rows(self, columns: Sequence[str], status: str = "status", landed_only: bool = True) -> Iterator[np.ndarray]: ...
+
+    def commit(self) -> None: ...
+
+    def abort(self) -> None: ...
 
 
 class MemorySink:
@@ -20,23 +39,23 @@ class MemorySink:
     def __init__(self):
         self.columns, self._blocks, self.complete = (), [], False
 
-    def begin(self, columns):
+    def begin(self, columns: Sequence[str]) -> None:
         self.columns, self._blocks, self.complete = tuple(columns), [], False
 
-    def write(self, block):
+    def write(self, block: Mapping[str, np.ndarray]) -> None:
         self._blocks.append({name: np.asarray(block[name], dtype=float) for name in self.columns})
 
-    def commit(self):
+    def commit(self) -> None:
         self.complete = True
 
-    def abort(self):
+    def abort(self) -> None:
         self._blocks, self.complete = [], False
 
-    def arrays(self):
+    def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.concatenate([b[name] for b in self._blocks]) if self._blocks else np.zeros(0)
                 for name in self.columns}
 
-    def rows(self, columns, status="status", landed_only=True):
+    def rows(self, columns: Sequence[str], status: str = "status", landed_only: bool = True) -> Iterator[np.ndarray]:
         table = self.arrays()
         keep = table[status] == 0 if landed_only else np.ones(len(table[status]), dtype=bool)
         if keep.any():

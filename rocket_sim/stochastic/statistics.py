@@ -3,20 +3,24 @@
 A 2-D Gaussian holds 1 - exp(-k^2 / 2) of its probability within its k-sigma ellipse: 39.3 % for
 k = 1 and 86.5 % for k = 2 (not the 68 % and 95 % of one dimension).
 """
+from __future__ import annotations
+
 import math
+from collections.abc import Mapping
 
 import numpy as np
 from matplotlib.path import Path as PolygonPath
+from numpy.typing import ArrayLike
 
 Z95 = 1.959963984540054
 
 
-def ellipse_content(k):
+def ellipse_content(k: float) -> float:
     """Probability inside the k-sigma ellipse of a 2-D Gaussian."""
     return 1.0 - math.exp(-k * k / 2.0)
 
 
-def ellipse(cov, k):
+def ellipse(cov: np.ndarray, k: float) -> tuple[float, float, float]:
     """(semi-major m, semi-minor m, azimuth of the major axis in degrees clockwise from north)."""
     values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
     major = vectors[:, 1]
@@ -24,7 +28,7 @@ def ellipse(cov, k):
     return k * math.sqrt(max(values[1], 0.0)), k * math.sqrt(max(values[0], 0.0)), azimuth
 
 
-def ellipse_outline(mean, cov, k, points=73):
+def ellipse_outline(mean: ArrayLike, cov: np.ndarray, k: float, points: int = 73) -> np.ndarray:
     """(points, 2) east/north outline of the k-sigma ellipse."""
     values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
     theta = np.linspace(0, 2 * np.pi, points)
@@ -32,7 +36,7 @@ def ellipse_outline(mean, cov, k, points=73):
     return np.asarray(mean) + circle @ vectors.T
 
 
-def mahalanobis_squared(points, mean, cov):
+def mahalanobis_squared(points: np.ndarray, mean: ArrayLike, cov: np.ndarray) -> np.ndarray:
     """Squared Mahalanobis distances of (n, 2) points. A direction without variance (all landings on
     a line, or at one point) holds only the points on it: distance 0 along it, infinite off it."""
     values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
@@ -56,7 +60,7 @@ def _spreads(values):
     return [bool(v > MIN_SD_M**2 and v > 1e-12 * largest) for v in values]
 
 
-def covariance_note(cov, n_landed):
+def covariance_note(cov: np.ndarray, n_landed: int) -> str | None:
     """What a reader must know about a degenerate covariance, or None."""
     if n_landed == 1:
         return "one landing: no spread to estimate (zero covariance, zero-area ellipses)"
@@ -68,7 +72,7 @@ def covariance_note(cov, n_landed):
     return None
 
 
-def wilson_interval(hits, n, z=Z95):
+def wilson_interval(hits: int, n: int, z: float = Z95) -> tuple[float, float, float]:
     """Proportion and its Wilson score interval (95 % by default)."""
     if n == 0:
         return math.nan, math.nan, math.nan
@@ -78,7 +82,7 @@ def wilson_interval(hits, n, z=Z95):
     return p, max(0.0, centre - half), min(1.0, centre + half)
 
 
-def inside_polygon(points, polygon):
+def inside_polygon(points: np.ndarray, polygon: ArrayLike) -> np.ndarray:
     return PolygonPath(np.asarray(polygon, dtype=float)).contains_points(np.asarray(points, dtype=float))
 
 
@@ -104,7 +108,7 @@ class LandingAccumulator:
         self.in_polygon = self.outside_keep_out = 0
         self._shift = None
 
-    def add(self, outcome):
+    def add(self, outcome: Mapping[str, np.ndarray]) -> None:
         if self.outcomes is not None:
             landed = outcome["status"] == 0
             chute_failed = np.nan_to_num(outcome["failed"]) > 0
@@ -133,16 +137,16 @@ class LandingAccumulator:
             self.outside_keep_out += int((np.hypot(points[:, 0] - east, points[:, 1] - north) > radius).sum())
 
     @property
-    def n_landed(self):
+    def n_landed(self) -> int:
         return self.n - self.n_failed
 
-    def mean_cov(self):
+    def mean_cov(self) -> tuple[np.ndarray, np.ndarray]:
         m = self.n_landed
         mean_c = self.sum / m
         cov = (self.outer - m * np.outer(mean_c, mean_c)) / max(m - 1, 1)
         return mean_c + self._shift, cov
 
-    def summary(self, inside_fraction=None):
+    def summary(self, inside_fraction: float | None = None) -> dict:
         m = self.n_landed
         result = {"n": self.n, "n_failed": self.n_failed, "n_landed": m,
                   "n_parachute_failures": self.n_parachute_failed}

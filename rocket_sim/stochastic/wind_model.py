@@ -8,9 +8,13 @@ prod_n N(d_n | Phi mu, beta^-1 I + Phi Sigma Phi^T) by expectation-maximisation 
 corrected forms of READING_NOTES (I is M x M, the noise counts N M samples, the symmetric Sigma update).
 Each wind component (east, north, optionally up) and each forecast lead time has its own model.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 COMPONENTS = ("east", "north", "up")
 MIN_NOISE_VARIANCE = 1e-8
@@ -18,13 +22,13 @@ MIN_NOISE_VARIANCE = 1e-8
 forecast error (identical profiles) still gives a proper, near-zero model instead of NaN."""
 
 
-def basis_matrix(z, centres, width):
+def basis_matrix(z: np.ndarray, centres: np.ndarray, width: float) -> np.ndarray:
     """Phi, shape (M, J): phi_j(z_m) (eq. 44 with its bracket where it belongs)."""
     z, centres = np.asarray(z, float), np.asarray(centres, float)
     return np.exp(-((z[:, None] - centres[None, :]) ** 2) / (2 * width**2))
 
 
-def log_likelihood(d, phi, mu, sigma, beta):
+def log_likelihood(d: np.ndarray, phi: np.ndarray, mu: np.ndarray, sigma: np.ndarray, beta: float) -> float:
     """Marginal log-likelihood sum_n ln N(d_n | Phi mu, beta^-1 I + Phi Sigma Phi^T), d (N, M)."""
     n, m = d.shape
     cov = np.eye(m) / beta + phi @ sigma @ phi.T
@@ -44,7 +48,7 @@ class ComponentFit:
     converged: bool = False
 
 
-def fit_component(d, phi, tol=1e-8, max_iter=2000):
+def fit_component(d: np.ndarray, phi: np.ndarray, tol: float = 1e-8, max_iter: int = 2000) -> ComponentFit:
     """Maximum-likelihood mu (53) and EM for Sigma and beta (54)-(57). d: (N, M) differences."""
     d = np.asarray(d, float)
     n, m = d.shape
@@ -98,10 +102,10 @@ class WindModel:
     description: str = ""
 
     @property
-    def phi(self):
+    def phi(self) -> np.ndarray:
         return basis_matrix(self.heights, self.centres, self.width)
 
-    def sample(self, rng, n=None, noise=False):
+    def sample(self, rng: np.random.Generator, n: int | None = None, noise: bool = False) -> dict[str, np.ndarray]:
         """Difference profiles drawn from (46) on ``heights``: name -> (n, M) array (or (M,) if n is None).
 
         With ``noise`` the white noise of variance 1/beta is added (the paper's "more realistic" option).
@@ -120,13 +124,13 @@ class WindModel:
             out[name] = d[0] if n is None else d
         return out
 
-    def covariance(self, name, noise=False):
+    def covariance(self, name: str, noise: bool = False) -> np.ndarray:
         """Model covariance of the difference profile on ``heights``, (M, M)."""
         fit = self.components[name]
         cov = self.phi @ fit.sigma @ self.phi.T
         return cov + np.eye(len(self.heights)) / fit.beta if noise else cov
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {
             "format": "rocket_sim wind model 1",
             "description": self.description,
@@ -141,7 +145,7 @@ class WindModel:
         }
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: Mapping) -> WindModel:
         comps = {name: ComponentFit(np.array(c["mu"]), np.array(c["sigma"]), float(c["beta"]),
                                     iterations=c.get("em_iterations", 0), converged=c.get("em_converged", False))
                  for name, c in data["components"].items()}
@@ -150,7 +154,8 @@ class WindModel:
                    data.get("description", ""))
 
 
-def fit(differences, heights, n_basis=12, width=None, lead_time_h=0.0, description=""):
+def fit(differences: Mapping[str, np.ndarray], heights: ArrayLike, n_basis: int = 12, width: float | None = None,
+        lead_time_h: float = 0.0, description: str = "") -> WindModel:
     """Fit a WindModel from difference profiles: name -> (N, M) on ``heights`` (m above the site).
 
     Basis centres are evenly spaced over the grid; the width defaults to their spacing.

@@ -1,4 +1,6 @@
 """Flight-computer logs read into one FlightLog form."""
+from __future__ import annotations
+
 from pathlib import Path
 
 from rocket_sim.io.errors import InputError, read_input
@@ -9,7 +11,7 @@ from rocket_sim.io.logs.raven import load_raven
 PRESETS = {"cats": CATS, "rdas": RDAS, "altos": ALTOS}
 
 
-def load_log(path, kind=None, columns=None):
+def load_log(path: str | Path, kind: str | None = None, columns: str | Path | None = None) -> FlightLog:
     """A FlightLog from ``path``: ``kind`` raven, cats, rdas or altos (recognised from the header when
     omitted), or a YAML column map ``columns`` for any other CSV."""
     path = Path(path)

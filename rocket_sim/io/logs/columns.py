@@ -11,8 +11,11 @@ per channel) and separate files (``file`` per channel, relative to the map).
     pressure: {column: P, unit: Pa, file: baro.csv}
     altitude: {column: height, unit: ft}
 """
+from __future__ import annotations
+
 import csv
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -74,7 +77,7 @@ def _column(files, spec, where, unit_default=None):
     return path, np.array(values), bad
 
 
-def load_mapped(path, column_map, base=None):
+def load_mapped(path: str | Path, column_map: Mapping, base: Path | None = None) -> FlightLog:
     """FlightLog from the CSV ``path`` and a column map (dict). With ``repeated_times: last`` in the
     map, rows that repeat a time are taken as updates of one sample and the last is kept (AltosUI
     writes a row per received packet, several at one time)."""
@@ -146,7 +149,7 @@ def _clean(path, t, values, name, warnings, repeated=None):
     return t, values
 
 
-def load_column_map(path):
+def load_column_map(path: str | Path) -> object:
     return read_yaml(path, "column map")
 
 

@@ -4,6 +4,8 @@ each channel with its own time base (s from the start of the recording), SI unit
 Body axes as in the simulator: x yaw, y pitch, z roll (nose forwards); a channel a unit does not
 record is None, and a missing accelerometer axis is NaN.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,11 +46,11 @@ class FlightLog:
             self.warnings.append("altitude derived from pressure (1976 standard atmosphere), 0 at the first sample")
 
     @property
-    def has_axial(self):
+    def has_axial(self) -> bool:
         return self.specific_force is not None and bool(np.isfinite(self.specific_force[:, 2]).any())
 
     @property
-    def launch_time(self):
+    def launch_time(self) -> float:
         """s: from the rise of the axial specific force, or of the altitude when there is no accelerometer."""
         if self.has_axial:
             return detect_launch(self.accel_time, self.specific_force[:, 2])
@@ -56,13 +58,13 @@ class FlightLog:
             raise ValueError("the log has neither an axial accelerometer nor an altitude")
         return detect_altitude_launch(self.baro_time, self.altitude)
 
-    def apogee(self):
+    def apogee(self) -> tuple[float, float]:
         """(time s, altitude m) of the highest altitude sample."""
         k = int(np.nanargmax(self.altitude))
         return float(self.baro_time[k]), float(self.altitude[k])
 
 
-def detect_launch(t, axial, threshold=3.0 * G0, rise=1.5 * G0):
+def detect_launch(t: np.ndarray, axial: np.ndarray, threshold: float = 3.0 * G0, rise: float = 1.5 * G0) -> float:
     """Time of launch from the axial specific force (m/s^2): the first sample above ``threshold``
     marks the boost; the launch is the last sample before it still below ``rise`` (about 0.5 g above
     the pad reading), which finds the start of the rise rather than a point part-way up it."""
@@ -74,7 +76,7 @@ def detect_launch(t, axial, threshold=3.0 * G0, rise=1.5 * G0):
     return float(t[quiet[-1]] if quiet.size else t[first])
 
 
-def detect_altitude_launch(t, altitude, threshold=10.0):
+def detect_altitude_launch(t: np.ndarray, altitude: np.ndarray, threshold: float = 10.0) -> float:
     """Time of launch from a barometric altitude (m above the pad): the last sample at or below the
     pad's level before the altitude first exceeds ``threshold``; the pad level is the median of the
     samples before that, so an offset or drift of the sensor on the pad does not move the launch."""

@@ -1,7 +1,10 @@
 """Featherweight Raven CSV exports: channel pairs of a time column and a value column, each at its own
 rate, e.g. ``Time-Axial Accel (Gs)``, ``Axial Accel (Gs)``, then ``Time (s)``, ``Altitude (Ft-AGL)``.
 Flags columns (``bILBA``) are ignored. Accelerations in g, altitude in feet above the ground."""
+from __future__ import annotations
+
 import csv
+from pathlib import Path
 
 import numpy as np
 
@@ -13,7 +16,7 @@ ACCEL, ACCEL_TIME = "Axial Accel (Gs)", "Time-Axial Accel (Gs)"
 ALTITUDE, ALTITUDE_TIME = "Altitude (Ft-AGL)", "Time (s)"
 
 
-def load_raven(path):
+def load_raven(path: str | Path) -> FlightLog:
     path = check_input_file(path, "Raven log")
     try:
         with open(path, newline="", errors="replace") as fh:
