@@ -34,7 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from rocket_sim.aero.components import Airframe, LaunchLug
 from rocket_sim.core.constants import GAMMA_AIR, R_AIR
@@ -199,7 +198,7 @@ def axial_coefficient(airframe: Airframe, mach: float, powered: bool, motor_radi
     return sum(drag_terms(airframe, mach, powered, motor_radius, speed_of_sound, kinematic_viscosity).values())
 
 
-def axial_curve(airframe: Airframe, mach_grid: ArrayLike, powered: bool, motor_radius: float = 0.0,
+def axial_curve(airframe: Airframe, mach_grid: np.ndarray, powered: bool, motor_radius: float = 0.0,
                 site_temperature: float = 288.15) -> np.ndarray:
     """C_A over ``mach_grid`` (sea-level viscosity, speed of sound at ``site_temperature``)."""
     sound = math.sqrt(GAMMA_AIR * R_AIR * site_temperature)

@@ -138,7 +138,7 @@ class Atmosphere:
         """[density, temperature, pressure, wind_east, wind_north, wind_up] at height z (m above the pad)."""
         return self.table(z + self.site_altitude)[0]
 
-    def speed_of_sound(self, temperature: ArrayLike) -> np.ndarray:
+    def speed_of_sound(self, temperature: float | np.ndarray) -> float | np.ndarray:
         return (GAMMA_AIR * R_AIR * temperature) ** 0.5
 
     def air(self, gravity: Callable[[float], float] = paper_gravity,

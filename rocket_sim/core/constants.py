@@ -5,7 +5,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from numpy.typing import ArrayLike
+import numpy as np
 
 GAMMA_AIR = 1.4
 """Ratio of specific heats of air."""
@@ -30,7 +30,7 @@ WGS84_GM, WGS84_A, WGS84_F, WGS84_J2 = 3.986004418e14, 6378137.0, 1 / 298.257223
 second zonal harmonic J2 (from the normalised C_20 = -0.484166774985e-3: J2 = -sqrt(5) C_20)."""
 
 
-def gravity(altitude_msl: ArrayLike) -> ArrayLike:
+def gravity(altitude_msl: float | np.ndarray) -> float | np.ndarray:
     """Gravitational acceleration (m/s^2) at a geometric altitude above sea level (m), eq. (27).
 
     The paper omits G from (27); g = G M_E / (r_E + z)^2.
@@ -77,6 +77,6 @@ def gravity_model(name: str, site_altitude: float, latitude: float = 0.0) -> Cal
     return gravity if name == "inverse_square" else ConstantGravity(gravity(site_altitude))
 
 
-def dynamic_viscosity(temperature: ArrayLike) -> ArrayLike:
+def dynamic_viscosity(temperature: float | np.ndarray) -> float | np.ndarray:
     """Dynamic viscosity of air (Pa s) at a temperature (K), Sutherland's law, eq. (15)."""
     return MU_0 * (THETA_0 + SUTHERLAND_C) / (temperature + SUTHERLAND_C) * (temperature / THETA_0) ** 1.5

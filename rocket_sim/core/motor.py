@@ -205,7 +205,7 @@ def mass_properties(dry: DryMass, motor: Motor | TabulatedMotor | None = None, m
     return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
 
 
-def motor_inertia(motor: Motor, propellant: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
+def motor_inertia(motor: Motor, propellant: float | np.ndarray) -> tuple[float | np.ndarray, float | np.ndarray]:
     """(transverse, roll) inertia (kg m^2) of the motor about its own centre with ``propellant`` kg
     (scalar or array) left: the case a thin tube of radius R, the grain a hollow cylinder from the core
     radius r to R, r^2 = R^2 - m / (rho pi L) (a grain too heavy for the bore is taken as solid)."""

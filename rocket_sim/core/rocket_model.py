@@ -401,7 +401,7 @@ class RocketModel:
         """dy/dt at (t, y); y is (13,) [X, Q, P, L]."""
         return self.forces(t, y).dydt
 
-    def accelerometer(self, t: float, y: ArrayLike, forces: Forces | None = None) -> np.ndarray:
+    def accelerometer(self, t: float, y: np.ndarray, forces: Forces | None = None) -> np.ndarray:
         """Specific force (m/s^2, body axes) at the accelerometer: what an IMU there measures."""
         f = forces or self.forces(t, y)
         return accelerometer(np.asarray(y, float), self.cfg, f.aux, f.dydt)

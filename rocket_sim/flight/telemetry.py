@@ -13,7 +13,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from rocket_sim.core import quaternion as quat
 from rocket_sim.core.rocket_model import RocketModel
@@ -42,7 +41,7 @@ class Sample:
     """Static pressure, Pa."""
 
 
-def hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: float, s: ArrayLike) -> np.ndarray:
+def hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: float, s: float | np.ndarray) -> np.ndarray:
     """The cubic Hermite interpolant of a step of size h from (y0, f0) to (y1, f1), at the fraction s of
     the step: a state between accepted steps from their states and derivatives."""
     return ((2 * s**3 - 3 * s**2 + 1) * y0 + (s**3 - 2 * s**2 + s) * h * f0

@@ -14,7 +14,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import write_text
@@ -41,7 +40,7 @@ def read_pair_list(path: str | Path) -> list[tuple[Path, Path, float | None]]:
     return pairs
 
 
-def differences(pairs: Sequence[tuple[Path, Path, float | None]], heights: ArrayLike, site_altitude: float,
+def differences(pairs: Sequence[tuple[Path, Path, float | None]], heights: np.ndarray, site_altitude: float,
                 lead_time: float | None = None, components: Sequence[str] = ("east", "north")) -> dict[str, np.ndarray]:
     """name -> (N, M) measured - forecast on ``heights`` (m above the site) for pairs of that lead time."""
     out = {name: [] for name in components}

@@ -55,7 +55,7 @@ def substitute(text: object, args: Mapping[str, str], path: Path) -> str:
     return re.sub(r"\$\((var|find-pkg-share)\s+([^)]+)\)", one, str(text))
 
 
-def parse(path: str | Path, overrides: Mapping[str, str]) -> list[tuple[str, list[str], bool]]:
+def parse(path: str | Path, overrides: dict[str, str]) -> list[tuple[str, list[str], bool]]:
     """[(name, argv, shutdown_on_exit)] of the file's nodes, with launch arguments applied."""
     path = Path(path)
     data = read_yaml(path, "launch file")

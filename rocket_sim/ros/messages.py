@@ -90,7 +90,7 @@ def offered_qos(profile: QoSProfile) -> dict:
                        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions)
 
 
-def stamp_parts(t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def stamp_parts(t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(sec, nanosec) of times ``t`` (s, scalar or array), rounded to the nanosecond; a ROS time is
     never negative (rclpy refuses it), so neither may ``t`` be."""
     ns = np.round(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
