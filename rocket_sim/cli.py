@@ -93,19 +93,22 @@ def _description(path, wind=None):
 
 def _import(args):
     from rocket_sim.io.config import rocket_from_data
-    from rocket_sim.io.openrocket import import_ork, to_yaml, wind_profile
+    from rocket_sim.io.openrocket import import_ork, to_yaml, weather_profile
     out = Path(args.output)
     if out.exists() and out.is_dir():
         raise InputError(out, "", "-o names a directory; give the YAML file to write")
     imported = import_ork(args.file, args.motor, args.simulation, args.drag)
     rocket_from_data(imported.data, Path(args.file), Path(args.file).resolve().parent)  # valid before written
-    profile, text = wind_profile(imported)
+    profile, text = weather_profile(imported)
     written = []
     if profile is not None:
-        wind = out.with_name(f"{out.stem}_wind.csv")
-        imported.data["launch"]["weather"] = wind.name
-        imported.notes[("launch", "weather")] = f"the simulation's steady wind, {imported.wind[0]:g} m/s"
-        written.append(write_text(wind, text))
+        weather = out.with_name(f"{out.stem}_weather.csv")
+        imported.data["launch"]["weather"] = weather.name
+        speed = imported.wind[0] if imported.wind else 0.0
+        air = (f"; launch {imported.launch_air[0]:g} K, {imported.launch_air[1]:g} Pa (extended ISA)"
+               if imported.launch_air else "")
+        imported.notes[("launch", "weather")] = f"the simulation's steady wind, {speed:g} m/s{air}"
+        written.append(write_text(weather, text))
     written.insert(0, write_text(out, to_yaml(imported)))
     for warning in imported.warnings:
         print(f"rocket-sim: {Path(args.file).name}: {warning}", file=sys.stderr)

@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fluids.atmosphere import ATMOSPHERE_1976
+from scipy.integrate import solve_ivp
 
-from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.atmosphere import Atmosphere, Profile, launch_day_isa
 from rocket_sim.core.constants import dynamic_viscosity
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.tables import ColumnTable, Table, TableError
@@ -33,6 +34,30 @@ def test_profile_overrides_inside_and_keeps_its_deviation_outside():
     above = air(5000.0)
     assert above[1] == pytest.approx(ATMOSPHERE_1976(5000.0).T + 10.0, rel=1e-6)
     assert above[3:5] == pytest.approx([9.0, -4.0])
+
+
+def test_launch_day_isa_is_hydrostatic_from_the_launch_conditions():
+    """OpenRocket's extended ISA against scipy's integration of dp/dz = -g p / (R T(z)), T linear from
+    the launch value to 216.65 K at 11 km, then the standard's layers."""
+    site, t0, p0 = 1400.0, 305.0, 86000.0
+    z = np.linspace(site, 45000.0, 400)
+    t, p = launch_day_isa(z, site, t0, p0)
+
+    def temperature(h):
+        return np.interp(h, [site, 11000.0, 20000.0, 32000.0, 47000.0], [t0, 216.65, 216.65, 228.65, 270.65])
+
+    column = solve_ivp(lambda h, y: -9.80665 * y / (287.053 * temperature(h)), (site, 45000.0), [p0], t_eval=z,
+                       rtol=1e-11, atol=1e-9, max_step=50.0)
+    assert t == pytest.approx(temperature(z), abs=1e-9)
+    assert p == pytest.approx(column.y[0], rel=1e-6)
+    assert launch_day_isa(np.array([site - 500.0]), site, t0, p0) == (pytest.approx([t0]), pytest.approx([p0]))
+    # From the standard's sea level it is the ISA, to the 0.3 % by which geometric altitude (OpenRocket's
+    # layers) differs from the 1976 standard's geopotential at 11 km.
+    h = np.linspace(0.0, 11000.0, 23)
+    t_isa, p_isa = launch_day_isa(h, 0.0, 288.15, 101325.0)
+    assert p_isa == pytest.approx([ATMOSPHERE_1976(float(x)).P for x in h], rel=3.5e-3)
+    with pytest.raises(ValueError, match="below 11 km"):
+        launch_day_isa(h, 12000.0, 288.15, 101325.0)
 
 
 def test_sutherland_viscosity_at_its_reference():

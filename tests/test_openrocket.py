@@ -8,9 +8,12 @@ import numpy as np
 import pytest
 
 from rocket_sim.cli import main
+from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.errors import InputError
-from rocket_sim.io.openrocket import import_ork, load_ork
+from rocket_sim.io.openrocket import atmosphere, import_ork, load_ork, read_ork, simulations
+from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.validation import openrocket
 
 DESIGNS = Path(__file__).resolve().parents[1] / "rocket_sim" / "data" / "openrocket"
@@ -205,7 +208,7 @@ def test_import_writes_a_commented_description_that_flies_like_the_design(tmp_pa
     ork = DESIGNS / "Dual parachute deployment.ork"
     assert main(["import", str(ork), "-o", str(tmp_path / "dual.yaml")]) == 0
     text = (tmp_path / "dual.yaml").read_text()
-    assert "# <rootchord>" in text and "Fiberglass 1850 kg/m^3" in text and "weather: dual_wind.csv" in text
+    assert "# <rootchord>" in text and "Fiberglass 1850 kg/m^3" in text and "weather: dual_weather.csv" in text
     written = load_rocket(tmp_path / "dual.yaml")
     direct, _ = load_ork(ork)
     assert written.rocket.mass_properties(0.0)[0] == pytest.approx(direct.rocket.mass_properties(0.0)[0], rel=1e-5)
@@ -269,6 +272,46 @@ def test_ejection_charge_opens_the_motors_delay_after_burnout(tmp_path):
     plugged = import_ork(write(tmp_path, design(chute), "plugged.ork"), MOTOR)
     assert plugged.data["recovery"]["parachutes"][0]["deploy"] == "apogee"
     assert any("no delay (a plugged motor)" in w for w in plugged.warnings)
+
+
+@pytest.mark.parametrize("name", ["Dual parachute deployment.ork", "Two stage high power rocket.ork"])
+def test_the_air_is_the_air_openrocket_stored(name):
+    """OpenRocket's stored Air temperature and Air pressure along every simulated flight against this
+    project's atmosphere at the same altitudes: within OpenRocket's own linear interpolation between
+    500 m knots (up to 4.5e-4 of the pressure) and its 4 significant digits (5e-4)."""
+    for sim in simulations(read_ork(DESIGNS / name)):
+        air = Atmosphere(float(sim.conditions.get("launchaltitude") or 0.0))
+        z, stored_t, stored_p = (sim.series[k] for k in ("Altitude", "Air temperature", "Air pressure"))
+        ok = np.isfinite(z) & np.isfinite(stored_p)
+        state = np.array([air(h) for h in z[ok]])
+        assert state[:, 1] == pytest.approx(stored_t[ok], abs=0.02), sim.name
+        assert state[:, 2] == pytest.approx(stored_p[ok], rel=1e-3), sim.name
+
+
+def test_launch_temperature_and_pressure_fly_as_openrockets_extended_isa(tmp_path, capsys):
+    with zipfile.ZipFile(DESIGNS / "Dual parachute deployment.ork") as z:
+        xml = z.read("rocket.ork").decode()
+    hot = xml.replace('<atmosphere model="isa"/>', '<atmosphere model="extendedisa"><basetemperature>308.15'
+                      '</basetemperature><basepressure>97000</basepressure></atmosphere>')
+    assert hot != xml
+    imported = import_ork(write(tmp_path, hot, "hot.ork"))
+    assert imported.launch_air == (308.15, 97000.0)
+    assert not any("atmosphere" in w for w in imported.warnings)
+    air = atmosphere(imported)
+    rho, temperature, pressure, *_ = air(0.0)
+    assert (temperature, pressure) == pytest.approx((308.15, 97000.0))
+    assert air(11000.0 - air.site_altitude)[1] == pytest.approx(216.65, abs=1e-6)
+    # The import writes the same air beside the description, and the hot, thin day climbs higher.
+    assert main(["import", str(tmp_path / "hot.ork"), "-o", str(tmp_path / "hot.yaml")]) == 0
+    config = load_rocket(tmp_path / "hot.yaml")
+    written = load_atmosphere(config.weather, config.site)
+    for height in (0.0, 1234.0, 3000.0):
+        assert written(height)[:3] == pytest.approx(air(height)[:3], rel=1e-5)
+    cold = import_ork(write(tmp_path, xml, "isa.ork"))
+    assert cold.launch_air is None
+    assert fly(config, written).summary()["apogee_m"] > fly(config, atmosphere(cold)).summary()["apogee_m"] * 1.02
+    odd = import_ork(write(tmp_path, xml.replace('model="isa"', 'model="extendedisa"'), "odd.ork"))
+    assert odd.launch_air is None and any("standard atmosphere" in w for w in odd.warnings)
 
 
 @pytest.mark.slow

@@ -47,6 +47,43 @@ def pressure_altitude(pressure: ArrayLike) -> np.ndarray:
     return np.interp(-np.asarray(pressure, dtype=float), -p, _STANDARD_GRID)
 
 
+ISA_LAYERS = np.array([0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 84852.0])
+ISA_TEMPERATURES = np.array([288.15, 216.65, 216.65, 228.65, 270.65, 270.65, 214.65, 186.95])
+"""The ISA's layer bases (m) and their temperatures (K), as OpenRocket's ExtendedISAModel lays them."""
+G_ISA, R_ISA = 9.80665, 287.053
+"""The ISA's constant gravity (m/s^2) and gas constant (J/(kg K)) of those layers."""
+
+
+def launch_day_isa(altitude_msl: ArrayLike, launch_altitude: float, temperature: float,
+                   pressure: float) -> tuple[np.ndarray, np.ndarray]:
+    """(temperature K, pressure Pa) at altitudes (m MSL) of the ISA started from a launch site's
+    measured ``temperature`` (K) and ``pressure`` (Pa) at ``launch_altitude`` (m MSL, below 11 km):
+    OpenRocket's "extended ISA". The first layer's temperature runs linearly from the launch value to
+    the standard 216.65 K at 11 km, the layers above are the standard's, and the pressure follows the
+    hydrostatic equation through each layer at constant gravity. Below the site: the site's values."""
+    if not launch_altitude < ISA_LAYERS[1] or not temperature > 0 or not pressure > 0:
+        raise ValueError("the launch site must be below 11 km, its temperature and pressure positive")
+    layers, temperatures = ISA_LAYERS.copy(), ISA_TEMPERATURES.copy()
+    layers[0], temperatures[0] = launch_altitude, temperature
+    rates = np.diff(temperatures) / np.diff(layers)
+
+    def across(p0, t0, rate, dz):
+        # Hydrostatic dp/dz = -g p / (R T) with T = t0 + rate dz: a power law, or exponential when isothermal.
+        if abs(rate) < 1e-9:
+            return p0 * np.exp(-G_ISA * dz / (R_ISA * t0))
+        return p0 * (1.0 + rate * dz / t0) ** (-G_ISA / (rate * R_ISA))
+
+    bases = [float(pressure)]
+    for k in range(len(rates) - 1):
+        bases.append(float(across(bases[k], temperatures[k], rates[k], layers[k + 1] - layers[k])))
+    z = np.clip(np.asarray(altitude_msl, dtype=float), layers[0], layers[-1])
+    k = np.clip(np.searchsorted(layers, z, side="right") - 1, 0, len(rates) - 1)
+    dz = z - layers[k]
+    t = temperatures[k] + rates[k] * dz
+    p = np.array([across(bases[i], temperatures[i], rates[i], h) for i, h in zip(k.ravel(), dz.ravel())])
+    return t, p.reshape(z.shape)
+
+
 @dataclass
 class Profile:
     """Atmospheric profile against altitude above mean sea level.

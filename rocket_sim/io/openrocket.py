@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from rocket_sim.aero.components import Shell
-from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.core.atmosphere import ISA_LAYERS, Atmosphere, Profile, launch_day_isa
 from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.io.errors import InputError, check_input_file
 
@@ -72,6 +72,8 @@ class Imported:
     simulation: StoredSimulation = None
     wind: tuple = None
     """(speed m/s, direction deg it blows from), the chosen simulation's average wind."""
+    launch_air: tuple = None
+    """(temperature K, pressure Pa) at the site of a simulation in OpenRocket's extended ISA, else None."""
 
 
 def read_ork(path: str | Path) -> ElementTree.Element:
@@ -124,6 +126,8 @@ def simulations(root: ElementTree.Element) -> list[StoredSimulation]:
         conditions = {c.tag: (c.text or "").strip() for c in sim.find("conditions") or []}
         atmosphere = sim.find("conditions/atmosphere")
         conditions["atmosphere"] = atmosphere.get("model", "isa") if atmosphere is not None else "isa"
+        for tag in ("basetemperature", "basepressure"):
+            conditions[tag] = (atmosphere.findtext(tag) or "").strip() if atmosphere is not None else ""
         branches = []
         for branch in data.findall("databranch"):
             names = branch.get("types", "").split(",")
@@ -698,9 +702,7 @@ def import_ork(path: str | Path, motor_file: str | Path | None = None, simulatio
         if chosen.conditions.get("windmodeltype", "Average").lower() != "average" and speed:
             imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
                             f"model; flown in its average wind, {speed:g} m/s")
-        if chosen.conditions["atmosphere"] != "isa":
-            imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['atmosphere']!r} "
-                                     "atmosphere (launch temperature and pressure) is not used: the standard atmosphere")
+        imported.launch_air = _launch_air(chosen, imported.warnings)
         if float(chosen.conditions.get("windturbulence") or 0) > 0 and speed:
             imported.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
                             f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
@@ -751,23 +753,49 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
     return data, notes, upper_imp.warnings + booster_imp.warnings
 
 
-def wind_profile(imported: Imported, top: float = 100000.0) -> tuple[Profile | None, str | None]:
-    """A Profile of the chosen simulation's steady average wind (m above the site, as CSV text too),
-    or None in still air."""
-    if not imported.wind or not imported.wind[0]:
+def _launch_air(sim, warnings):
+    """(temperature K, pressure Pa) at the site when ``sim`` flew in OpenRocket's extended ISA (the
+    launch temperature and pressure its user gave), None in its plain ISA."""
+    model, c = sim.conditions["atmosphere"], sim.conditions
+    if model == "isa":
+        return None
+    temperature, pressure = _float(c.get("basetemperature") or None), _float(c.get("basepressure") or None)
+    if model != "extendedisa" or temperature is None or pressure is None or temperature <= 0 or pressure <= 0:
+        warnings.append(f"simulation {sim.name!r}: OpenRocket's {model!r} atmosphere without a usable launch "
+                        "temperature and pressure: flown in the standard atmosphere")
+        return None
+    return temperature, pressure
+
+
+def weather_profile(imported: Imported, top: float = 100000.0) -> tuple[Profile | None, str | None]:
+    """A Profile of the chosen simulation's weather: its steady average wind and, for a launch
+    temperature and pressure (OpenRocket's extended ISA, rocket_sim.core.atmosphere.launch_day_isa),
+    the temperature and pressure every 100 m up to 51 km; with the same as CSV text (heights above
+    the site). None for still standard air."""
+    speed, direction = imported.wind or (0.0, 0.0)
+    if not speed and imported.launch_air is None:
         return None, None
-    speed, direction = imported.wind
     east, north = -speed * math.sin(math.radians(direction)), -speed * math.cos(math.radians(direction))
     site = imported.data["launch"]["site"]["altitude"]
-    profile = Profile(np.array([site - 1000.0, site + top]), np.full(2, east), np.full(2, north),
-                      source=f"{imported.source}: simulation {imported.simulation.name!r} wind")
-    text = f"height,wind_east,wind_north\n0,{east:.6f},{north:.6f}\n{top:g},{east:.6f},{north:.6f}\n"
-    return profile, text
+    name = f"{imported.source}: simulation {imported.simulation.name!r}"
+    if imported.launch_air is None:
+        profile = Profile(np.array([site - 1000.0, site + top]), np.full(2, east), np.full(2, north),
+                          source=f"{name} wind")
+        return profile, f"height,wind_east,wind_north\n0,{east:.6f},{north:.6f}\n{top:g},{east:.6f},{north:.6f}\n"
+    # To 51 km (where the pressure is still within a profile file's bounds); above, Atmosphere keeps the
+    # profile's last deviation from the standard.
+    heights = np.union1d(np.arange(0.0, ISA_LAYERS[5] - site, 100.0), ISA_LAYERS[1:6] - site)
+    temperature, pressure = launch_day_isa(site + heights, site, *imported.launch_air)
+    profile = Profile(site + heights, np.full(heights.size, east), np.full(heights.size, north),
+                      temperature=temperature, pressure=pressure, source=f"{name} weather (extended ISA)")
+    rows = "".join(f"{h:g},{east:.6f},{north:.6f},{t:.4f},{p:.3f}\n" for h, t, p in zip(heights, temperature, pressure))
+    return profile, "height,wind_east,wind_north,temperature,pressure\n" + rows
 
 
 def atmosphere(imported: Imported) -> Atmosphere:
-    """The standard atmosphere over the launch site, in the chosen simulation's wind."""
-    return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), wind_profile(imported)[0])
+    """The atmosphere over the launch site the chosen simulation flew in: its wind, and its launch
+    temperature and pressure if it gave them, else the standard atmosphere."""
+    return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), weather_profile(imported)[0])
 
 
 def _ejection(chute, motor_el, warnings):
@@ -867,4 +895,4 @@ def load_ork(path: str | Path, motor_file: str | Path | None = None, simulation:
 
 
 __all__ = ["Imported", "StoredSimulation", "atmosphere", "drag_curves", "import_ork", "load_ork", "read_ork",
-           "simulations", "to_yaml", "wind_profile"]
+           "simulations", "to_yaml", "weather_profile"]
