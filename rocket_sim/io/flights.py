@@ -55,10 +55,10 @@ def iter_landings(path: str | Path, chunk: int = 20000, columns: Sequence[str] =
         reader = csv.reader(fh)
         header = next(reader)
         cols = [header.index(c) for c in columns]
-        status = header.index(status)
+        status_col = header.index(status)
         block = []
         for row in reader:
-            if landed_only and float(row[status]) != 0:
+            if landed_only and float(row[status_col]) != 0:
                 continue
             block.append([float(row[c]) for c in cols])
             if len(block) >= chunk:
