@@ -314,6 +314,22 @@ def test_launch_temperature_and_pressure_fly_as_openrockets_extended_isa(tmp_pat
     assert odd.launch_air is None and any("standard atmosphere" in w for w in odd.warnings)
 
 
+@pytest.mark.parametrize("edit, message", [
+    (('<atmosphere model="isa"/>', '<atmosphere model="extendedisa"><basetemperature>hot</basetemperature>'
+      '<basepressure>97000</basepressure></atmosphere>'), "simulation 'Simulation 1' <conditions>: not a number"),
+    (("<windaverage>2.0</windaverage>", "<windaverage>breezy</windaverage>"), "<conditions>: not a number"),
+    (("<datapoint>", "<datapoint>x,"), "<simulations>: a stored simulation holds a value that is not a number"),
+])
+def test_a_stored_simulation_that_is_not_numbers_is_one_line(tmp_path, capsys, edit, message):
+    with zipfile.ZipFile(DESIGNS / "Dual parachute deployment.ork") as z:
+        xml = z.read("rocket.ork").decode()
+    assert edit[0] in xml
+    bad = write(tmp_path, xml.replace(edit[0], edit[1], 1), "bad.ork")
+    assert main(["fly", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert message in err[-1] and "bad.ork" in err[-1] and "Traceback" not in "".join(err)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["Chute release.ork", "A simple model rocket.ork", "rocket_with_elliptical_fins.ork"])
 def test_every_stored_simulation_within_5_percent_of_openrocket(name):

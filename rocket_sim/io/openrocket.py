@@ -684,7 +684,12 @@ def import_ork(path: str | Path, motor_file: str | Path | None = None, simulatio
     stages = rocket.findall("subcomponents/stage")
     if not 1 <= len(stages) <= 2:
         raise InputError(path, "<stage>", f"{len(stages)} stages: designs of one or two stages are imported")
-    chosen = _choose(path, simulations(root), simulation)
+    try:
+        stored = simulations(root)
+    except ValueError as exc:  # a datapoint, event time or summary that is not a number
+        raise InputError(path, "<simulations>", f"a stored simulation holds a value that is not a number ({exc})") \
+            from None
+    chosen = _choose(path, stored, simulation)
     name = rocket.findtext("name", path.stem)
     if len(stages) == 1:
         imp, _ = _stage(path, root, stages[0], 0.0, chosen.configid if chosen else None)
@@ -693,20 +698,30 @@ def import_ork(path: str | Path, motor_file: str | Path | None = None, simulatio
     else:
         data, notes, warnings = _two_stage(path, root, stages, chosen, motor_file, drag, name)
     notes[("name",)] = "<rocket><name>"
-    data["launch"] = _launch(chosen, notes) if chosen else {}
     imported = Imported(str(path), data, notes, list(dict.fromkeys(warnings)), chosen)
+    data["launch"] = {}
     if chosen:
-        speed = _float(chosen.conditions.get("windaverage")) or 0.0
-        direction = math.degrees(_float(chosen.conditions.get("winddirection")) or 0.0)
-        imported.wind = (speed, direction)
-        if chosen.conditions.get("windmodeltype", "Average").lower() != "average" and speed:
-            imported.warnings.append(f"simulation {chosen.name!r}: OpenRocket's {chosen.conditions['windmodeltype']} wind "
-                            f"model; flown in its average wind, {speed:g} m/s")
-        imported.launch_air = _launch_air(chosen, imported.warnings)
-        if float(chosen.conditions.get("windturbulence") or 0) > 0 and speed:
-            imported.warnings.append(f"simulation {chosen.name!r}: wind turbulence "
-                            f"{float(chosen.conditions['windturbulence']):g} is not modelled (steady wind)")
+        try:
+            data["launch"] = _launch(chosen, notes)
+            _flown_in(chosen, imported)
+        except ValueError as exc:
+            raise InputError(path, f"simulation {chosen.name!r} <conditions>", f"not a number ({exc})") from None
     return imported
+
+
+def _flown_in(sim, imported):
+    """The weather ``sim`` flew in, onto ``imported``: its average wind, its launch temperature and
+    pressure, and warnings for what of it is not modelled."""
+    c = sim.conditions
+    speed = _float(c.get("windaverage")) or 0.0
+    imported.wind = (speed, math.degrees(_float(c.get("winddirection")) or 0.0))
+    if c.get("windmodeltype", "Average").lower() != "average" and speed:
+        imported.warnings.append(f"simulation {sim.name!r}: OpenRocket's {c['windmodeltype']} wind model; flown in "
+                                 f"its average wind, {speed:g} m/s")
+    imported.launch_air = _launch_air(sim, imported.warnings)
+    turbulence = _float(c.get("windturbulence")) or 0.0
+    if turbulence > 0 and speed:
+        imported.warnings.append(f"simulation {sim.name!r}: wind turbulence {turbulence:g} is not modelled (steady wind)")
 
 
 def _two_stage(path, root, stages, chosen, motor_file, drag, name):
@@ -759,7 +774,7 @@ def _launch_air(sim, warnings):
     model, c = sim.conditions["atmosphere"], sim.conditions
     if model == "isa":
         return None
-    temperature, pressure = _float(c.get("basetemperature") or None), _float(c.get("basepressure") or None)
+    temperature, pressure = _float(c.get("basetemperature")), _float(c.get("basepressure"))
     if model != "extendedisa" or temperature is None or pressure is None or temperature <= 0 or pressure <= 0:
         warnings.append(f"simulation {sim.name!r}: OpenRocket's {model!r} atmosphere without a usable launch "
                         "temperature and pressure: flown in the standard atmosphere")
