@@ -90,7 +90,7 @@ def openrocket(path: str | Path, simulation: str | None = None) -> list[dict]:
     simulation, figure, openrocket, ours, ours_with_openrocket_drag (apogee and after), and the
     percent differences."""
     from rocket_sim.io.openrocket import atmosphere, load_ork, read_ork, simulations
-    names = [simulation] if simulation else [s.name for s in simulations(read_ork(path)) if s.series]
+    names = [simulation] if simulation else [s.name for s in simulations(read_ork(path), path) if s.series]
     rows = []
     for name in names:
         flown = {}

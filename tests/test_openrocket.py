@@ -325,9 +325,10 @@ def test_a_stored_simulation_that_is_not_numbers_is_one_line(tmp_path, capsys, e
         xml = z.read("rocket.ork").decode()
     assert edit[0] in xml
     bad = write(tmp_path, xml.replace(edit[0], edit[1], 1), "bad.ork")
-    assert main(["fly", str(bad)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert message in err[-1] and "bad.ork" in err[-1] and "Traceback" not in "".join(err)
+    for command in (["fly", str(bad)], ["validate", "--openrocket", str(bad)]):
+        assert main(command) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert message in err[-1] and "bad.ork" in err[-1] and "Traceback" not in "".join(err)
 
 
 @pytest.mark.slow

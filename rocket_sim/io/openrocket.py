@@ -115,8 +115,17 @@ def _float(text):
     return value
 
 
-def simulations(root: ElementTree.Element) -> list[StoredSimulation]:
-    """The stored simulations that hold data."""
+def simulations(root: ElementTree.Element, path: str | Path = "<design>") -> list[StoredSimulation]:
+    """The stored simulations that hold data; InputError naming ``path`` for one that holds a value that
+    is not a number."""
+    try:
+        return _simulations(root)
+    except ValueError as exc:  # a datapoint, an event's time or a summary figure
+        raise InputError(path, "<simulations>", f"a stored simulation holds a value that is not a number ({exc})") \
+            from None
+
+
+def _simulations(root):
     out = []
     for sim in root.findall("simulations/simulation"):
         data = sim.find("flightdata")
@@ -684,12 +693,7 @@ def import_ork(path: str | Path, motor_file: str | Path | None = None, simulatio
     stages = rocket.findall("subcomponents/stage")
     if not 1 <= len(stages) <= 2:
         raise InputError(path, "<stage>", f"{len(stages)} stages: designs of one or two stages are imported")
-    try:
-        stored = simulations(root)
-    except ValueError as exc:  # a datapoint, event time or summary that is not a number
-        raise InputError(path, "<simulations>", f"a stored simulation holds a value that is not a number ({exc})") \
-            from None
-    chosen = _choose(path, stored, simulation)
+    chosen = _choose(path, simulations(root, path), simulation)
     name = rocket.findtext("name", path.stem)
     if len(stages) == 1:
         imp, _ = _stage(path, root, stages[0], 0.0, chosen.configid if chosen else None)
