@@ -18,7 +18,7 @@ from fluids.atmosphere import ATMOSPHERE_1976
 from numba import njit
 from numpy.typing import ArrayLike
 
-from rocket_sim.core.constants import GAMMA_AIR, R_AIR
+from rocket_sim.core.constants import G0, GAMMA_AIR, R_AIR
 from rocket_sim.core.constants import gravity as paper_gravity
 from rocket_sim.core.tables import ColumnTable
 
@@ -50,8 +50,8 @@ def pressure_altitude(pressure: ArrayLike) -> np.ndarray:
 ISA_LAYERS = np.array([0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 84852.0])
 ISA_TEMPERATURES = np.array([288.15, 216.65, 216.65, 228.65, 270.65, 270.65, 214.65, 186.95])
 """The ISA's layer bases (m) and their temperatures (K), as OpenRocket's ExtendedISAModel lays them."""
-G_ISA, R_ISA = 9.80665, 287.053
-"""The ISA's constant gravity (m/s^2) and gas constant (J/(kg K)) of those layers."""
+R_ISA = 287.053
+"""The ISA's gas constant (J/(kg K)) of those layers; its gravity is the standard G0."""
 
 
 def launch_day_isa(altitude_msl: ArrayLike, launch_altitude: float, temperature: float,
@@ -70,8 +70,8 @@ def launch_day_isa(altitude_msl: ArrayLike, launch_altitude: float, temperature:
     def across(p0, t0, rate, dz):
         # Hydrostatic dp/dz = -g p / (R T) with T = t0 + rate dz: a power law, or exponential when isothermal.
         if abs(rate) < 1e-9:
-            return p0 * np.exp(-G_ISA * dz / (R_ISA * t0))
-        return p0 * (1.0 + rate * dz / t0) ** (-G_ISA / (rate * R_ISA))
+            return p0 * np.exp(-G0 * dz / (R_ISA * t0))
+        return p0 * (1.0 + rate * dz / t0) ** (-G0 / (rate * R_ISA))
 
     bases = [float(pressure)]
     for k in range(len(rates) - 1):

@@ -11,6 +11,8 @@ GAMMA_AIR = 1.4
 """Ratio of specific heats of air."""
 R_AIR = 287.0
 """Gas constant of air, J/(kg K)."""
+G0 = 9.80665
+"""Standard gravity, m/s^2: the ISA's, ERA5's geopotential and the g an accelerometer counts in."""
 THETA_0 = 291.15
 """Sutherland reference temperature, K."""
 MU_0 = 1.827e-5

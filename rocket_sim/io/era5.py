@@ -19,9 +19,9 @@ import numpy as np
 from scipy.io import netcdf_file
 
 from rocket_sim.core.atmosphere import Profile
+from rocket_sim.core.constants import G0
 from rocket_sim.io.errors import InputError, check_input_file
 
-G0 = 9.80665
 EARTH_RADIUS_GEOPOTENTIAL = 6356766.0
 EPOCH = datetime(1900, 1, 1, tzinfo=UTC)
 

@@ -11,8 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rocket_sim.core.atmosphere import pressure_altitude
-
-G0 = 9.80665
+from rocket_sim.core.constants import G0
 
 
 @dataclass
