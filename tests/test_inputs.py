@@ -131,6 +131,17 @@ def test_parachute_triggers_read_from_the_description(rocket_dir):
     assert (spare.deploy_time, spare.trigger_time(3.0), spare.at_apogee) == (90.0, 90.0, False)
 
 
+def test_a_parachutes_body_cda_is_read_and_checked(rocket_dir):
+    data = paper_data()
+    data["recovery"]["parachutes"] = [{"name": "drogue", "c_d": 1.0, "area": 0.1, "body_cda": 0.02},
+                                      {"name": "main", "c_d": 1.4, "area": 1.2, "deploy": {"altitude": 300.0}}]
+    drogue, main = load_rocket(write(rocket_dir, data)).rocket.recovery.parachutes
+    assert (drogue.body_cda, main.body_cda) == (0.02, None)
+    data["recovery"]["parachutes"][0]["body_cda"] = -0.1
+    with pytest.raises(InputError, match=r"recovery.parachutes\[0\].body_cda: must be at least 0, got -0.1"):
+        load_rocket(write(rocket_dir, data))
+
+
 def test_a_motor_table_inline_or_from_a_csv_file(rocket_dir):
     data = paper_data()
     table = {"t": [0.0, 3.0], "thrust": [900.0, 900.0], "mass": [4.0, 2.5], "x_cm": [0.3, 0.5],

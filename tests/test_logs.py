@@ -212,9 +212,13 @@ def altosui_export(log, path, shift=0.0):
 
 def test_an_altosui_export_reads_as_altosui_writes_it(simulated, tmp_path):
     log = load_log(altosui_export(simulated, tmp_path / "altos.csv", shift=-1.25))
-    assert log.accel_time.size == simulated.accel_time.size  # one sample per repeated time, the last
-    np.testing.assert_allclose(log.specific_force[:, 2], simulated.specific_force[:, 2], atol=1e-3)
-    np.testing.assert_allclose(log.altitude, simulated.altitude, atol=1e-3)
+    # One sample per repeated time, the last: the times as written (to the millisecond; two integrator
+    # steps closer than that are one time in the file).
+    written = np.round(simulated.accel_time - 1.25, 3)
+    last = np.r_[written[1:] != written[:-1], True]
+    assert log.accel_time.size == last.sum()
+    np.testing.assert_allclose(log.specific_force[:, 2], simulated.specific_force[last, 2], atol=1e-3)
+    np.testing.assert_allclose(log.altitude, simulated.altitude[last], atol=1e-3)
     f = compare(log, simulated)
     assert f["time_shift_s"] == pytest.approx(-1.25, abs=1e-3)
     assert f["apogee_measured_m"] == pytest.approx(f["apogee_simulated_m"], abs=1e-2)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from rocket_sim import fly, load_rocket
+from rocket_sim.aero.descent import hanging_drag_area
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.core.rocket import InitialState, LaunchSite, Parachute, Recovery
 from rocket_sim.flight.scenarios import ScenarioError
@@ -50,7 +51,10 @@ def test_dual_deploy_descends_at_the_drogue_then_the_main_rate(paper):
                        (main_seg, paper.rocket.recovery.parachutes[1])):
         z, vz = seg.solution.y[-1, 2] + 1.0, seg.solution.y[-1, 5] / mass
         rho = Atmosphere(0.0)(z)[0]
-        assert -vz == pytest.approx(math.sqrt(2 * mass * 9.7995 / (rho * chute.c_d * chute.area)), rel=0.02)
+        # The canopy and the airframe hanging below it (the drogue's is the tumbling airframe itself).
+        body = hanging_drag_area(paper.rocket.geometry.a_rb) if chute.body_cda is None else chute.body_cda
+        assert -vz == pytest.approx(math.sqrt(2 * mass * 9.7995 / (rho * (chute.c_d * chute.area + body))), rel=0.02)
+    assert paper.rocket.recovery.parachutes[0].body_cda == 0.0 and paper.rocket.recovery.parachutes[1].body_cda is None
 
 
 def test_dual_deploy_refuses_a_single_parachute(paper, tmp_path):
@@ -290,7 +294,7 @@ def test_a_parachute_inflates_over_its_lag_as_an_independent_integration_says():
 
     from rocket_sim.core.constants import gravity
     drogue = Parachute("drogue", 1.0, 0.1)
-    main = Parachute("main", 1.4, 1.2, deploy_altitude=1500.0, inflation=2.0)
+    main = Parachute("main", 1.4, 1.2, deploy_altitude=1500.0, inflation=2.0, body_cda=0.05)
     paper = load_rocket(ROCKETS / "paper_l730.yaml")
     config = replace(_with_chutes(paper, drogue, main), gravity="constant")
     body = fly(config, uniform_air(density=1.1)).bodies["rocket"]
@@ -299,12 +303,30 @@ def test_a_parachute_inflates_over_its_lag_as_an_independent_integration_says():
     v0 = seg.solution.y[0, 5] / mass
 
     def fall(t, v):
-        cda = 0.1 + (1.68 - 0.1) * min((t - t0) / 2.0, 1.0)
+        # From the drogue's and the hanging airframe's to the main's and the airframe's given below it.
+        before = 0.1 + hanging_drag_area(paper.rocket.geometry.a_rb)
+        cda = before + (1.68 + 0.05 - before) * min((t - t0) / 2.0, 1.0)
         return [-gravity(0.0) + 0.5 * 1.1 * v[0] ** 2 * cda / mass]
     t = seg.solution.t[seg.solution.t < t0 + 6.0]
     reference = solve_ivp(fall, (t0, t[-1]), [v0], t_eval=t, rtol=1e-10, atol=1e-10, max_step=0.01)
     assert seg.solution.y[: t.size, 5] / mass == pytest.approx(reference.y[0], rel=1e-5)
     assert not math.isclose(v0, reference.y[0][-1], rel_tol=0.5)  # it did slow down
+
+
+def test_the_airframe_under_a_canopy_adds_its_drag_area_to_the_canopys(paper):
+    """Terminal descent in uniform still air, v = sqrt(2 m g / (rho (C_D A + body_cda))): the hanging
+    airframe's computed drag area (0.82 A_ref, Hoerner) by default, the description's where given."""
+    from conftest import uniform_air
+
+    from rocket_sim.core.constants import gravity
+    config = replace(paper, gravity="constant")
+    for body_cda, expected in ((None, 0.82 * paper.rocket.geometry.a_rb), (0.3, 0.3), (0.0, 0.0)):
+        body = fly(_with_chutes(config, Parachute("drogue", 1.0, 0.2, body_cda=body_cda)),
+                   uniform_air(density=1.1)).bodies["rocket"]
+        seg = next(s for s in body.segments if s.phase == "drogue")
+        mass = seg.model.mass
+        rate = -seg.solution.y[-1, 5] / mass
+        assert rate == pytest.approx(math.sqrt(2 * mass * gravity(0.0) / (1.1 * (0.2 + expected))), rel=1e-4)
 
 
 def test_a_descent_rate_trigger_opens_when_the_fall_reaches_the_rate(paper):

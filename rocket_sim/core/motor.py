@@ -9,7 +9,7 @@ length and diameter, and the nozzle is at its aft end.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -80,6 +80,20 @@ class Motor:
     @property
     def burn_time(self) -> float:
         return float(self.time[np.flatnonzero(self.thrust > 0)[-1] + 1])
+
+    def reshaped(self, burn_time: float, total_impulse: float) -> Motor:
+        """The same curve stretched in time to ``burn_time`` (s) and scaled in thrust to deliver
+        ``total_impulse`` (N s): a static fire's shape for the flight motor's measured figures."""
+        stretch = burn_time / self.burn_time
+        scale = total_impulse / (self.total_impulse * stretch)
+        return replace(self, time=self.time * stretch, thrust=self.thrust * scale)
+
+    def cut_at(self, t_end: float) -> Motor:
+        """The curve up to ``t_end`` (s) and no thrust after it: a burn ended (a valve closed) before the
+        recorded curve does."""
+        keep = self.time < t_end
+        end = float(np.interp(t_end, self.time, self.thrust))
+        return replace(self, time=np.r_[self.time[keep], t_end], thrust=np.r_[self.thrust[keep], end])
 
     def thrust_table(self) -> ColumnTable:
         return ColumnTable(self.time, {"thrust": self.thrust})

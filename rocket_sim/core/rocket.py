@@ -70,7 +70,8 @@ class Parachute:
     s from the start of the flight) or a time after this configuration's motor burns out
     (``after_burnout``, s: a motor's ejection charge), or a descent faster than ``descent_rate`` (m/s).
     A time trigger may open it on the way up. Its C_D A grows linearly from the previous device's over
-    ``inflation`` s."""
+    ``inflation`` s. ``body_cda`` (m^2) is the airframe's own drag area hanging below it (None: computed
+    from the rocket, rocket_sim.aero.descent)."""
     name: str
     c_d: float
     area: float
@@ -80,6 +81,7 @@ class Parachute:
     after_burnout: float = None
     descent_rate: float = None
     inflation: float = 0.0
+    body_cda: float | None = None
 
     @property
     def at_apogee(self) -> bool:

@@ -163,8 +163,8 @@ def _chute(flight, phase, t, before):
     inflation s) under the parachute ``phase`` opens at time t after ``before``'s, as the kernel sets them."""
     cfg = _phase_cfg(flight, phase)
     opened = chute_cda(_phase_cfg(flight, phase, before), t) if before[0] > 0 else 0.0
-    return (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0], phase.deploy_cda * flight.xi_cd,
-            opened, t, phase.inflation)
+    return (mass_properties(cfg, flight.floats, flight.headers, t - cfg[IGNITION])[0],
+            prog.open_cda(phase.deploy_cda, flight.xi_cd, phase.body_cda), opened, t, phase.inflation)
 
 
 def _record(body, program, flight, hist_t, hist_y, hist_p, logs, failed):

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rocket_sim.aero.descent import hanging_drag_area
 from rocket_sim.core.rocket import Recovery, RocketConfiguration
 from rocket_sim.core.rocket_model import CHUTE, FREE, RAIL
 from rocket_sim.flight.program import (
@@ -54,6 +55,7 @@ class Phase:
     inflation: float = 0.0
     descent_rate: float = math.nan
     device_cda: float = 0.0
+    body_cda: float = 0.0
     time_event: str = ""
     trigger_event: str = ""
     deploy_name: str = ""
@@ -87,7 +89,7 @@ class Program:
             for kind, nxt in p.events.items():
                 pi[k, P_NEXT + kind] = target(nxt)
             pf[k] = (p.abs_time, p.wait, p.altitude, p.deploy_cda, p.tower_length, p.inflation, p.descent_rate,
-                     p.device_cda)
+                     p.device_cda, p.body_cda)
         return pi, pf
 
     def index(self, key: str) -> int:
@@ -168,7 +170,7 @@ class _Body:
         for k, (phase, chute) in enumerate(descent):
             if chute is not None:
                 phase.deploy_cda, phase.deploy_name = chute.c_d * chute.area, chute.name
-                phase.inflation = chute.inflation
+                phase.inflation, phase.body_cda = chute.inflation, self.body_cda(chute)
             for kind in (ALTITUDE, TIME, DESCENT):
                 if kind in phase.events:
                     phase.events[kind] = descent[k + 1][0].key
@@ -219,6 +221,10 @@ class _Body:
             return self.program.add(Phase("pad", RAIL, self.cfg, {LIFTOFF: first}, key=self.key("pad")))
         return first
 
+    def body_cda(self, chute):
+        """The airframe's drag area (m^2) under ``chute``: the description's, or the hanging airframe's."""
+        return hanging_drag_area(self.rocket.geometry.a_rb) if chute.body_cda is None else chute.body_cda
+
     def devices_open(self, start, end):
         """The drag area (m^2) of the devices open over the climb's stretch from ``start`` to ``end`` (s)."""
         return sum(device.cda for device, opens, closes in self.windows if opens <= start and end <= closes)
@@ -247,6 +253,6 @@ class _Body:
                                           key=f"{under.key}:failed"))
         opened = self.program.add(Phase(under.name, CHUTE, self.cfg, {**rising, APOGEE: after_apogee, **self.ceiling},
                                         deploy_cda=first.c_d * first.area, deploy_name=first.name,
-                                        inflation=first.inflation, descent_rate=under.descent_rate,
+                                        inflation=first.inflation, body_cda=self.body_cda(first), descent_rate=under.descent_rate,
                                         failed_next=unopened, key=f"{under.key}:rising", **deadline))
         return (first.name + ("_delay" if first.delay > 0 else "_trigger")), at, opened

@@ -61,7 +61,8 @@ STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_s
 """How a program ends."""
 P_MODE, P_CFG, P_FAILED_NEXT, P_NEXT = 0, 1, 2, 3
 PI_SIZE = P_NEXT + N_EVENTS
-F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, F_DEVICE_CDA, PF_SIZE = range(9)
+(F_ABS_TIME, F_WAIT, F_ALTITUDE, F_DEPLOY_CDA, F_TOWER_LENGTH, F_INFLATION, F_DESCENT, F_DEVICE_CDA, F_BODY_CDA,
+ PF_SIZE) = range(10)
 E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = range(6)
 
 
@@ -157,11 +158,18 @@ def unit_quaternion(y):
 
 
 @njit(cache=True)
+def open_cda(canopy_cda, xi_cd, body_cda):
+    """C_D A (m^2) under an open parachute: its canopy's, scaled by the flight's noise factor, and the
+    airframe's hanging below it (rocket_sim.aero.descent), which the canopy's noise leaves alone."""
+    return canopy_cda * xi_cd + body_cda
+
+
+@njit(cache=True)
 def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step,
                 t_max, max_altitude, max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y):
     """Fly a body's program from phase ``first`` at (t0, y0). ``cfgs`` (C, CFG_SIZE): the body's
     configurations, noise applied; ``failed``: its parachutes fail (APOGEE leads to the ballistic
-    phase); ``xi_cd`` scales every parachute's C_D A. History rows (t, y, phase) and logged events
+    phase); ``xi_cd`` scales every parachute's canopy C_D A. History rows (t, y, phase) and logged events
     (kind, phase, t, y) are written while there is room and counted beyond it.
 
     Returns (status, t, y, n_hist, n_log, steps, derivative evaluations).
@@ -192,7 +200,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
             continue
         if pf[p, F_DEPLOY_CDA] > 0:
             cfg[CHUTE_MASS] = mass_properties(cfg, floats, headers, t - cfg[IGNITION])[0]
-            cfg[CHUTE_CDA] = pf[p, F_DEPLOY_CDA] * xi_cd
+            cfg[CHUTE_CDA] = open_cda(pf[p, F_DEPLOY_CDA], xi_cd, pf[p, F_BODY_CDA])
             cfg[CHUTE_CDA0], cfg[CHUTE_T0], cfg[CHUTE_LAG] = opened, t, pf[p, F_INFLATION]
             n_log = _log(log_e, log_p, log_t, log_y, n_log, DEPLOY, p, t, y)
         deadline = pf[p, F_ABS_TIME] if np.isfinite(pf[p, F_ABS_TIME]) else t + pf[p, F_WAIT]

@@ -191,6 +191,17 @@ def _motor(sec, base):
             raise sec.error("thrust", str(exc)) from None
     if sec.has("propellant_density") and isinstance(motor, Motor):
         motor = replace(motor, propellant_density=sec.number("propellant_density", positive=True))
+    if sec.has("cut_at"):
+        if not isinstance(motor, Motor):
+            raise sec.error("cut_at", "cuts a thrust curve (file or thrust), not a motor table")
+        motor = motor.cut_at(sec.number("cut_at", required=True, positive=True))
+    reshape = sec.section("reshape")
+    if reshape is not None:
+        if not isinstance(motor, Motor):
+            raise sec.error("reshape", "reshapes a thrust curve (file or thrust), not a motor table")
+        motor = motor.reshaped(reshape.number("burn_time", required=True, positive=True),
+                               reshape.number("total_impulse", required=True, positive=True))
+        reshape.finish()
     position = sec.number("position")
     sec.finish()
     return motor, position
@@ -367,7 +378,8 @@ def _recovery(sec):
                                     f"{{altitude: m}}, {{time: s}}, {{after_burnout: s}} or {{descent_rate: m/s}}, "
                                     f"got {deploy!r}")
         chutes.append(Parachute(name, c_d, area, delay=c.number("delay", default=0.0, minimum=0.0),
-                                inflation=c.number("inflation", default=0.0, minimum=0.0), **trigger))
+                                inflation=c.number("inflation", default=0.0, minimum=0.0),
+                                body_cda=c.number("body_cda", default=None, minimum=0.0), **trigger))
         c.finish()
     sec.finish()
     altitudes = [c.deploy_altitude for c in chutes if c.deploy_altitude is not None]
@@ -529,6 +541,13 @@ def _drag(sec, base):
         axial = tuple(_drag_table(sec, k) for k in ("c_d", "c_d_power_off"))
     else:
         axial = load_drag_curve(base / sec.raw("file"))
+    if sec.has("file_power_off"):
+        if given != ["file"]:
+            raise sec.error("file_power_off", "a power-off drag curve goes with 'file' (the power-on one)")
+        off = sec.raw("file_power_off")
+        if not isinstance(off, str):
+            raise sec.error("file_power_off", f"expected a file name, got {off!r}")
+        axial = (axial[0], load_drag_curve(base / off)[0])
     sec.finish()
     return axial, scale
 

@@ -23,7 +23,8 @@
 #   c_mq = -(2 / d^2) (2.0 (0.177 - 2.088)^2 + 9.27 (2.500 - 2.088)^2) = -3074 per unit omega d / (2 V);
 #   with the rate at the CP the model adds, 2.5-3.7 times (dry to full) the damping of one force at X_cp.
 # - Recovery: after nose-cone separation the rocket and nose tumble on the shock cord; C_D A 0.065 m^2
-#   gives about 30 m/s at sea level, the rate typical of such recoveries. Main: 1.22 m canopy, C_D 1.4,
+#   gives about 30 m/s at sea level, the rate typical of such recoveries; it is the airframe's own drag,
+#   so its body_cda is 0 (under the main the hanging airframe's is computed, aero/descent.py). Main: 1.22 m canopy, C_D 1.4,
 #   about 6 m/s.
 # - Launch tower 5 m, vertical (a typical club tower; the paper does not give it). Accelerometer in the
 #   avionics bay, 0.90 m from the nose tip.
@@ -54,7 +55,7 @@ aerodynamics:
 recovery:
   failure_probability: 0.0
   parachutes:
-    - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee}
+    - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee, body_cda: 0.0}
     - {name: main, c_d: 1.4, diameter: 1.22, deploy: {altitude: 300.0}}
 launch:
   tower: {length: 5.0, elevation_deg: 90.0, azimuth_deg: 0.0}

@@ -29,7 +29,7 @@ aerodynamics:
 recovery:
   failure_probability: 1.0
   parachutes:
-    - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee}
+    - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee, body_cda: 0.0}
     - {name: main, c_d: 1.4, diameter: 1.22, deploy: {altitude: 300.0}}
 launch:
   tower: {length: 5.0, elevation_deg: 90.0, azimuth_deg: 0.0}

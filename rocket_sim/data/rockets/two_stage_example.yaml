@@ -50,7 +50,7 @@ stages:
       c_r_alpha_f: 13.9
     recovery:
       parachutes:
-        - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee}
+        - {name: drogue, c_d: 1.0, area: 0.065, deploy: apogee, body_cda: 0.0}
         - {name: main, c_d: 1.4, diameter: 1.22, deploy: {altitude: 300.0}}
   booster:
     name: booster

@@ -1,0 +1,66 @@
+"""The fleet's inputs: motor curves reshaped and cut as teams' notebooks give them, GNSS tracks in the
+formats teams have, and the descriptions of real flights."""
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+import pytest
+
+from rocket_sim.core.motor import Motor
+from rocket_sim.io.errors import InputError
+from rocket_sim.io.logs.gnss import load_gnss
+
+FLEET = Path(__file__).resolve().parent.parent / "rocket_sim" / "data" / "fleet"
+
+
+def _motor():
+    return Motor("m", np.array([0.0, 1.0, 3.0, 4.0]), np.array([0.0, 1000.0, 1000.0, 0.0]), 2.0, 5.0, 0.8, 0.075)
+
+
+def test_a_reshaped_curve_burns_for_the_time_and_impulse_given():
+    motor = _motor()
+    assert (motor.burn_time, motor.total_impulse) == pytest.approx((4.0, 3000.0))
+    shaped = motor.reshaped(5.0, 4200.0)
+    assert (shaped.burn_time, shaped.total_impulse) == pytest.approx((5.0, 4200.0))
+    # The shape is kept: the peak at the same share of the burn.
+    assert np.interp(2.5, shaped.time, shaped.thrust) == pytest.approx(1000.0 * 4200.0 / (3000.0 * 1.25))
+
+
+def test_a_cut_curve_delivers_the_impulse_up_to_the_cut_and_no_thrust_after():
+    cut = _motor().cut_at(3.5)
+    assert cut.total_impulse == pytest.approx(500.0 + 2000.0 + 0.5 * (1000.0 + 500.0) * 0.5)
+    assert np.interp(3.6, cut.time, cut.thrust) == 0.0
+
+
+def test_a_cots_track_in_feet_with_a_looping_clock_on_the_pad(tmp_path):
+    rows = ["time,ALT,HORZV,VERTV,LAT,LON"]
+    rows += [f"{t:.1f},4583,0,0,32.9393772,-106.9119857" for _ in range(3) for t in (-0.7, -0.3, 0.0)]
+    lat, lon = pymap3d.enu2geodetic(300.0, -400.0, 0.0, 32.9393772, -106.9119857, 0.0)[:2]
+    rows += [f"100.0,{4583 + 1000},10,-20,{lat:.7f},{lon:.7f}", "101.0,5583,10,-20,0,0"]
+    path = tmp_path / "cots_GNSS.csv"
+    path.write_text("\n".join(rows) + "\n")
+    track = load_gnss(path)
+    assert track.time.tolist() == [-0.7, -0.3, 0.0, 100.0]
+    assert track.warnings == ["1 row(s) without a fix skipped", "6 row(s) whose time does not advance skipped"]
+    landing = track.landing(launch_time=0.0)
+    assert (landing["east_m"], landing["north_m"]) == pytest.approx((300.0, -400.0), abs=0.05)
+    assert landing["height_m"] == pytest.approx(1000 * 0.3048) and not landing["on_ground"]
+
+
+def test_an_altosui_export_s_gnss_block_and_a_track_without_altitude(tmp_path):
+    header = "version,serial,flight,call,time,state,altitude,height,connected,locked,nsat,latitude,longitude,altitude"
+    rows = [header, "6,1,1,N0CALL,-1.0,pad,1400,0,1,1,9,39.39,-8.29,1401", "6,1,1,N0CALL,50.0,drogue,1400,0,1,1,9,,,",
+            "6,1,1,N0CALL,200.0,landed,1401,1,1,1,9,39.391,-8.289,1402"]
+    (tmp_path / "altos.csv").write_text("\n".join(rows) + "\n")
+    track = load_gnss(tmp_path / "altos.csv")
+    assert track.altitude.tolist() == [1401.0, 1402.0] and track.landing(0.0)["on_ground"]
+    (tmp_path / "plain.csv").write_text("ts,latitude,longitude,satellites\n-1,39.39,-8.29,9\n200,39.391,-8.289,9\n")
+    landing = load_gnss(tmp_path / "plain.csv").landing(0.0, height_at=lambda t: 2.0)
+    assert landing["height_m"] == 2.0 and landing["on_ground"]
+    assert np.isnan(load_gnss(tmp_path / "plain.csv").landing(0.0)["height_m"])
+
+
+def test_a_file_that_is_not_a_track_is_refused_in_one_line(tmp_path):
+    (tmp_path / "alt.csv").write_text("t,alt\n0,1\n1,2\n")
+    with pytest.raises(InputError, match="not a GNSS track: expected columns for the time"):
+        load_gnss(tmp_path / "alt.csv")
