@@ -155,6 +155,19 @@ def _describe(args):
 
 
 def _validate(args):
+    if args.fleet:
+        from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, format_fleet, load_fleet
+        flights = load_fleet(default_fleet_path() if args.fleet is True else args.fleet)
+        rows = []
+        for k, flight in enumerate(flights):
+            print(f"flying {flight.name} ({k + 1} of {len(flights)})", file=sys.stderr)
+            rows.append(compare_flight(flight))
+        print(json.dumps(rows) if args.json else format_fleet(rows))
+        if args.out:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            print(f"wrote {write_text(Path(args.out) / 'fleet.json', json.dumps(rows, indent=2))}",
+                  file=sys.stderr if args.json else sys.stdout)
+        return 0
     if args.openrocket:
         from rocket_sim.validation import format_openrocket, openrocket
         rows = openrocket(args.openrocket, args.simulation)
@@ -228,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--openrocket", metavar="FILE.ork", help="instead: this project against the design's stored "
                                                             "OpenRocket simulations")
     p.add_argument("--simulation", metavar="NAME", help="with --openrocket: only this stored simulation")
+    p.add_argument("--fleet", nargs="?", const=True, metavar="FLEET.yaml",
+                   help="instead: every flight of a fleet file (default: the shipped fleet) against its log and "
+                        "GNSS track: apogee, descent rate under each canopy, landing miss")
     p.set_defaults(func=_validate)
     p = sub.add_parser("import", help="write an OpenRocket design (.ork) as a rocket description YAML")
     p.add_argument("file", metavar="FILE.ork")

@@ -64,3 +64,42 @@ def test_a_file_that_is_not_a_track_is_refused_in_one_line(tmp_path):
     (tmp_path / "alt.csv").write_text("t,alt\n0,1\n1,2\n")
     with pytest.raises(InputError, match="not a GNSS track: expected columns for the time"):
         load_gnss(tmp_path / "alt.csv")
+
+
+@pytest.fixture(scope="module")
+def fleet_rows():
+    from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, load_fleet
+    return {flight.name: compare_flight(flight) for flight in load_fleet(default_fleet_path())}
+
+
+def test_the_shipped_fleet_flies_near_its_logged_apogees(fleet_rows):
+    """Each flight as its team published it: apogee within 10 % of its log (RocketPy's published
+    predictions of these flights miss by 1.5-9 %)."""
+    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon"}
+    for row in fleet_rows.values():
+        assert abs(row["apogee_error_percent"]) < 10.0, row["flight"]
+
+
+def test_a_corrupt_row_does_not_set_the_logged_apogee(fleet_rows):
+    """Juno III's RRC3 file ends in two corrupt rows (10700.59 m, then -2490.5 m); its flight card
+    gives 3213 m."""
+    assert 3100.0 < fleet_rows["juno3"]["apogee_logged_m"] < 3213.0
+
+
+def test_tracks_that_end_in_the_air_are_compared_where_they_end(fleet_rows):
+    """The fleet's README: Halcyon's track ends about 600 m above the ground, Juno III's about 350 m."""
+    halcyon, juno = fleet_rows["halcyon"], fleet_rows["juno3"]
+    assert 550.0 < halcyon["fix_height_m"] < 650.0 and 300.0 < juno["fix_height_m"] < 400.0
+    assert not halcyon["fix_on_ground"] and not juno["fix_on_ground"]
+    for row in (halcyon, juno):
+        miss = np.hypot(row["fix_east_m"] - row["simulated_east_m"], row["fix_north_m"] - row["simulated_north_m"])
+        assert row["miss_m"] == pytest.approx(miss)
+
+
+def test_descent_rates_are_read_from_the_log_or_the_track_where_the_log_ends(fleet_rows):
+    """NDRT's Raven saw 24-26 m/s under the drogue; Juno III's RRC3 log ends at 30 s, so its drogue
+    rate is the GNSS altitude's."""
+    assert 24.0 < fleet_rows["ndrt_2020"]["descent_drogue_logged_mps"] < 26.0
+    assert 20.0 < fleet_rows["juno3"]["descent_drogue_logged_mps"] < 30.0
+    assert all(np.isfinite(v) for row in fleet_rows.values() for k, v in row.items() if k.startswith("descent_")
+               and k.endswith("_mps"))

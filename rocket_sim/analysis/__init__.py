@@ -1,0 +1,1 @@
+"""Analysis of results against real flights and other tools."""
