@@ -75,7 +75,7 @@ def fleet_rows():
 def test_the_shipped_fleet_flies_near_its_logged_apogees(fleet_rows):
     """Each flight as its team published it: apogee within 10 % of its log (RocketPy's published
     predictions of these flights miss by 1.5-9 %)."""
-    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon"}
+    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon", "andromeda"}
     for row in fleet_rows.values():
         assert abs(row["apogee_error_percent"]) < 10.0, row["flight"]
 

@@ -13,3 +13,6 @@ flights:
     rocket: halcyon/halcyon.yaml
     log: {file: halcyon/altimeter_halcyon_10hz.csv, columns: halcyon/altimeter_columns.yaml}
     gnss: halcyon/gnss_halcyon.csv
+  - name: andromeda
+    rocket: andromeda/andromeda.yaml
+    log: {file: andromeda/flight_data.csv, columns: andromeda/log_columns.yaml}
