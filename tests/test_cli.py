@@ -69,3 +69,15 @@ def test_describe_prints_margin_and_draws_the_profile(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "margin (cal)" in out.stdout and "C_N_alpha" in out.stdout
     assert (tmp_path / "ndrt_2020_profile.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_validate_fleet_prints_json_and_refuses_a_bad_fleet_file_in_one_line(tmp_path):
+    done = run("validate", "--fleet", "--json")
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)
+    assert [r["flight"] for r in rows] == ["ndrt_2020", "juno3", "halcyon", "andromeda"]
+    bad = tmp_path / "fleet.yaml"
+    bad.write_text("flights:\n  - {name: x, rocket: missing.yaml}\n")
+    done = run("validate", "--fleet", str(bad))
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.strip().splitlines() == [f"rocket-sim: error: {bad}: flights[0].rocket: no such file: missing.yaml"]
