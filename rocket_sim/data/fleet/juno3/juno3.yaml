@@ -1,7 +1,6 @@
 # Juno III (Projeto Jupiter, University of Sao Paulo), Spaceport America Cup 2023, 10k solid SRAD;
 # flown 2023-06-23 around 17:00 local time (23:00 UTC). Read off RocketPy's published notebook for this
-# flight (../../../../../shared/data/fleet/juno3/rocketpy_notebook.py as shipped beside this project;
-# MIT licence, ../LICENSE-RocketPy-MIT.txt). The notebook's coordinates run from tail to nose with the
+# flight (RocketPy's documentation; MIT licence, ../LICENSE-RocketPy-MIT.txt). The notebook's coordinates run from tail to nose with the
 # origin at the dry centre of mass; here they are from the nose tip, aft positive: x = 1.477 - r.
 #
 # As the notebook gives them:
