@@ -154,6 +154,16 @@ def _describe(args):
     return 0
 
 
+def _report_rows(args, rows, text, name):
+    """Validation rows: JSON or the readable ``text`` on stdout, and with --out the JSON as ``name``."""
+    print(json.dumps(rows) if args.json else text)
+    if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        print(f"wrote {write_text(Path(args.out) / name, json.dumps(rows, indent=2))}",
+              file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
 def _validate(args):
     if args.fleet:
         from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, format_fleet, load_fleet
@@ -162,21 +172,11 @@ def _validate(args):
         for k, flight in enumerate(flights):
             print(f"flying {flight.name} ({k + 1} of {len(flights)})", file=sys.stderr)
             rows.append(compare_flight(flight))
-        print(json.dumps(rows) if args.json else format_fleet(rows))
-        if args.out:
-            Path(args.out).mkdir(parents=True, exist_ok=True)
-            print(f"wrote {write_text(Path(args.out) / 'fleet.json', json.dumps(rows, indent=2))}",
-                  file=sys.stderr if args.json else sys.stdout)
-        return 0
+        return _report_rows(args, rows, format_fleet(rows), "fleet.json")
     if args.openrocket:
         from rocket_sim.validation import format_openrocket, openrocket
         rows = openrocket(args.openrocket, args.simulation)
-        print(json.dumps(rows) if args.json else format_openrocket(rows))
-        if args.out:
-            Path(args.out).mkdir(parents=True, exist_ok=True)
-            print(f"wrote {write_text(Path(args.out) / (Path(args.openrocket).stem + '.json'), json.dumps(rows, indent=2))}",
-                  file=sys.stderr if args.json else sys.stdout)
-        return 0
+        return _report_rows(args, rows, format_openrocket(rows), Path(args.openrocket).stem + ".json")
     from rocket_sim.validation import ndrt_2020, plot_ndrt
     figures, result, log = ndrt_2020()
     if args.json:

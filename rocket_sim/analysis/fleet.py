@@ -124,38 +124,39 @@ def compare_flight(flight: FleetFlight) -> dict:
     row: dict = {"flight": flight.name, "apogee_simulated_m": float(up.max())}
     log = None if flight.log is None else load_log(flight.log["file"], flight.log.get("kind"),
                                                    flight.log.get("columns"))
+    launch = log.launch_time if log is not None else 0.0
     track = None if flight.gnss is None else load_gnss(flight.gnss)
+    t_apogee = None
     if log is not None:
         t_apogee, apogee = log_apogee(log)
         row.update(apogee_logged_m=apogee, apogee_error_percent=100 * (float(up.max()) / apogee - 1))
     for name, top, bottom in _canopy_bands(result):
         row[f"descent_{name}_band_m"] = (round(top), round(bottom))
         row[f"descent_{name}_simulated_mps"] = descent_rate(t, up, top, bottom, float(t[np.argmax(up)]))
-        row[f"descent_{name}_logged_mps"] = _logged_rate(log, track, top, bottom)
+        row[f"descent_{name}_logged_mps"] = _logged_rate(log, t_apogee, track, launch, top, bottom)
     if track is not None:
-        row.update(_landing(track, log, (t - liftoff, east, north, up)))
+        row.update(_landing(track, log, launch, (t - liftoff, east, north)))
     return row
 
 
-def _logged_rate(log, track, top, bottom):
-    """The descent rate in a band from the barometric log, or where it does not reach the band (a log
-    that ends early) from the GNSS track's altitude above its pad."""
+def _logged_rate(log, t_apogee, track, launch, top, bottom):
+    """The descent rate in a band from the barometric log (its apogee at ``t_apogee``), or where it does
+    not reach the band (a log that ends early) from the GNSS track's altitude above its pad."""
     rate = math.nan
     if log is not None:
-        rate = descent_rate(log.baro_time, log.altitude, top, bottom, log_apogee(log)[0])
+        rate = descent_rate(log.baro_time, log.altitude, top, bottom, t_apogee)
     if math.isnan(rate) and track is not None and track.altitude is not None:
-        height = track.altitude - track.origin(log.launch_time if log is not None else 0.0)[2]
+        height = track.altitude - track.origin(launch)[2]
         rate = descent_rate(track.time, height, top, bottom, float(track.time[np.argmax(height)]))
     return rate
 
 
-def _landing(track: GnssTrack, log: FlightLog | None, sim) -> dict:
-    """The track's last fix against the simulated position at the same time since launch (the
-    simulated landing if it came down before)."""
-    launch = log.launch_time if log is not None else 0.0
+def _landing(track: GnssTrack, log: FlightLog | None, launch: float, sim) -> dict:
+    """The track's last fix against the simulated position (``sim``: time since lift-off, east, north)
+    at the same time since the log's ``launch`` (the simulated landing if it came down before)."""
     height_at = None if log is None else (lambda time: np.interp(time, log.baro_time, log.altitude))
     fix = track.landing(launch_time=launch, height_at=height_at)
-    t_sim, east, north, _ = sim
+    t_sim, east, north = sim
     since_launch = fix["time_s"] - launch
     e, n = float(np.interp(since_launch, t_sim, east)), float(np.interp(since_launch, t_sim, north))
     de, dn = fix["east_m"] - e, fix["north_m"] - n
