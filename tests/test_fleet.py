@@ -103,3 +103,23 @@ def test_descent_rates_are_read_from_the_log_or_the_track_where_the_log_ends(fle
     assert 20.0 < fleet_rows["juno3"]["descent_drogue_logged_mps"] < 30.0
     assert all(np.isfinite(v) for row in fleet_rows.values() for k, v in row.items() if k.startswith("descent_")
                and k.endswith("_mps"))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("flights: 3\n", r"fleet.yaml: flights: expected a list of flights"),
+    ("flights:\n  - {rocket: r.yaml}\n", r"fleet.yaml: flights\[0\]: expected \{name, rocket, log, gnss\}"),
+    ("flights:\n  - {name: a, rocket: r.yaml, log: x.csv}\n", r"fleet.yaml: flights\[0\].log: expected \{file, kind"),
+    ("flights:\n  - {name: a, rocket: r.yaml, gnss: none.csv}\n", r"fleet.yaml: flights\[0\].gnss: no such file: none.csv"),
+])
+def test_a_bad_fleet_file_is_named_with_its_key(tmp_path, text, message):
+    from rocket_sim.analysis.fleet import load_fleet
+    (tmp_path / "r.yaml").write_text("name: r\n")
+    (tmp_path / "fleet.yaml").write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_fleet(tmp_path / "fleet.yaml")
+
+
+def test_a_track_without_two_fixes_is_refused(tmp_path):
+    (tmp_path / "g.csv").write_text("ts,latitude,longitude\n0,0,0\n1,39.39,-8.29\n2,,\n")
+    with pytest.raises(InputError, match=r"fewer than two GNSS fixes \(1 of 3 rows\)"):
+        load_gnss(tmp_path / "g.csv")

@@ -423,3 +423,47 @@ def test_hostile_input_is_refused_in_one_line_with_nothing_written(tmp_path, arg
     assert message in out.stderr and "Traceback" not in out.stderr, out.stderr
     assert len([line for line in out.stderr.splitlines() if "error" in line]) == 1, out.stderr
     assert set(tmp_path.rglob("*")) == before  # nothing half-written
+
+
+@pytest.mark.parametrize("motor, message", [
+    ({"reshape": {"burn_time": 3.0}}, r"motor.reshape.total_impulse: required key is missing"),
+    ({"reshape": {"burn_time": -1.0, "total_impulse": 2000.0}}, r"motor.reshape.burn_time: must be positive"),
+    ({"cut_at": 0.0}, r"motor.cut_at: must be positive"),
+    ({"table": {"t": [0.0, 3.0], "thrust": [900.0, 900.0], "mass": [4.0, 2.5], "x_cm": [0.3, 0.5],
+                "i_xx": [0.1, 0.06], "i_zz": [0.003, 0.002]}, "length": 0.9, "diameter": 0.075, "file": None,
+      "cut_at": 2.0}, r"motor.cut_at: cuts a thrust curve \(file or thrust\), not a motor table"),
+])
+def test_a_reshaped_or_cut_motor_s_bad_keys_are_named(rocket_dir, motor, message):
+    data = paper_data()
+    data["motor"]["file"] = str(PAPER.parent / data["motor"]["file"])
+    data["motor"].update(motor)
+    data["motor"] = {k: v for k, v in data["motor"].items() if v is not None}
+    with pytest.raises(InputError, match=message):
+        load_rocket(write(rocket_dir, data))
+
+
+def test_a_reshaped_motor_flies_the_burn_time_and_impulse_given(rocket_dir):
+    data = paper_data()
+    data["motor"]["file"] = str(PAPER.parent / data["motor"]["file"])
+    data["motor"]["reshape"] = {"burn_time": 4.0, "total_impulse": 2500.0}
+    data["motor"]["cut_at"] = 3.0
+    rocket = load_rocket(write(rocket_dir, data)).rocket
+    t, thrust = rocket.thrust.axis, rocket.thrust.column("thrust")
+    # The cut comes first, then the reshape of what is left.
+    assert rocket.burnout_time == pytest.approx(4.0, abs=1e-5)
+    assert np.trapezoid(thrust, t) == pytest.approx(2500.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("drag, message", [
+    ({"c_d": 0.5, "file_power_off": "off.csv"}, r"drag.file_power_off: a power-off drag curve goes with 'file'"),
+    ({"file": "on.csv", "file_power_off": 5}, r"drag.file_power_off: expected a file name, got 5"),
+])
+def test_a_power_off_drag_file_s_bad_forms_are_named(rocket_dir, drag, message):
+    (rocket_dir / "on.csv").write_text("mach,c_d\n0,0.5\n1,0.6\n")
+    ndrt = PAPER.parent / "ndrt_2020.yaml"
+    data = yaml.safe_load(ndrt.read_text())
+    data["motor"]["file"] = str(ndrt.parent / data["motor"]["file"])
+    data["launch"].pop("weather")
+    data["drag"] = drag
+    with pytest.raises(InputError, match=message):
+        load_rocket(write(rocket_dir, data))
