@@ -84,6 +84,8 @@ class Motor:
     def reshaped(self, burn_time: float, total_impulse: float) -> Motor:
         """The same curve stretched in time to ``burn_time`` (s) and scaled in thrust to deliver
         ``total_impulse`` (N s): a static fire's shape for the flight motor's measured figures."""
+        if self.total_impulse <= 0:
+            raise ValueError(f"motor {self.name}: a curve without thrust cannot be reshaped")
         stretch = burn_time / self.burn_time
         scale = total_impulse / (self.total_impulse * stretch)
         return replace(self, time=self.time * stretch, thrust=self.thrust * scale)

@@ -199,8 +199,11 @@ def _motor(sec, base):
     if reshape is not None:
         if not isinstance(motor, Motor):
             raise sec.error("reshape", "reshapes a thrust curve (file or thrust), not a motor table")
-        motor = motor.reshaped(reshape.number("burn_time", required=True, positive=True),
-                               reshape.number("total_impulse", required=True, positive=True))
+        try:
+            motor = motor.reshaped(reshape.number("burn_time", required=True, positive=True),
+                                   reshape.number("total_impulse", required=True, positive=True))
+        except ValueError as exc:
+            raise sec.error("reshape", str(exc)) from None
         reshape.finish()
     position = sec.number("position")
     sec.finish()
