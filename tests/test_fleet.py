@@ -60,6 +60,16 @@ def test_an_altosui_export_s_gnss_block_and_a_track_without_altitude(tmp_path):
     assert np.isnan(load_gnss(tmp_path / "plain.csv").landing(0.0)["height_m"])
 
 
+def test_a_receiver_writing_near_zero_without_a_fix_is_skipped(tmp_path):
+    """Astra's log writes -0.0001, -0.0001 where its receiver had no fix: that is not a position 4,400
+    km away off Africa."""
+    (tmp_path / "astra.csv").write_text("t,alt,lat,lon\n0,0.4,39.3898,-8.29\n4,1029,-0.0001,-0.0001\n"
+                                        "61,145,39.3869,-8.2876\n")
+    track = load_gnss(tmp_path / "astra.csv")
+    assert track.time.tolist() == [0.0, 61.0] and track.warnings == ["1 row(s) without a fix skipped"]
+    assert track.altitude is None  # 'alt' is the barometric height above the pad, not the fix's
+
+
 def test_a_file_that_is_not_a_track_is_refused_in_one_line(tmp_path):
     (tmp_path / "alt.csv").write_text("t,alt\n0,1\n1,2\n")
     with pytest.raises(InputError, match="not a GNSS track: expected columns for the time"):
@@ -75,9 +85,18 @@ def fleet_rows():
 def test_the_shipped_fleet_flies_near_its_logged_apogees(fleet_rows):
     """Each flight as its team published it: apogee within 10 % of its log (RocketPy's published
     predictions of these flights miss by 1.5-9 %)."""
-    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon", "andromeda"}
+    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus"}
     for row in fleet_rows.values():
         assert abs(row["apogee_error_percent"]) < 10.0, row["flight"]
+
+
+def test_the_ballistic_euroc_flights_reach_rocketpys_published_apogees(fleet_rows):
+    """Astra's and Erebus's notebooks print RocketPy's apogees on the same inputs: 3043.07 m and
+    2750.90 m above the pad (their flight cards: 3250 m and 3020 m flown)."""
+    assert fleet_rows["astra"]["apogee_simulated_m"] == pytest.approx(3043.07, rel=0.005)
+    assert fleet_rows["erebus"]["apogee_simulated_m"] == pytest.approx(2750.90, rel=0.005)
+    assert 3200.0 < fleet_rows["astra"]["apogee_logged_m"] < 3260.0
+    assert 2980.0 < fleet_rows["erebus"]["apogee_logged_m"] < 3030.0
 
 
 def test_a_corrupt_row_does_not_set_the_logged_apogee(fleet_rows):

@@ -16,3 +16,10 @@ flights:
   - name: andromeda
     rocket: andromeda/andromeda.yaml
     log: {file: andromeda/flight_data.csv, columns: andromeda/log_columns.yaml}
+  - name: astra
+    rocket: astra/astra.yaml
+    log: {file: astra/flight_data.csv, columns: astra/log_columns.yaml}
+    gnss: astra/flight_data.csv
+  - name: erebus
+    rocket: erebus/erebus.yaml
+    log: {file: erebus/flight_data_filtered.csv, columns: erebus/log_columns.yaml}

@@ -21,6 +21,8 @@ from rocket_sim.io.logs.columns import _read_csv
 FT = 0.3048
 IN_THE_AIR = 30.0
 """m above the pad: a track whose last fix is higher than this ended in the air."""
+NULL_ISLAND = 1e-3
+"""deg: a fix this close to (0, 0) is a receiver without a fix writing zeros (or -0.0001, as Astra's does)."""
 
 
 @dataclass
@@ -102,7 +104,8 @@ def load_gnss(path: str | Path) -> GnssTrack:
             no_fix += 1
             continue
         t, lat, lon = values
-        if not all(math.isfinite(v) for v in values) or abs(lat) > 90 or abs(lon) > 180 or (lat == 0 and lon == 0):
+        no_position = abs(lat) > 90 or abs(lon) > 180 or (abs(lat) < NULL_ISLAND and abs(lon) < NULL_ISLAND)
+        if not all(math.isfinite(v) for v in values) or no_position:
             no_fix += 1
         elif t <= last:
             stalled += 1
