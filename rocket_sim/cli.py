@@ -166,8 +166,8 @@ def _report_rows(args, rows, text, name):
 
 def _validate(args):
     if args.fleet:
-        from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, format_fleet, load_fleet
-        flights = load_fleet(default_fleet_path() if args.fleet is True else args.fleet)
+        from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, flown, format_fleet, load_fleet
+        flights = flown(load_fleet(default_fleet_path() if args.fleet is True else args.fleet))
         rows = []
         for k, flight in enumerate(flights):
             print(f"flying {flight.name} ({k + 1} of {len(flights)})", file=sys.stderr)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim import __version__
+from rocket_sim.fleet_command import add_wind_learn
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError, read_input
@@ -97,8 +98,8 @@ def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
     if model_path is None:
         print("rocket-sim: note: --no-wind-model: every flight flies the forecast as it is", file=sys.stderr)
     elif not args.wind_model:
-        print("rocket-sim: note: the shipped placeholder wind uncertainty model (not learned from your site: "
-              "rocket-sim wind fit makes one)", file=sys.stderr)
+        print("rocket-sim: note: the shipped wind uncertainty model (ERA5's error as the fleet's descent tracks "
+              "measured it; rocket-sim wind fit makes one from your site's pairs)", file=sys.stderr)
     inputs = {"rocket_sim": __version__, "config": str(config_path.resolve()), "config_sha256": sha256(config_path),
               "forecast": str(Path(forecast_path).resolve()) if forecast_path else None,
               "forecast_sha256": sha256(forecast_path) if forecast_path else None,
@@ -384,3 +385,4 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--noise", action="store_true")
     p.add_argument("--plot", metavar="PNG")
     p.set_defaults(func=wind_sample)
+    add_wind_learn(wind)

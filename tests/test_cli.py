@@ -75,7 +75,7 @@ def test_validate_fleet_prints_json_and_refuses_a_bad_fleet_file_in_one_line(tmp
     done = run("validate", "--fleet", "--json")
     assert done.returncode == 0, done.stderr
     rows = json.loads(done.stdout)
-    assert [r["flight"] for r in rows] == ["ndrt_2020", "juno3", "halcyon", "andromeda"]
+    assert [r["flight"] for r in rows] == ["ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus"]
     bad = tmp_path / "fleet.yaml"
     bad.write_text("flights:\n  - {name: x, rocket: missing.yaml}\n")
     done = run("validate", "--fleet", str(bad))

@@ -78,8 +78,8 @@ def test_a_file_that_is_not_a_track_is_refused_in_one_line(tmp_path):
 
 @pytest.fixture(scope="module")
 def fleet_rows():
-    from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, load_fleet
-    return {flight.name: compare_flight(flight) for flight in load_fleet(default_fleet_path())}
+    from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, flown, load_fleet
+    return {flight.name: compare_flight(flight) for flight in flown(load_fleet(default_fleet_path()))}
 
 
 def test_the_shipped_fleet_flies_near_its_logged_apogees(fleet_rows):
@@ -126,7 +126,9 @@ def test_descent_rates_are_read_from_the_log_or_the_track_where_the_log_ends(fle
 
 @pytest.mark.parametrize("text, message", [
     ("flights: 3\n", r"fleet.yaml: flights: expected a list of flights"),
-    ("flights:\n  - {rocket: r.yaml}\n", r"fleet.yaml: flights\[0\]: expected \{name, rocket, log, gnss\}"),
+    ("flights:\n  - {rocket: r.yaml}\n", r"fleet.yaml: flights\[0\]: expected \{name, rocket \(or launch\), log, gnss\}"),
+    ("flights:\n  - {name: a, launch: {site: {latitude: 95}}}\n",
+     r"fleet.yaml: flights\[0\].launch.site.latitude: must be within \[-90, 90\] degrees, got 95"),
     ("flights:\n  - {name: a, rocket: r.yaml, log: x.csv}\n", r"fleet.yaml: flights\[0\].log: expected \{file, kind"),
     ("flights:\n  - {name: a, rocket: r.yaml, gnss: none.csv}\n", r"fleet.yaml: flights\[0\].gnss: no such file: none.csv"),
 ])

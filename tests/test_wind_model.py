@@ -6,9 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rocket_sim.analysis.fleet import default_fleet_path, load_fleet
+from rocket_sim.analysis.fleet_wind import learn_wind_model
 from rocket_sim.io.profile import load_profile
 from rocket_sim.io.wind_pairs import load_wind_model, save_wind_model
-from rocket_sim.stochastic.default_wind import make_default_model
 from rocket_sim.stochastic.wind_model import WindModel, basis_matrix, fit, fit_component, log_likelihood
 
 DATA = Path(__file__).resolve().parent.parent / "rocket_sim" / "data"
@@ -67,13 +68,14 @@ def test_fit_records_grid_basis_lead_time_and_count(tmp_path):
     np.testing.assert_allclose(loaded.components["north"].sigma, model.components["north"].sigma)
 
 
-def test_shipped_default_model_is_what_its_recipe_makes():
-    """The recipe remakes the shipped model, compared in what the model determines: the wind
+def test_shipped_default_model_is_what_the_fleet_makes():
+    """``rocket-sim wind learn`` on the shipped fleet remakes the shipped model, compared in what the model determines: the wind
     profiles' mean and covariance and the noise. The weight covariance Sigma itself is not: the
     overlapping basis functions leave directions along which the likelihood is flat, where another
     CPU's rounding over 1,500 EM iterations moves Sigma by 4e-4 and the profile covariance by 4e-7."""
     shipped = load_wind_model(DATA / "wind" / "default_model.json")
-    remade = make_default_model()
+    remade, _ = learn_wind_model(load_fleet(default_fleet_path()))
+    assert remade.lead_time_h == shipped.lead_time_h and remade.description == shipped.description
     np.testing.assert_array_equal(shipped.heights, remade.heights)
     for name in ("east", "north"):
         a, b = shipped.components[name], remade.components[name]

@@ -7,6 +7,9 @@ a GNSS track where there is one, paths relative to the fleet file:
       - {name: juno3, rocket: juno3/juno3.yaml, gnss: juno3/cots_GNSS.csv,
          log: {file: juno3/cots_altimeter.csv, columns: juno3/altimeter_columns.yaml}}
 
+A flight whose rocket cannot be described yet gives its ``launch`` block instead (site, time, weather,
+as in a rocket description): it is not flown, but its track still measures the wind.
+
 Each flight is flown once, nominally (its description's weather), and compared: the apogee (the log's
 from a 0.5 s running median, so that a single ejection spike or corrupt row does not set it), the
 descent rate under each canopy in the same altitude band of log and simulation, and the landing (or the
@@ -23,9 +26,10 @@ from pathlib import Path
 import numpy as np
 from scipy.ndimage import median_filter
 
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
-from rocket_sim.io.config import load_rocket
+from rocket_sim.io.config import Section, launch_block, load_rocket
 from rocket_sim.io.errors import InputError, read_yaml
 from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.flight_log import FlightLog
@@ -43,9 +47,18 @@ the canopy's span."""
 @dataclass
 class FleetFlight:
     name: str
-    rocket: Path
+    rocket: Path | None
     log: dict | None
     gnss: Path | None
+    launch: tuple[LaunchSite, str | None] | None = None
+    """A flight without a rocket description: its fleet entry's launch site (and time) and weather file."""
+
+    def site_and_weather(self) -> tuple[LaunchSite, str | None]:
+        """The launch site (with its time) and the weather file: the rocket description's, or the entry's."""
+        if self.launch is not None:
+            return self.launch
+        config = load_rocket(self.rocket)
+        return config.site, config.weather
 
 
 def default_fleet_path() -> Path:
@@ -62,19 +75,26 @@ def load_fleet(path: str | Path) -> list[FleetFlight]:
     flights = []
     for k, item in enumerate(data["flights"]):
         where = f"flights[{k}]"
-        if not isinstance(item, dict) or "rocket" not in item or "name" not in item:
-            raise InputError(path, where, "expected {name, rocket, log, gnss}")
+        if not isinstance(item, dict) or ("rocket" in item) == ("launch" in item) or "name" not in item:
+            raise InputError(path, where, "expected {name, rocket (or launch), log, gnss}")
         log = item.get("log")
         if log is not None and not (isinstance(log, dict) and isinstance(log.get("file"), str)):
             raise InputError(path, f"{where}.log", "expected {file, kind or columns}")
         for key in ("rocket", "gnss"):
             if item.get(key) is not None and not (path.parent / str(item[key])).is_file():
                 raise InputError(path, f"{where}.{key}", f"no such file: {item[key]}")
-        flights.append(FleetFlight(str(item["name"]), path.parent / str(item["rocket"]),
+        rocket = path.parent / str(item["rocket"]) if "rocket" in item else None
+        launch = None if rocket else launch_block(Section(path, f"{where}.launch", item["launch"]), path.parent)
+        flights.append(FleetFlight(str(item["name"]), rocket,
                                    None if log is None else {k: path.parent / v if k in ("file", "columns") else v
                                                              for k, v in log.items()},
-                                   None if item.get("gnss") is None else path.parent / str(item["gnss"])))
+                                   None if item.get("gnss") is None else path.parent / str(item["gnss"]), launch))
     return flights
+
+
+def flown(flights: list[FleetFlight]) -> list[FleetFlight]:
+    """The flights with a rocket description."""
+    return [f for f in flights if f.rocket is not None]
 
 
 def log_apogee(log: FlightLog) -> tuple[float, float]:

@@ -605,6 +605,13 @@ def _launch(sec, base):
     return tower, site, (str(base / weather) if weather is not None else None), gravity, initial, earth_rotation
 
 
+def launch_block(sec: Section, base: Path) -> tuple[LaunchSite, str | None]:
+    """The site (with its launch time) and the weather file of a ``launch`` mapping read alone, as a fleet
+    file gives it for a flight without a rocket description."""
+    _, site, weather, *_ = _launch(sec, base)
+    return site, weather
+
+
 def _check_buttons(path, tower, body_length):
     where = "launch.tower.buttons"
     for b in tower.buttons:

@@ -75,6 +75,17 @@ def _hours_since_epoch(values, attributes, path, name):
     return np.asarray(values, dtype=float) * UNIT_SECONDS[match.group(1)] / 3600.0 + offset
 
 
+def era5_times(path: str | Path) -> list[datetime]:
+    """The times (aware datetimes, UTC) an ERA5 file holds, in order."""
+    path = check_input_file(path, "ERA5 file")
+    variables = _variables(path)
+    name = next((n for n in NAMES["time"] if n in variables), None)
+    if name is None:
+        raise InputError(path, "time", "missing variable (an ERA5 pressure-level file has a time axis)")
+    hours = np.sort(_hours_since_epoch(*variables[name], path, name))
+    return [EPOCH + timedelta(hours=float(h)) for h in hours]
+
+
 def load_era5_profile(path: str | Path, latitude: float, longitude: float, time: datetime) -> Profile:
     """Profile at (latitude, longitude) in degrees and ``time`` (aware datetime) from an ERA5 file."""
     path = check_input_file(path, "ERA5 file")

@@ -155,7 +155,7 @@ class WindModel:
 
 
 def fit(differences: Mapping[str, np.ndarray], heights: ArrayLike, n_basis: int = 12, width: float | None = None,
-        lead_time_h: float = 0.0, description: str = "") -> WindModel:
+        lead_time_h: float = 0.0, description: str = "", max_iter: int = 2000) -> WindModel:
     """Fit a WindModel from difference profiles: name -> (N, M) on ``heights`` (m above the site).
 
     Basis centres are evenly spaced over the grid; the width defaults to their spacing.
@@ -173,6 +173,6 @@ def fit(differences: Mapping[str, np.ndarray], heights: ArrayLike, n_basis: int 
             raise ValueError(f"component '{name}': expected (profiles, {heights.size}) differences, got {d.shape}")
         if d.shape[0] < 2:
             raise ValueError(f"component '{name}': at least two profile pairs are needed, got {d.shape[0]}")
-        comps[name] = fit_component(d, phi)
+        comps[name] = fit_component(d, phi, max_iter=max_iter)
         counts.add(d.shape[0])
     return WindModel(heights, centres, width, comps, lead_time_h, max(counts), description)
