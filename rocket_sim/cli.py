@@ -10,6 +10,7 @@ from pathlib import Path
 
 from rocket_sim.bag_command import add_parsers as add_bag_parsers
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
+from rocket_sim.fleet_command import add_parsers as add_fleet_parsers
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
@@ -256,6 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="this project's drag estimate (default) or the simulation's OpenRocket drag curve")
     p.set_defaults(func=_import)
     add_stochastic_parsers(sub)
+    add_fleet_parsers(sub)
     add_compare_parsers(sub)
     add_bag_parsers(sub)
     p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")

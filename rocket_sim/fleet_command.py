@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from rocket_sim.analysis.fleet import default_fleet_path, load_fleet
@@ -30,10 +31,53 @@ def wind_learn(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_wind_learn(wind: argparse._SubParsersAction) -> None:
-    p = wind.add_parser("learn", help="fit the wind model to a fleet's real pairs: ERA5 persistence errors, the "
-                                      "lead chosen by the wind its descent tracks measured")
+def calibrate(args: argparse.Namespace) -> int:
+    from rocket_sim.analysis.calibration import calibrate_fleet, print_progress
+    from rocket_sim.io.uncertainty import save_uncertainty
+    from rocket_sim.stochastic.uncertainty import from_factors
+    fleet = args.fleet or default_fleet_path()
+    rows = calibrate_fleet(load_fleet(fleet), print_progress)
+    uncertainty = from_factors(rows, description=f"learned by rocket-sim calibrate from {fleet}")
+    save_uncertainty(uncertainty, args.output)
+    if args.json:
+        print(json.dumps({"flights": rows, **uncertainty.to_dict()}, indent=2))
+        return 0
+    print(format_factors(rows))
+    print()
+    print(f"{'parameter':<16} {'mean':>8} {'sigma':>8}  source")
+    for name, entry in uncertainty.to_dict()["parameters"].items():
+        print(f"{name:<16} {entry['mean']:>8.4f} {entry['sigma']:>8.4f}  {entry['source']}")
+    print(f"wrote {args.output}")
+    return 0
+
+
+def format_factors(rows: list[dict]) -> str:
+    lines = [f"{'flight':<12} {'apogee log m':>12} {'sim m':>8} {'c_a':>7} {'azimuth deg':>12} {'elevation deg':>14}"
+             "  c_d per canopy"]
+    for row in rows:
+        angles = [f"{math.degrees(row[k]):>{w}.1f}" if k in row else f"{'-':>{w}}"
+                  for k, w in (("tower_azimuth", 12), ("tower_elevation", 14))]
+        canopies = ", ".join(f"{k} {v:.3f}" for k, v in row["c_d"].items()) or "-"
+        lines.append(f"{row['flight']:<12} {row['apogee_logged_m']:>12.1f} {row['apogee_simulated_m']:>8.1f} "
+                     f"{row['c_a']:>7.3f} {angles[0]} {angles[1]}  {canopies}")
+    return "\n".join(lines)
+
+
+def _fleet_parser(parsers: argparse._SubParsersAction, name: str, help_text: str, output: str, json_help: str,
+                  func) -> None:
+    p = parsers.add_parser(name, help=help_text)
     p.add_argument("fleet", nargs="?", metavar="FLEET.yaml", help="fleet file (default: the shipped fleet)")
-    p.add_argument("-o", "--output", required=True, metavar="MODEL")
-    p.add_argument("--json", action="store_true", help="print the leads tried as JSON")
-    p.set_defaults(func=wind_learn)
+    p.add_argument("-o", "--output", required=True, metavar=output)
+    p.add_argument("--json", action="store_true", help=json_help)
+    p.set_defaults(func=func)
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    _fleet_parser(sub, "calibrate", "the factors that make each fleet flight meet its log, and their mean and spread "
+                  "as Monte Carlo uncertainty", "UNCERTAINTY.json", "print the factors and the uncertainty as JSON",
+                  calibrate)
+
+
+def add_wind_learn(wind: argparse._SubParsersAction) -> None:
+    _fleet_parser(wind, "learn", "fit the wind model to a fleet's real pairs: ERA5 persistence errors, the lead "
+                  "chosen by the wind its descent tracks measured", "MODEL", "print the leads tried as JSON", wind_learn)

@@ -19,6 +19,7 @@ from rocket_sim.io.errors import InputError, read_input
 from rocket_sim.io.files import sha256, write_text
 from rocket_sim.io.flights import CsvSink, iter_landings
 from rocket_sim.io.profile import load_forecast
+from rocket_sim.io.uncertainty import resolve_uncertainty
 from rocket_sim.io.wind_pairs import (
     default_wind_model_path,
     differences,
@@ -89,8 +90,9 @@ def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
     forecast = load_forecast(forecast_path, config.site)
     model_path = None if args.no_wind_model else Path(args.wind_model or default_wind_model_path())
     wind_model = None if model_path is None else load_wind_model(model_path)
-    spec = mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or []), forecast, wind_model,
-                             args.scenario, args.wind_noise, draws=args.draws)
+    uncertainty, uncertainty_path = resolve_uncertainty(args.uncertainty)
+    spec = mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or [], uncertainty.sigmas), forecast,
+                             wind_model, args.scenario, args.wind_noise, draws=args.draws, means=uncertainty.means)
     # Said once the inputs are known to be good, on stderr (stdout may be --json).
     if forecast is None:
         print("rocket-sim: note: no forecast (--forecast, or the description's launch.weather): still air, "
@@ -105,12 +107,14 @@ def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
               "forecast_sha256": sha256(forecast_path) if forecast_path else None,
               "wind_model": str(model_path.resolve()) if model_path else None,
               "wind_model_sha256": sha256(model_path) if model_path else None,
-              "n": spec.n, "seed": spec.seed, "rtol": args.rtol, "sigmas": dict(spec.sigmas),
+              "uncertainty": str(uncertainty_path.resolve()) if uncertainty_path else "paper",
+              "uncertainty_sha256": sha256(uncertainty_path) if uncertainty_path else None,
+              "n": spec.n, "seed": spec.seed, "rtol": args.rtol, "sigmas": dict(spec.sigmas), "means": dict(spec.means),
               "scenario": spec.scenario_name, "wind_noise": bool(args.wind_noise), "draws": spec.draws}
     return spec, inputs
 
 
-RERUN_KEYS = ("config_sha256", "forecast_sha256", "wind_model_sha256", "seed", "rtol", "sigmas", "scenario",
+RERUN_KEYS = ("config_sha256", "forecast_sha256", "wind_model_sha256", "seed", "rtol", "sigmas", "means", "scenario",
               "wind_noise", "draws")
 """What must match for flight i of a run to be the same flight (not n: a flight comes from (seed, i))."""
 
@@ -345,7 +349,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--wind-model", metavar="MODEL", help="wind uncertainty model JSON (default: the placeholder)")
     p.add_argument("--no-wind-model", action="store_true", help="no wind uncertainty: the forecast as it is")
     p.add_argument("--wind-noise", action="store_true", help="add the model's white noise to sampled profiles")
-    p.add_argument("--sigma", action="append", metavar="NAME=VALUE", help="override a sigma (Table 7 defaults)")
+    p.add_argument("--uncertainty", metavar="FILE|fleet|paper",
+                   help="parameter means and sigmas: a rocket-sim calibrate file, 'fleet' (the default: learned "
+                        "from the shipped fleet) or 'paper' (Table 7)")
+    p.add_argument("--sigma", action="append", metavar="NAME=VALUE", help="override a sigma (over --uncertainty's)")
     p.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per sigma value (Section 5.4)")
     p.add_argument("--draws", choices=DRAWS, default="truncated",
                    help="scale coefficients: N(1, sigma^2) truncated to positive values (default), or the "

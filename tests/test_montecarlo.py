@@ -241,12 +241,16 @@ def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
     recorded = json.loads((tmp_path / "o" / "summary.json").read_text())["inputs"]
     assert recorded["seed"] == 9 and recorded["n"] == 4 and len(recorded["config_sha256"]) == 64
     assert recorded["wind_model"] and recorded["rtol"] == mc.MC_TOLERANCE and recorded["rocket_sim"]
-    assert "placeholder wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
+    assert "shipped wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
+    assert recorded["uncertainty"].endswith("fleet.json") and recorded["means"]["c_a"] < 1.0
     again = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2", cwd=ROOT)
     assert again.returncode == 0, again.stderr
     other = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2",
                     "--no-wind-model", cwd=ROOT)
     assert other.returncode == 2 and "other inputs than the run's" in other.stderr and "wind_model" in other.stderr
+    paper = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2",
+                    "--uncertainty", "paper", cwd=ROOT)
+    assert paper.returncode == 2 and "sigmas" in paper.stderr
 
 
 def run_cli(*args, cwd):

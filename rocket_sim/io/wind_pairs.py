@@ -61,7 +61,7 @@ def differences(pairs: Sequence[tuple[Path, Path, float | None]], heights: np.nd
 
 
 def default_wind_model_path() -> Path:
-    """The shipped placeholder model (rocket_sim.stochastic.default_wind)."""
+    """The shipped model: ERA5 persistence errors sized by the fleet's descent tracks (rocket-sim wind learn)."""
     return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
 
 

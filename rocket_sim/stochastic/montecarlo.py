@@ -67,6 +67,8 @@ class MonteCarloSpec:
     """(grid m MSL, {index: (G, 3) wind}): flights' winds supplied from outside (the weather node)."""
     draws: str = "truncated"
     """How scale coefficients are drawn (rocket_sim.stochastic.sampling.DRAWS)."""
+    means: dict = None
+    """Parameters' centres other than 1 (scales) and 0 (offsets): rocket_sim.stochastic.uncertainty."""
 
     @property
     def scenario_name(self) -> str:
@@ -74,7 +76,7 @@ class MonteCarloSpec:
 
     def draw(self, index: int) -> FlightDraw:
         draw = draw_flight(self.seed, index, self.sigmas, self.config.rocket.recovery.failure_probability,
-                           None if self.winds else self.wind_model, self.wind_noise, self.draws)
+                           None if self.winds else self.wind_model, self.wind_noise, self.draws, self.means)
         if self.winds:
             grid, winds = self.winds
             draw.profile_wind = (grid, winds[index])
@@ -262,7 +264,8 @@ def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers:
             summary = stats
         else:
             summary[prefix.rstrip("_")] = stats
-    summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), n_requested=spec.n,
+    summary.update(seed=spec.seed, scenario=spec.scenario_name, sigmas=dict(spec.sigmas), means=dict(spec.means or {}),
+                   n_requested=spec.n,
                    cancelled=cancelled)
     return MonteCarloResult(summary, sink)
 

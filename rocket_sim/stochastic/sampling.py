@@ -105,17 +105,22 @@ def truncated_scale(z: float, sigma: float) -> float:
 
 
 def draw_flight(seed: int, index: int, sigmas: Mapping[str, float], failure_probability: float = 0.0,
-                wind_model: WindModel | None = None, wind_noise: bool = False, draws: str = "truncated") -> FlightDraw:
+                wind_model: WindModel | None = None, wind_noise: bool = False, draws: str = "truncated",
+                means: Mapping[str, float] | None = None) -> FlightDraw:
+    """Flight ``index``'s inputs. ``means``: a parameter's centre (a scale's factor, an offset's value;
+    rocket_sim.stochastic.uncertainty), 1 or 0 where not given."""
     if draws not in DRAWS:
         raise SigmaError(f"draws must be one of {', '.join(DRAWS)}, got '{draws}'")
+    means = means or {}
     rng = np.random.default_rng([seed, index])
     normals = rng.standard_normal(len(PARAMETERS))
     values = {}
     for (name, (kind, _, _)), z in zip(PARAMETERS.items(), normals):
         if kind == "scale":
-            values[name] = truncated_scale(z, sigmas[name]) if draws == "truncated" else 1.0 + sigmas[name] * z
+            xi = truncated_scale(z, sigmas[name]) if draws == "truncated" else 1.0 + sigmas[name] * z
+            values[name] = means.get(name, 1.0) * xi
         else:
-            values[name] = sigmas[name] * z
+            values[name] = means.get(name, 0.0) + sigmas[name] * z
     u = rng.random()
     failed = failure_probability >= 1.0 or (failure_probability > 0 and u < failure_probability)
     wind = sample_wind(seed, index, wind_model, wind_noise) if wind_model is not None else None
