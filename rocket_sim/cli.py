@@ -21,6 +21,7 @@ from rocket_sim.io.files import write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
+from rocket_sim.mc_command import bounded
 from rocket_sim.stochastic.montecarlo import SchedulerError
 from rocket_sim.stochastic.sampling import SigmaError
 
@@ -165,15 +166,44 @@ def _report_rows(args, rows, text, name):
     return 0
 
 
+def _validate_fleet(args):
+    from rocket_sim.analysis import loo
+    from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, flown, format_fleet, load_fleet
+    from rocket_sim.io.plots import plot_leave_one_out
+    fleet = load_fleet(default_fleet_path() if args.fleet is True else args.fleet)
+    rows = []
+    for k, flight in enumerate(flown(fleet)):
+        print(f"flying {flight.name} ({k + 1} of {len(flown(fleet))})", file=sys.stderr)
+        rows.append(compare_flight(flight))
+    predicted = [] if args.loo == 0 else loo.leave_one_out(fleet, n=args.loo, apply_bias=args.apply_bias,
+                                                           progress=lambda text: print(text, file=sys.stderr))
+    report = {"flights": rows, "leave_one_out": [loo.without_arrays(r) for r in predicted],
+              "summary": loo.summary(predicted) if predicted else {}}
+    out = Path(args.out or "out/fleet")
+    out.mkdir(parents=True, exist_ok=True)
+    written = [write_text(out / "fleet.json", json.dumps(report, indent=2, default=_plain))]
+    if predicted:
+        written.append(plot_leave_one_out(predicted, out / "leave_one_out.png"))
+    if args.json:
+        print(json.dumps(report, default=_plain))
+    else:
+        print(format_fleet(rows))
+        if predicted:
+            print(f"\nleave-one-out ({args.loo} flights each, learned from the other flights):")
+            print(loo.format_loo(predicted))
+    for path in written:
+        print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def _plain(value):
+    """numpy scalars and arrays in JSON."""
+    return value.tolist() if hasattr(value, "tolist") else str(value)
+
+
 def _validate(args):
     if args.fleet:
-        from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, flown, format_fleet, load_fleet
-        flights = flown(load_fleet(default_fleet_path() if args.fleet is True else args.fleet))
-        rows = []
-        for k, flight in enumerate(flights):
-            print(f"flying {flight.name} ({k + 1} of {len(flights)})", file=sys.stderr)
-            rows.append(compare_flight(flight))
-        return _report_rows(args, rows, format_fleet(rows), "fleet.json")
+        return _validate_fleet(args)
     if args.openrocket:
         from rocket_sim.validation import format_openrocket, openrocket
         rows = openrocket(args.openrocket, args.simulation)
@@ -244,7 +274,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--simulation", metavar="NAME", help="with --openrocket: only this stored simulation")
     p.add_argument("--fleet", nargs="?", const=True, metavar="FLEET.yaml",
                    help="instead: every flight of a fleet file (default: the shipped fleet) against its log and "
-                        "GNSS track: apogee, descent rate under each canopy, landing miss")
+                        "GNSS track: apogee, descent rate under each canopy, landing miss; then each predicted "
+                        "leave-one-out (figures, fleet.json and leave_one_out.png in --out, default out/fleet)")
+    p.add_argument("--loo", type=bounded(int, 0, 100000), default=200, metavar="N",
+                   help="with --fleet: Monte Carlo flights per leave-one-out prediction (default 200; 0: none)")
+    p.add_argument("--apply-bias", action="store_true",
+                   help="with --fleet: centre each prediction on the other flights' mean factors (rocket-sim calibrate)")
     p.set_defaults(func=_validate)
     p = sub.add_parser("import", help="write an OpenRocket design (.ork) as a rocket description YAML")
     p.add_argument("file", metavar="FILE.ork")

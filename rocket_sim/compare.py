@@ -35,7 +35,8 @@ def log_from_result(result: FlightResult, rate_hz: float = 200.0) -> FlightLog:
                     gyro_time=t, angular_rate=np.array([s.omega_body for s in samples]), baro_time=t,
                     pressure=np.array([s.pressure for s in samples]), altitude=np.array([s.position[2] for s in samples]),
                     velocity_time=t, velocity=np.array([np.linalg.norm(s.velocity) for s in samples]),
-                    landing=None if landed is None else (float(landed.position[0]), float(landed.position[1])))
+                    landing=None if landed is None else (float(landed.position[0]), float(landed.position[1])),
+                    ground_track=(t, np.array([s.position[0] for s in samples]), np.array([s.position[1] for s in samples])))
     log.events = sorted(result.bodies[result.main].events, key=lambda e: e.t)
     return log
 
@@ -90,6 +91,21 @@ def tower_clear_speed(t: np.ndarray, v: np.ndarray, rail_length: float) -> float
 
 
 LANDED_M = 5.0
+
+
+def _fix_miss(measured: FlightLog, simulated: FlightLog, t_sim, launch: float) -> dict:
+    """The measured ground track's last point against the simulated one at the same time since launch
+    (the simulated landing if it came down before): where a track ends in the air, the miss is taken
+    where it ends, not against a landing it did not see."""
+    t, east, north = measured.ground_track
+    ts, es, ns = simulated.ground_track
+    at = t[-1]
+    e, n = float(np.interp(at, t_sim(ts), es)), float(np.interp(at, t_sim(ts), ns))
+    de, dn = float(east[-1]) - e, float(north[-1]) - n
+    height = float(np.interp(at, measured.baro_time, measured.altitude)) if measured.baro_time[-1] >= at else math.nan
+    return {"fix_time_s": float(at - launch), "fix_height_m": height, "fix_east_north_m": [float(east[-1]), float(north[-1])],
+            "simulated_at_fix_m": [e, n], "fix_miss_m": math.hypot(de, dn),
+            "fix_miss_bearing_deg": math.degrees(math.atan2(de, dn)) % 360.0}
 
 
 def landing_time(log: FlightLog) -> float:
@@ -279,6 +295,8 @@ def compare(measured: FlightLog, simulated: FlightLog, window: tuple[float, floa
             figures[f"landing_{label}_m"] = [float(v) for v in log.landing]
     if measured.landing is not None and simulated.landing is not None:
         figures["landing_difference_m"] = float(math.dist(measured.landing, simulated.landing))
+    if measured.ground_track is not None and simulated.ground_track is not None:
+        figures.update(_fix_miss(measured, simulated, t_sim, launch))
     grid = np.arange(0.0, min(measured.baro_time[-1] - launch, t_sim(simulated.baro_time[-1]) - launch), 0.05)
     z_m = np.interp(grid + launch, measured.baro_time, measured.altitude)
     z_s = np.interp(grid + launch - shift, simulated.baro_time, simulated.altitude)

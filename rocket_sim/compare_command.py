@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -38,14 +39,16 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     axes[0].plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
     axes[0].plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
     axes[0].set_ylabel("altitude above the pad (m)")
-    if not (measured.has_axial and simulated.has_axial):
+    if measured.has_axial and simulated.has_axial:
+        boost = (measured.accel_time - launch > -0.5) & (measured.accel_time - launch < 8)
+        axes[1].plot(measured.accel_time[boost] - launch, measured.specific_force[boost, 2], lw=0.6, color="k",
+                     label="measured")
+        sboost = (simulated.accel_time + shift - launch > -0.5) & (simulated.accel_time + shift - launch < 8)
+        axes[1].plot(simulated.accel_time[sboost] + shift - launch, simulated.specific_force[sboost, 2], label="simulated")
+        axes[1].set_ylabel("axial specific force (m/s²)")
+    else:  # an altimeter alone: no accelerometer to overlay
         axes[1].set_visible(False)
         axes = axes[:1]
-    boost = (measured.accel_time - launch > -0.5) & (measured.accel_time - launch < 8)
-    axes[1].plot(measured.accel_time[boost] - launch, measured.specific_force[boost, 2], lw=0.6, color="k", label="measured")
-    sboost = (simulated.accel_time + shift - launch > -0.5) & (simulated.accel_time + shift - launch < 8)
-    axes[1].plot(simulated.accel_time[sboost] + shift - launch, simulated.specific_force[sboost, 2], label="simulated")
-    axes[1].set_ylabel("axial specific force (m/s²)")
     for ax in axes:
         ax.set_xlabel("time since launch (s)")
         ax.grid(alpha=0.3)
@@ -54,6 +57,8 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     paths.append(out / "altitude_and_axial.png")
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
+    if measured.ground_track is not None and simulated.ground_track is not None:
+        paths.append(_plot_ground_tracks(measured, simulated, figures, out / "ground_tracks.png"))
     if "weathercock_window_s" not in figures:
         return paths
     start, length = figures["weathercock_window_s"]
@@ -76,6 +81,27 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
     return paths
+
+
+def _plot_ground_tracks(measured: FlightLog, simulated: FlightLog, figures: dict, path: Path) -> Path:
+    from rocket_sim.io.plots import plt
+    fig, ax = plt.subplots(figsize=(7, 7))
+    for label, log, style in (("measured (GNSS)", measured, "k."), ("simulated", simulated, "C0-")):
+        _, east, north = log.ground_track
+        ax.plot(east, north, style, ms=2, label=label)
+    if "fix_miss_m" in figures:
+        (fe, fn), (se, sn) = figures["fix_east_north_m"], figures["simulated_at_fix_m"]
+        ax.plot([fe, se], [fn, sn], "r--", label=f"miss {figures['fix_miss_m']:.0f} m at the last fix")
+    ax.plot([0], [0], "kx", ms=10, label="pad")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> str:
@@ -114,6 +140,12 @@ def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> s
         lines.append(f"- lateral lag of the measurement behind the simulation: {figures['lateral_lag_s']:.4f} s")
     if "lateral_note" in figures:
         lines.append(f"- {figures['lateral_note']}")
+    if "fix_miss_m" in figures:
+        height = figures["fix_height_m"]
+        where = "" if not math.isfinite(height) else f", {height:.0f} m above the pad"
+        lines.append(f"- last GNSS fix {figures['fix_time_s']:.1f} s after launch{where}: "
+                     f"{figures['fix_miss_m']:.0f} m from the simulation at that time, bearing "
+                     f"{figures['fix_miss_bearing_deg']:.0f}° (ground tracks: ground_tracks.png)")
     return "\n".join(lines) + "\n"
 
 
@@ -130,6 +162,9 @@ def _pair(text, option, expected):
 def compare_cmd(args: argparse.Namespace) -> int:
     from rocket_sim.compare import compare
     measured = _load_side(args.log, args.kind, args.columns)
+    if args.gnss:
+        from rocket_sim.io.logs.gnss import attach_track, load_gnss
+        attach_track(measured, load_gnss(args.gnss))
     simulated = _load_side(args.sim, wind=args.wind)
     if args.landing:
         measured.landing = _pair(args.landing, "--landing", "EAST,NORTH in metres from the pad")
@@ -157,6 +192,9 @@ def log2bag_cmd(args: argparse.Namespace) -> int:
     from rocket_sim.io.logs import load_log
     from rocket_sim.ros.log_bag import log_to_bag
     log = load_log(args.log, args.kind, args.columns)
+    if args.gnss:
+        from rocket_sim.io.logs.gnss import attach_track, load_gnss
+        attach_track(log, load_gnss(args.gnss))
     for warning in log.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     try:
@@ -177,6 +215,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--lateral-axis", choices=("x", "y"), default="x")
     p.add_argument("--landing", metavar="EAST,NORTH", help="where the rocket was recovered, m from the pad "
                    "(Table 8's landing position and difference)")
+    p.add_argument("--gnss", metavar="TRACK.csv", help="the flight computer's GNSS track (CATS gnssInfo, "
+                   "ts/latitude/longitude, COTS, AltosUI): the landing (or last fix) miss and the ground tracks")
     p.add_argument("--out", metavar="DIR", help="write comparison.json, comparison.md and PNG overlays")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=compare_cmd)
@@ -185,4 +225,5 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, metavar="DIR")
     p.add_argument("--kind")
     p.add_argument("--columns")
+    p.add_argument("--gnss", metavar="TRACK.csv", help="the flight computer's GNSS track, on /navsat/fix")
     p.set_defaults(func=log2bag_cmd)

@@ -37,7 +37,8 @@ def calibrate(args: argparse.Namespace) -> int:
     from rocket_sim.stochastic.uncertainty import from_factors
     fleet = args.fleet or default_fleet_path()
     rows = calibrate_fleet(load_fleet(fleet), print_progress)
-    uncertainty = from_factors(rows, description=f"learned by rocket-sim calibrate from {fleet}")
+    uncertainty = from_factors(rows, description=f"learned by rocket-sim calibrate from {fleet}",
+                               apply_bias=args.apply_bias)
     save_uncertainty(uncertainty, args.output)
     if args.json:
         print(json.dumps({"flights": rows, **uncertainty.to_dict()}, indent=2))
@@ -76,6 +77,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     _fleet_parser(sub, "calibrate", "the factors that make each fleet flight meet its log, and their mean and spread "
                   "as Monte Carlo uncertainty", "UNCERTAINTY.json", "print the factors and the uncertainty as JSON",
                   calibrate)
+    sub.choices["calibrate"].add_argument("--apply-bias", action="store_true",
+                                          help="centre the draws on the fleet's mean factors where significant "
+                                               "(default: the spread only, the mean reported)")
 
 
 def add_wind_learn(wind: argparse._SubParsersAction) -> None:

@@ -100,7 +100,7 @@ def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
     if model_path is None:
         print("rocket-sim: note: --no-wind-model: every flight flies the forecast as it is", file=sys.stderr)
     elif not args.wind_model:
-        print("rocket-sim: note: the shipped wind uncertainty model (ERA5's error as the fleet's descent tracks "
+        print("rocket-sim: note: the shipped wind uncertainty model (ERA5 against the wind the fleet's descent tracks "
               "measured it; rocket-sim wind fit makes one from your site's pairs)", file=sys.stderr)
     inputs = {"rocket_sim": __version__, "config": str(config_path.resolve()), "config_sha256": sha256(config_path),
               "forecast": str(Path(forecast_path).resolve()) if forecast_path else None,

@@ -140,3 +140,25 @@ def test_reindex_command_and_readers_refuse_what_is_no_bag(tmp_path):
     out = cli("bag", "reindex", junk)
     assert out.returncode == 0, out.stderr
     assert "0 messages" in out.stdout
+
+
+HALCYON = ROOT / "rocket_sim" / "data" / "fleet" / "halcyon"
+
+
+def test_log2bag_puts_the_gnss_track_on_navsat_fix_and_it_reads_back(tmp_path):
+    from rocket_sim.io.logs.gnss import load_gnss
+    from rocket_sim.ros.log_bag import bag_to_log
+    out = cli("log2bag", HALCYON / "altimeter_halcyon_10hz.csv", "--columns", HALCYON / "altimeter_columns.yaml",
+              "--gnss", HALCYON / "gnss_halcyon.csv", "-o", tmp_path / "bag")
+    assert out.returncode == 0, out.stderr
+    messages, store = check_bag(tmp_path / "bag")
+    fixes = [store.deserialize_cdr(raw, t) for _, raw, t in messages["/navsat/fix"]]
+    track = load_gnss(HALCYON / "gnss_halcyon.csv")
+    log_start = float(np.loadtxt(HALCYON / "altimeter_halcyon_10hz.csv", delimiter=",", skiprows=1, usecols=0,
+                                 max_rows=1))
+    kept = track.time >= log_start
+    assert len(fixes) == kept.sum()
+    np.testing.assert_allclose([f.latitude for f in fixes], track.latitude[kept])
+    np.testing.assert_allclose([f.longitude for f in fixes], track.longitude[kept])
+    back = bag_to_log(tmp_path / "bag")
+    assert back.gnss is not None and back.landing is not None

@@ -70,10 +70,16 @@ def test_the_fleet_s_mean_is_the_geometric_mean_and_its_sigma_the_spread_of_the_
     rows = [{"flight": "a", "c_a": 0.8, "c_d": {"drogue": 2.0, "main": 0.5}, "tower_azimuth": 0.1},
             {"flight": "b", "c_a": 1.25, "c_d": {}, "tower_azimuth": -0.3}, {"flight": "c", "c_a": 1.0}]
     u = from_factors(rows)
-    assert u.means["c_a"] == pytest.approx(1.0) and u.sigmas["c_a"] == pytest.approx(np.std(np.log([0.8, 1.25, 1.0]),
+    assert u.mean("c_a") == pytest.approx(1.0) and u.sigmas["c_a"] == pytest.approx(np.std(np.log([0.8, 1.25, 1.0]),
                                                                                             ddof=1))
     assert "c_d" not in u.means and u.sigmas["c_d"] == PAPER.sigmas["c_d"]  # one flight: no spread
-    assert u.means["tower_azimuth"] == pytest.approx(-0.1) and u.sigmas["tower_azimuth"] == pytest.approx(0.2 * 2**0.5)
+    # -0.1 from 0.1 and -0.3 is half a standard error (0.28 / sqrt 2) from zero: reported, not applied.
+    assert "tower_azimuth" not in u.means and u.sigmas["tower_azimuth"] == pytest.approx(0.2 * 2**0.5)
+    assert "fleet mean -0.1 (within two standard errors, not applied)" in u.sources["tower_azimuth"]
+    rows = [{"flight": k, "c_a": v} for k, v in zip("abcd", (0.80, 0.82, 0.85, 0.83))]
+    geometric = np.exp(np.mean(np.log([0.80, 0.82, 0.85, 0.83])))
+    assert from_factors(rows).biases["c_a"] == pytest.approx(geometric) and "c_a" not in from_factors(rows).means
+    assert from_factors(rows, apply_bias=True).means["c_a"] == pytest.approx(geometric)
     assert u.sources["c_n"] == "the paper's Table 7"
 
 
@@ -86,8 +92,9 @@ def test_draws_are_centred_on_the_means():
 
 
 def test_the_uncertainty_file_round_trips_and_the_shipped_one_is_the_fleet_s(tmp_path):
-    u = from_factors([{"flight": "a", "c_a": 0.8}, {"flight": "b", "c_a": 0.9}], description="two")
+    u = from_factors([{"flight": "a", "c_a": 0.8}, {"flight": "b", "c_a": 0.81}], description="two", apply_bias=True)
     loaded = load_uncertainty(save_uncertainty(u, tmp_path / "u.json"))
+    assert loaded.means["c_a"] == pytest.approx(np.sqrt(0.8 * 0.81)) and loaded.biases == pytest.approx(u.biases)
     assert all(loaded.mean(k) == pytest.approx(u.mean(k)) for k in PAPER.sigmas) and loaded.sigmas == pytest.approx(u.sigmas)
     assert resolve_uncertainty("paper")[0] is PAPER
     shipped, path = resolve_uncertainty(None)

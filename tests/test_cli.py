@@ -72,12 +72,28 @@ def test_describe_prints_margin_and_draws_the_profile(tmp_path):
 
 
 def test_validate_fleet_prints_json_and_refuses_a_bad_fleet_file_in_one_line(tmp_path):
-    done = run("validate", "--fleet", "--json")
+    done = run("validate", "--fleet", "--json", "--loo", "0", "--out", str(tmp_path / "o"))
     assert done.returncode == 0, done.stderr
-    rows = json.loads(done.stdout)
-    assert [r["flight"] for r in rows] == ["ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus"]
+    report = json.loads(done.stdout)
+    rows = report["flights"]
+    assert [r["flight"] for r in rows] == ["ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus", "hedy_2025"]
+    assert report["leave_one_out"] == [] and json.loads((tmp_path / "o" / "fleet.json").read_text()) == report
     bad = tmp_path / "fleet.yaml"
     bad.write_text("flights:\n  - {name: x, rocket: missing.yaml}\n")
     done = run("validate", "--fleet", str(bad))
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.strip().splitlines() == [f"rocket-sim: error: {bad}: flights[0].rocket: no such file: missing.yaml"]
+
+
+def test_validate_fleet_predicts_each_flight_from_the_others(tmp_path):
+    """A few flights per prediction: the table's shape and its figures' ranges, the plot written."""
+    done = run("validate", "--fleet", "--json", "--loo", "6", "--out", str(tmp_path / "o"))
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    loo = {r["flight"]: r for r in report["leave_one_out"]}
+    assert set(loo) == {"ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus", "hedy_2025"}
+    for row in loo.values():
+        assert row["apogee_p5_m"] <= row["apogee_p95_m"] and 0.0 <= row["apogee_pit"] <= 1.0
+    assert {name for name, row in loo.items() if "landing_d2" in row} == {"juno3", "halcyon", "astra", "hedy_2025"}
+    assert report["summary"]["flights"] == 7 and report["summary"]["landings"] == 4
+    assert (tmp_path / "o" / "leave_one_out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -85,9 +85,15 @@ def fleet_rows():
 def test_the_shipped_fleet_flies_near_its_logged_apogees(fleet_rows):
     """Each flight as its team published it: apogee within 10 % of its log (RocketPy's published
     predictions of these flights miss by 1.5-9 %)."""
-    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus"}
+    assert set(fleet_rows) == {"ndrt_2020", "juno3", "halcyon", "andromeda", "astra", "erebus", "hedy_2025"}
     for row in fleet_rows.values():
         assert abs(row["apogee_error_percent"]) < 10.0, row["flight"]
+
+
+def test_hedy_s_liquid_motor_flies_to_its_logged_apogee(fleet_rows):
+    """Hedy's CATS computer logged 5231.5 m (its FACTS); its motor is a table of the tanks' contents."""
+    assert fleet_rows["hedy_2025"]["apogee_error_percent"] == pytest.approx(0.0, abs=2.0)
+    assert 20.0 < fleet_rows["hedy_2025"]["descent_drogue_logged_mps"] < 30.0
 
 
 def test_the_ballistic_euroc_flights_reach_rocketpys_published_apogees(fleet_rows):
@@ -144,3 +150,27 @@ def test_a_track_without_two_fixes_is_refused(tmp_path):
     (tmp_path / "g.csv").write_text("ts,latitude,longitude\n0,0,0\n1,39.39,-8.29\n2,,\n")
     with pytest.raises(InputError, match=r"fewer than two GNSS fixes \(1 of 3 rows\)"):
         load_gnss(tmp_path / "g.csv")
+
+
+def test_compare_with_a_gnss_track_reports_the_miss_at_the_last_fix(tmp_path):
+    """Halcyon's track ends about 600 m up: the miss is taken there, against the simulated position
+    at the same time since launch, and the two ground tracks are drawn together."""
+    import json
+    import subprocess
+    import sys
+    halcyon = FLEET / "halcyon"
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "compare", str(halcyon / "altimeter_halcyon_10hz.csv"),
+                          "--columns", str(halcyon / "altimeter_columns.yaml"), "--gnss", str(halcyon / "gnss_halcyon.csv"),
+                          "--sim", str(halcyon / "halcyon.yaml"), "--json", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads(out.stdout)
+    track = load_gnss(halcyon / "gnss_halcyon.csv")
+    pad = track.time <= 0.0
+    east, north, _ = pymap3d.geodetic2enu(track.latitude[-1], track.longitude[-1], 0.0,
+                                          np.median(track.latitude[pad]), np.median(track.longitude[pad]), 0.0)
+    assert figures["fix_east_north_m"] == pytest.approx([east, north], abs=1.0)
+    assert 550.0 < figures["fix_height_m"] < 650.0
+    (fe, fn), (se, sn) = figures["fix_east_north_m"], figures["simulated_at_fix_m"]
+    assert figures["fix_miss_m"] == pytest.approx(np.hypot(fe - se, fn - sn))
+    assert (tmp_path / "ground_tracks.png").stat().st_size > 10000

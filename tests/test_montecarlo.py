@@ -242,7 +242,7 @@ def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
     assert recorded["seed"] == 9 and recorded["n"] == 4 and len(recorded["config_sha256"]) == 64
     assert recorded["wind_model"] and recorded["rtol"] == mc.MC_TOLERANCE and recorded["rocket_sim"]
     assert "shipped wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
-    assert recorded["uncertainty"].endswith("fleet.json") and recorded["means"]["c_a"] < 1.0
+    assert recorded["uncertainty"].endswith("fleet.json") and recorded["means"] == {}  # the bias is not applied
     again = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2", cwd=ROOT)
     assert again.returncode == 0, again.stderr
     other = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2",

@@ -420,6 +420,7 @@ BAD_PARAMETERS = [
     ("weather", "max_profiles:=0", "'max_profiles' must be an integer from 1"),
     ("montecarlo", "workers:=0", "'workers' must be an integer from 1"),
     ("montecarlo", "rtol:=0.0", "'rtol' must be a finite number"),
+    ("montecarlo", "uncertainty:=/dev/null/u.json", "u.json"),
     ("recorder", "topics:=[]", "'topics' must name at least one topic"),
     ("recorder", "bag:=/proc/rocket_sim/x", "'bag': cannot create bag directory"),
     ("recorder", "max_bag_duration:=-1.0", "'max_bag_duration' must be a finite number at least 0"),

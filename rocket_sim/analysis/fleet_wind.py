@@ -194,13 +194,16 @@ def drift_chi_square(model: WindModel, pairs: Sequence[TrackPair]) -> tuple[floa
     return total, dof
 
 
-def learn_wind_model(flights: Sequence[FleetFlight], leads: Sequence[float] = LEADS) -> tuple[WindModel, list[dict]]:
+def learn_wind_model(flights: Sequence[FleetFlight], leads: Sequence[float] = LEADS,
+                     pairs: Sequence[TrackPair] | None = None,
+                     hourly: Sequence[tuple[str, float, dict]] | None = None) -> tuple[WindModel, list[dict]]:
     """The persistence model whose lead makes the tracks' chi^2 per degree of freedom closest to 1, and
-    a row per lead tried (lead, pairs, chi^2/dof)."""
-    pairs = track_pairs(flights)
+    a row per lead tried (lead, pairs, chi^2/dof). ``pairs`` and ``hourly``, when given, are the
+    flights' track_pairs and hourly_profiles, already read."""
+    pairs = track_pairs(flights) if pairs is None else pairs
     if not pairs:
         raise ValueError("no flight has a descent track and a weather file to measure the wind with")
-    trials, hourly = [], hourly_profiles(flights)
+    trials, hourly = [], hourly_profiles(flights) if hourly is None else hourly
     for lead in leads:
         differences = persistence_differences(hourly, lead)
         model = fit(differences, HEIGHTS, n_basis=N_BASIS, lead_time_h=lead, max_iter=EM_ITERATIONS)

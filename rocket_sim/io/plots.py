@@ -236,3 +236,33 @@ def plot_wind_samples(model: WindModel, samples: dict[str, np.ndarray], path: Pa
         ax.set_title(f"{len(d)} samples, lead time {model.lead_time_h:g} h")
     axes[0].set_ylabel("height above the site (m)")
     return _save(fig, path)
+
+
+def plot_leave_one_out(rows: list[dict], path: Path) -> Path:
+    """Leave-one-out (rocket_sim.analysis.loo): each flight's logged apogee over its simulated [p5, p95]
+    (as a ratio to the median), and each GNSS landing (or last fix) over its 1σ and 2σ ellipses."""
+    landings = [r for r in rows if "points" in r]
+    fig, axes = plt.subplots(1, 1 + len(landings), figsize=(4.2 * (1 + len(landings)), 4.4), squeeze=False)
+    ax = axes[0, 0]
+    for k, row in enumerate(rows):
+        mid = 0.5 * (row["apogee_p5_m"] + row["apogee_p95_m"])
+        ax.plot([k, k], [row["apogee_p5_m"] / mid, row["apogee_p95_m"] / mid], "-", color="C0", lw=6, alpha=0.5)
+        ax.plot([k], [row["apogee_logged_m"] / mid], "o", color="C3" if not row["apogee_inside_90"] else "k")
+    ax.set_xticks(range(len(rows)), [r["flight"] for r in rows], rotation=45, ha="right", fontsize=8)
+    ax.set_ylabel("apogee / mid-interval")
+    ax.set_title("apogee: [p5, p95] and the log", fontsize=9)
+    ax.grid(alpha=0.3)
+    for ax, row in zip(axes[0, 1:], landings):
+        points = np.asarray(row["points"])
+        ax.scatter(points[:, 0], points[:, 1], s=3, alpha=0.4, color="C0", label=f"{len(points)} simulated")
+        _ellipses(ax, row["mean"], row["cov"])
+        where = "landing" if row["fix_on_ground"] else f"last fix ({row['fix_height_m']:.0f} m up)"
+        ax.plot([row["fix_east_m"]], [row["fix_north_m"]], "*", color="C3", ms=14, label=f"GNSS {where}")
+        ax.plot([0], [0], "kx", ms=8, label="pad")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("east (m)")
+        ax.set_ylabel("north (m)")
+        ax.set_title(f"{row['flight']}: d² {row['landing_d2']:.2f}, miss {row['miss_nominal_m']:.0f} m", fontsize=9)
+        ax.legend(fontsize=6)
+    return _save(fig, path)

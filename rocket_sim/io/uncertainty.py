@@ -40,7 +40,7 @@ def load_uncertainty(path: str | Path) -> Uncertainty:
     parameters = data.get("parameters")
     if not isinstance(parameters, dict):
         raise InputError(path, "parameters", "expected a mapping of parameter name -> {mean, sigma, source}")
-    sigmas, means, sources = dict(PAPER.sigmas), {}, dict(PAPER.sources)
+    sigmas, means, sources, biases = dict(PAPER.sigmas), {}, dict(PAPER.sources), {}
     for name, entry in parameters.items():
         where = f"parameters.{name}"
         if name not in PARAMETERS:
@@ -53,9 +53,11 @@ def load_uncertainty(path: str | Path) -> Uncertainty:
         if mean is not None and (not _number(mean) or (PARAMETERS[name][0] == "scale" and mean <= 0)):
             raise InputError(path, f"{where}.mean", f"must be a finite number (a scale's positive), got {mean!r}")
         sigmas[name], sources[name] = float(sigma), str(entry.get("source", ""))
-        if mean is not None:
+        if mean is not None and mean != (1.0 if PARAMETERS[name][0] == "scale" else 0.0):
             means[name] = float(mean)
-    return Uncertainty(sigmas, means, sources, str(data.get("description", "")), data.get("flights") or {})
+        if _number(entry.get("bias")):
+            biases[name] = float(entry["bias"])
+    return Uncertainty(sigmas, means, sources, str(data.get("description", "")), data.get("flights") or {}, biases)
 
 
 def _number(value):

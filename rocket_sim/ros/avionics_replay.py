@@ -11,6 +11,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from rocket_sim.io.logs import load_log
+from rocket_sim.io.logs.gnss import attach_track, load_gnss
 from rocket_sim.ros.log_bag import AVIONICS_TYPES, bag_to_log, log_messages, replay_qos
 from rocket_sim.ros.messages import ACK_TIMEOUT, stamp, wait_for_acks
 from rocket_sim.ros.params import NodeParameterError, declare, integer, number, run_node
@@ -25,6 +26,7 @@ class AvionicsReplay(Node):
             "log": ("", "flight log file (Raven, CATS, AltOS, R-DAS with 'columns') or a bag directory"),
             "kind": ("", "log format: raven, cats, altos, rdas; empty: recognised from the header"),
             "columns": ("", "YAML column map for other CSV logs"),
+            "gnss": ("", "the flight computer's GNSS track (CSV), replayed on navsat/fix; empty: none"),
             "rate_factor": (1.0, "log seconds per wall second; 0: as fast as possible", number(0.0, 1000.0)),
             "wait_for_subscribers": (0, "wait (up to 10 s) for this many /imu/data subscribers first", integer(0, 1000)),
             "ack_timeout": (*ACK_TIMEOUT, number(0.0, 3600.0)),
@@ -33,6 +35,8 @@ class AvionicsReplay(Node):
             raise NodeParameterError("parameter 'log' must name a flight log or a bag directory")
         path = Path(p["log"])
         self.log = bag_to_log(path) if path.is_dir() else load_log(path, p["kind"] or None, p["columns"] or None)
+        if p["gnss"]:
+            attach_track(self.log, load_gnss(p["gnss"]))
         for warning in self.log.warnings:
             self.get_logger().warn(warning)
         self.p = p

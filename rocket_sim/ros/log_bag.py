@@ -2,7 +2,8 @@
 
 Topics: /imu/data (sensor_msgs/Imu: specific force on body axes, rates; NaN where an axis is not
 recorded), /pressure (sensor_msgs/FluidPressure), /altitude (std_msgs/Float64, m above the pad),
-/flight_events (the detected launch and apogee). The clock starts at the log's first sample (a ROS
+/navsat/fix (sensor_msgs/NavSatFix, where the log has its GNSS track: altitude NaN where the track has
+none), /flight_events (the detected launch and apogee). The clock starts at the log's first sample (a ROS
 time is never negative, and a log records the pad before the launch), and a bag's log time is each
 message's header stamp.
 """
@@ -15,16 +16,18 @@ import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rocket_sim_msgs.msg import FlightEvent
-from sensor_msgs.msg import FluidPressure, Imu
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
 from std_msgs.msg import Float64
 
 from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.io.bag import BagWriter, open_bag
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.flight_log import FlightLog
+from rocket_sim.io.logs.gnss import GnssTrack, attach_track
 from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, header, offered_qos, type_name
 
-AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/flight_events": FlightEvent}
+AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/navsat/fix": NavSatFix,
+                  "/flight_events": FlightEvent}
 
 def replay_qos(messages: Sequence[tuple[float, str, object]], topic: str | None = None) -> QoSProfile:
     """The QoS a log's ``topic`` (None: /clock, one tick per message) is published with: reliable, with
@@ -65,12 +68,27 @@ def log_messages(log: FlightLog, frame: str = "base_link", world: str = "map") -
                                                                     fluid_pressure=float(log.pressure[k]))))
             if log.altitude is not None:
                 out.append((t - start, "/altitude", Float64(data=float(log.altitude[k]))))
+    if log.gnss is not None:
+        out += _fix_messages(log.gnss, start, frame)
     events = [Event("liftoff", launch, np.zeros(3), np.zeros(3), "rocket")]
     if log.altitude is not None:
         t_apogee, apogee = log.apogee()
         events.append(Event("apogee", t_apogee - start, np.array([0.0, 0.0, apogee]), np.zeros(3), "rocket"))
     out += [(e.t, "/flight_events", event_message(e, world)) for e in events]
     out.sort(key=lambda item: item[0])
+    return out
+
+
+def _fix_messages(track: GnssTrack, start: float, frame: str) -> list[tuple[float, str, NavSatFix]]:
+    out = []
+    altitude = track.altitude if track.altitude is not None else np.full(track.time.size, np.nan)
+    for t, lat, lon, alt in zip(track.time, track.latitude, track.longitude, altitude):
+        if t < start:
+            continue
+        fix = NavSatFix(header=header(t - start, frame), latitude=float(lat), longitude=float(lon), altitude=float(alt),
+                        position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
+        fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
+        out.append((t - start, "/navsat/fix", fix))
     return out
 
 
@@ -94,10 +112,10 @@ def bag_to_log(directory: str | Path) -> FlightLog:
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
     store = get_typestore(Stores.ROS2_JAZZY)
-    accel_t, accel, gyro, baro_t, pressure, alt_t, altitude, events = [], [], [], [], [], [], [], []
+    accel_t, accel, gyro, baro_t, pressure, alt_t, altitude, events, fixes = [], [], [], [], [], [], [], [], []
     with Reader(open_bag(directory)) as reader:
         for conn, stamp, raw in reader.messages():
-            if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose", "/flight_events"):
+            if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose", "/flight_events", "/navsat/fix"):
                 continue
             # rosbags' store knows the standard types only; rclpy knows this package's own
             msg = (deserialize_message(raw, FlightEvent) if conn.topic == "/flight_events"
@@ -115,6 +133,8 @@ def bag_to_log(directory: str | Path) -> FlightLog:
                 p, v = msg.position, msg.velocity
                 events.append(Event(msg.name, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
                                     np.array([p.x, p.y, p.z]), np.array([v.x, v.y, v.z]), msg.body))
+            elif conn.topic == "/navsat/fix":
+                fixes.append((t, msg.latitude, msg.longitude, msg.altitude))
             elif conn.topic == "/altitude":
                 alt_t.append(t)
                 altitude.append(msg.data)
@@ -135,4 +155,7 @@ def bag_to_log(directory: str | Path) -> FlightLog:
                     arr(altitude) if altitude else None,
                     landing=None if landed is None else (float(landed.position[0]), float(landed.position[1])))
     log.events = events
+    if len(fixes) >= 2:
+        t, lat, lon, alt = (np.array(c) for c in zip(*sorted(fixes)))
+        attach_track(log, GnssTrack(f"{directory} /navsat/fix", t, lat, lon, alt if np.isfinite(alt).all() else None))
     return log

@@ -29,6 +29,7 @@ from visualization_msgs.msg import MarkerArray
 
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.config import default_rocket_path, load_rocket
+from rocket_sim.io.uncertainty import resolve_uncertainty
 from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, statistics_message
 from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
 from rocket_sim.stochastic import montecarlo as mc
@@ -53,8 +54,11 @@ class MonteCarlo(Node):
             "rtol": (mc.MC_TOLERANCE, "integration tolerance of the flights (rtol = atol)", number(1e-12, 0.1)),
             "frame_id": ("map", "frame of the landing points (ENU at the pad)", nonempty),
             "weather_timeout": (10.0, "seconds to wait for the weather node's service", number(0.0, 600.0)),
+            "uncertainty": ("fleet", "parameter means and sigmas: 'fleet' (learned from the shipped fleet), 'paper' "
+                                     "(Table 7) or a rocket-sim calibrate file; a goal's sigmas override them", nonempty),
         })
         self.p = p
+        self.uncertainty, _ = resolve_uncertainty(p["uncertainty"])
         self.config = mc.with_tolerance(load_rocket(p["rocket"] or default_rocket_path()), p["rtol"])
         self.weather = self.create_client(SampleWindProfiles, "sample_wind_profiles")
         self.statistics = self.create_publisher(LandingStatistics, "landing_statistics", LATCHED)
@@ -73,7 +77,7 @@ class MonteCarlo(Node):
         if goal.scenario and goal.scenario not in SCENARIOS:
             return f"unknown scenario '{goal.scenario}'"
         try:
-            parse_sigmas(list(goal.sigma))
+            parse_sigmas(list(goal.sigma), self.uncertainty.sigmas)
         except SigmaError as exc:
             return str(exc)
         return None
@@ -145,9 +149,9 @@ class MonteCarlo(Node):
 
         threading.Thread(target=tick, daemon=True).start()
         try:
-            spec = mc.MonteCarloSpec(self.config, goal.n, goal.seed, parse_sigmas(list(goal.sigma)), None, None,
-                                     goal.scenario or self.p["scenario"] or None,
-                                     winds=self.winds(goal.seed, goal.n, stop))
+            spec = mc.MonteCarloSpec(self.config, goal.n, goal.seed, parse_sigmas(list(goal.sigma), self.uncertainty.sigmas),
+                                     None, None, goal.scenario or self.p["scenario"] or None,
+                                     winds=self.winds(goal.seed, goal.n, stop), means=dict(self.uncertainty.means))
 
             def on_chunk(done, total):
                 progress[:] = [done, total]

@@ -29,7 +29,7 @@ class Weather(Node):
         super().__init__(self.NAME)
         p = declare(self, {
             "forecast": ("", "forecast profile file (CSV, YAML, sounding); empty: the embedded default"),
-            "wind_model": ("", "wind uncertainty model JSON; empty: the shipped placeholder"),
+            "wind_model": ("", "wind uncertainty model JSON; empty: the shipped one (learned from the fleet)"),
             "site_altitude": (0.0, "launch site altitude above mean sea level, m", number(-500.0, 9000.0)),
             "frame_id": ("map", "frame of the wind components (ENU)", nonempty),
             "max_profiles": (10000, "largest number of profiles one request may ask for", integer(1, 1_000_000)),

@@ -23,14 +23,7 @@ flights:
   - name: erebus
     rocket: erebus/erebus.yaml
     log: {file: erebus/flight_data_filtered.csv, columns: erebus/log_columns.yaml}
-  # Hedy's liquid motor (three tanks draining at their own rates) is not yet a form the description has:
-  # its track measures the wind, but it is not flown. Launch as its notebook gives it: 2025-10-12 17:00
-  # Europe/Lisbon (16:00 UTC); the notebook asks Open-Elevation for the height, the other EuRoC notebooks
-  # give 160 m for the same range.
   - name: hedy_2025
-    launch:
-      site: {latitude: 39.39046096801758, longitude: -8.288534164428711, altitude: 160.0}
-      time: 2025-10-12T16:00:00Z
-      weather: weather/hedy_euroc_2025_weather_data.nc
+    rocket: hedy/hedy.yaml
     log: {file: hedy/filtered_altitude_10hz.csv, columns: hedy/log_columns.yaml}
     gnss: hedy/gnssInfo.csv

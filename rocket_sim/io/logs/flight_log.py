@@ -33,6 +33,11 @@ class FlightLog:
     """m/s along the flight path, as the unit reports it (or the simulation's speed)."""
     landing: tuple = None
     """(east, north) m from the pad where the body came down, when known (GPS, recovery, simulation)."""
+    ground_track: tuple = None
+    """(t, east, north): (n,) arrays, the horizontal path in m from the pad on this log's clock (a GNSS
+    track's, or the simulation's)."""
+    gnss: object = None
+    """The GnssTrack the ground track came from (rocket_sim.io.logs.gnss), for /navsat/fix."""
     events: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
 

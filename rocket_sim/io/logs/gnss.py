@@ -17,6 +17,7 @@ import pymap3d
 
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.columns import _read_csv
+from rocket_sim.io.logs.flight_log import FlightLog
 
 FT = 0.3048
 IN_THE_AIR = 30.0
@@ -119,3 +120,14 @@ def load_gnss(path: str | Path) -> GnssTrack:
     warnings += [f"{stalled} row(s) whose time does not advance skipped"] if stalled else []
     altitude = data[:, 3] if c_alt is not None and np.isfinite(data[:, 3]).all() else None
     return GnssTrack(str(path), data[:, 0], data[:, 1], data[:, 2], altitude, warnings)
+
+
+def attach_track(log: FlightLog, track: GnssTrack) -> FlightLog:
+    """``log`` with the GNSS track of the same flight computer (the same clock): its ground track east
+    and north of the pad (the fixes before the log's launch) and, as the landing, its last fix."""
+    latitude, longitude, _ = track.origin(log.launch_time)
+    east, north = track.enu(latitude, longitude)
+    log.gnss, log.ground_track = track, (track.time, east, north)
+    log.landing = (float(east[-1]), float(north[-1]))
+    log.warnings += [f"GNSS: {w}" for w in track.warnings]
+    return log
