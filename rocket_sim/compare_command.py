@@ -58,7 +58,8 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
     if measured.ground_track is not None and simulated.ground_track is not None:
-        paths.append(_plot_ground_tracks(measured, simulated, figures, out / "ground_tracks.png"))
+        from rocket_sim.io.plots import plot_ground_tracks
+        paths.append(plot_ground_tracks(measured, simulated, figures, out / "ground_tracks.png"))
     if "weathercock_window_s" not in figures:
         return paths
     start, length = figures["weathercock_window_s"]
@@ -81,27 +82,6 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
     return paths
-
-
-def _plot_ground_tracks(measured: FlightLog, simulated: FlightLog, figures: dict, path: Path) -> Path:
-    from rocket_sim.io.plots import plt
-    fig, ax = plt.subplots(figsize=(7, 7))
-    for label, log, style in (("measured (GNSS)", measured, "k."), ("simulated", simulated, "C0-")):
-        _, east, north = log.ground_track
-        ax.plot(east, north, style, ms=2, label=label)
-    if "fix_miss_m" in figures:
-        (fe, fn), (se, sn) = figures["fix_east_north_m"], figures["simulated_at_fix_m"]
-        ax.plot([fe, se], [fn, sn], "r--", label=f"miss {figures['fix_miss_m']:.0f} m at the last fix")
-    ax.plot([0], [0], "kx", ms=10, label="pad")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> str:

@@ -144,6 +144,16 @@ def plot_log_overlay(result: FlightResult, log: FlightLog, launch_time: float, p
     return _save(fig, path)
 
 
+def _ground_axes(ax, fontsize=7, pad_label="launch pad"):
+    """East/north axes at equal scale with the pad marked."""
+    ax.plot([0], [0], "kx", ms=10, label=pad_label)
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize)
+
+
 def _ellipses(ax, mean, cov, label="", color="C1"):
     from rocket_sim.stochastic.statistics import ellipse_outline
     for k, style in ((1.0, "-"), (2.0, "--")):
@@ -170,12 +180,7 @@ def plot_landing(layers: list[dict], path: Path, title: str = "", max_points: in
             ax.plot([layer["mean"][0]], [layer["mean"][1]], "+", color=colour, ms=12)
     if pooled is not None:
         _ellipses(ax, pooled[0], pooled[1], label="all landings: ", color="0.5")
-    ax.plot([0], [0], "kx", ms=10, label="launch pad")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    _ground_axes(ax)
     ax.set_title(title)
     return _save(fig, path)
 
@@ -258,11 +263,19 @@ def plot_leave_one_out(rows: list[dict], path: Path) -> Path:
         _ellipses(ax, row["mean"], row["cov"])
         where = "landing" if row["fix_on_ground"] else f"last fix ({row['fix_height_m']:.0f} m up)"
         ax.plot([row["fix_east_m"]], [row["fix_north_m"]], "*", color="C3", ms=14, label=f"GNSS {where}")
-        ax.plot([0], [0], "kx", ms=8, label="pad")
-        ax.set_aspect("equal")
-        ax.grid(alpha=0.3)
-        ax.set_xlabel("east (m)")
-        ax.set_ylabel("north (m)")
+        _ground_axes(ax, 6, "pad")
         ax.set_title(f"{row['flight']}: d² {row['landing_d2']:.2f}, miss {row['miss_nominal_m']:.0f} m", fontsize=9)
-        ax.legend(fontsize=6)
+    return _save(fig, path)
+
+
+def plot_ground_tracks(measured: FlightLog, simulated: FlightLog, figures: dict, path: Path) -> Path:
+    """The measured (GNSS) and simulated ground tracks, and the miss at the last fix (rocket-sim compare)."""
+    fig, ax = plt.subplots(figsize=(7, 7))
+    for label, log, style in (("measured (GNSS)", measured, "k."), ("simulated", simulated, "C0-")):
+        _, east, north = log.ground_track
+        ax.plot(east, north, style, ms=2, label=label)
+    if "fix_miss_m" in figures:
+        (fe, fn), (se, sn) = figures["fix_east_north_m"], figures["simulated_at_fix_m"]
+        ax.plot([fe, se], [fn, sn], "r--", label=f"miss {figures['fix_miss_m']:.0f} m at the last fix")
+    _ground_axes(ax, 8, "pad")
     return _save(fig, path)
