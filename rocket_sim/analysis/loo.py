@@ -32,6 +32,7 @@ from rocket_sim.io.profile import load_atmosphere, load_forecast
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.statistics import mahalanobis_squared
 from rocket_sim.stochastic.uncertainty import Uncertainty, from_factors
+from rocket_sim.stochastic.wind_model import WindModel
 
 N_FLIGHTS = 200
 SEED = 2026
@@ -60,7 +61,8 @@ def _landing_scores(points: np.ndarray, fix: np.ndarray, nominal: np.ndarray) ->
             "fix_east_m": float(fix[0]), "fix_north_m": float(fix[1]), "points": points, "mean": mean, "cov": cov}
 
 
-def predict(flight: FleetFlight, uncertainty: Uncertainty, wind_model, n: int = N_FLIGHTS, seed: int = SEED) -> dict:
+def predict(flight: FleetFlight, uncertainty: Uncertainty, wind_model: WindModel | None, n: int = N_FLIGHTS,
+            seed: int = SEED) -> dict:
     """Flight ``flight`` predicted with ``uncertainty`` and ``wind_model``, scored on its records."""
     config = mc.with_tolerance(load_rocket(flight.rocket), mc.MC_TOLERANCE)
     forecast = load_forecast(config.weather, config.site)
