@@ -81,6 +81,12 @@ def test_the_fleet_s_mean_is_the_geometric_mean_and_its_sigma_the_spread_of_the_
     assert from_factors(rows).biases["c_a"] == pytest.approx(geometric) and "c_a" not in from_factors(rows).means
     assert from_factors(rows, apply_bias=True).means["c_a"] == pytest.approx(geometric)
     assert u.sources["c_n"] == "the paper's Table 7"
+    # With C_A and both launch angles fitted, the apogee and its place carry what C_N and X_cp did.
+    for row, azimuth, elevation in zip(rows, (0.1, -0.3), (0.01, -0.02)):
+        row.update(tower_azimuth=azimuth, tower_elevation=elevation)
+    carried = from_factors(rows)
+    assert carried.sigmas["c_n"] == carried.sigmas["x_cp"] == carried.sigmas["eta"] == 0.0
+    assert "carried by the fitted c_a" in carried.sources["x_cp"]
 
 
 def test_draws_are_centred_on_the_means():

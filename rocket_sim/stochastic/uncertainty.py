@@ -24,6 +24,11 @@ from rocket_sim.stochastic.sampling import DEFAULT_SIGMAS, PARAMETERS
 FORMAT = "rocket_sim uncertainty 1"
 MIN_FLIGHTS = 2
 """A spread needs at least two flights' factors; a parameter with fewer keeps its base value."""
+ABSORBED = {"c_n": ("c_a", "tower_elevation", "tower_azimuth"), "x_cp": ("c_a", "tower_elevation", "tower_azimuth"),
+            "eta": ("c_a", "tower_elevation", "tower_azimuth")}
+"""Parameters whose effect on the records the fitted factors already carry: C_A is fitted to the whole
+apogee error and the launch angles to the whole apogee position, whatever C_N, X_cp or a fin cant did
+to them; drawing those as well would count their part of the spread twice."""
 SIGNIFICANT = 2.0
 """A fleet mean is applied where it lies this many standard errors (sigma / sqrt(values)) from neutral;
 a smaller one is as likely the flights' scatter as a bias (three scattered launch azimuths, say)."""
@@ -93,4 +98,7 @@ def from_factors(rows: Sequence[Mapping], base: Uncertainty = PAPER, description
                          f"{biases[name]:.4g} ({verdict})")
         for flight, vs in per_flight.items():
             flights.setdefault(flight, {})[name] = vs
+    for name, carriers in ABSORBED.items():
+        if all(c in biases for c in carriers):
+            sigmas[name], sources[name] = 0.0, f"carried by the fitted {', '.join(carriers)} (not drawn again)"
     return Uncertainty(sigmas, means, sources, description, flights, biases)
