@@ -25,6 +25,7 @@ from rocket_sim.flight import scenarios
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.io.config import rocket_from_data
 from rocket_sim.io.profile import load_atmosphere, load_forecast
+from rocket_sim.stochastic.uncertainty import Uncertainty
 from rocket_sim.stochastic.wind_model import WindModel
 
 if TYPE_CHECKING:
@@ -83,20 +84,25 @@ def _unit(name):
 
 def montecarlo(config: FlightConfig, n: int, seed: int = 1, sigmas: Mapping[str, float] | Iterable[str] | None = None,
                forecast: str | Path | Profile | None = None, wind_model: WindModel | None = None,
-               scenario: str | None = None, workers: int = 2) -> tuple[Columns, dict]:
+               scenario: str | None = None, workers: int = 2,
+               uncertainty: str | Path | Uncertainty = "fleet") -> tuple[Columns, dict]:
     """A Monte Carlo run in memory: (flights, summary). ``flights`` holds one row per flight (landing
     point, apogee, status, the sampled inputs; Columns), ``summary`` the landing statistics.
-    ``sigmas``: name -> sigma of the paper's Table 7 (default those); ``forecast``: a profile file or a
-    Profile (default the description's launch.weather, else still air); ``wind_model``: a WindModel
-    for the wind's uncertainty. Nothing is written to disk."""
+    ``uncertainty``: the parameters' means and sigmas, "fleet" (learned from the shipped fleet),
+    "paper" (Table 7), a rocket-sim calibrate file or an Uncertainty; ``sigmas``: name -> sigma over
+    those; ``forecast``: a profile file or a Profile (default the description's launch.weather, else
+    still air); ``wind_model``: a WindModel for the wind's uncertainty. Nothing is written to disk."""
+    from rocket_sim.io.uncertainty import resolve_uncertainty
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
     from rocket_sim.stochastic.sinks import MemorySink
-    given = parse_sigmas(sigmas or {})
+    if not isinstance(uncertainty, Uncertainty):
+        uncertainty, _ = resolve_uncertainty(str(uncertainty))
+    given = parse_sigmas(sigmas or {}, uncertainty.sigmas)
     forecast = forecast if forecast is not None else config.weather
     if isinstance(forecast, (str, Path)):
         forecast = load_forecast(forecast, config.site)
-    spec = mc.MonteCarloSpec(config, n, seed, given, forecast, wind_model, scenario)
+    spec = mc.MonteCarloSpec(config, n, seed, given, forecast, wind_model, scenario, means=dict(uncertainty.means))
     result = mc.run(spec, MemorySink(), workers=workers)
     flights = result.sink.arrays()
     return Columns(flights, {name: _unit(name) for name in flights}), result.summary
