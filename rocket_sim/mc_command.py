@@ -4,8 +4,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,7 +19,7 @@ from rocket_sim.fleet_command import add_wind_learn
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError, read_input
-from rocket_sim.io.files import sha256, write_text
+from rocket_sim.io.files import run_directory, sha256, write_text
 from rocket_sim.io.flights import CsvSink, iter_landings
 from rocket_sim.io.profile import load_forecast
 from rocket_sim.io.uncertainty import resolve_uncertainty
@@ -204,6 +207,30 @@ def montecarlo(args: argparse.Namespace) -> int:
     if args.rerun is not None:
         _check_rerun_inputs(inputs, out)
         return _rerun(spec, args.rerun, out)
+    with run_directory(out), _interruptible() as stop:
+        return _run_all(args, spec, inputs, polygon, keep_out, out, stop)
+
+
+@contextmanager
+def _interruptible() -> Iterator[threading.Event]:
+    """SIGINT and SIGTERM ask the run to stop (the flights under way finish, the completed ones are
+    kept and written as a cancelled run) instead of killing it mid-write."""
+    stop = threading.Event()
+    stop.signal = None
+
+    def handler(signum, frame):
+        stop.signal = signum
+        stop.set()
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _run_all(args, spec, inputs, polygon, keep_out, out, stop):
     runs = [(None, spec)]
     if args.sweep:
         name, _, values = args.sweep.partition("=")
@@ -216,9 +243,11 @@ def montecarlo(args: argparse.Namespace) -> int:
         runs = [(v, replace(spec, sigmas=parse_sigmas({name: v}, spec.sigmas))) for v in levels]
     reports = []
     for value, s in runs:
+        if stop.is_set():
+            break
         where = out if value is None else out / f"sweep_{name}_{value:g}"
         result = mc.run(s, CsvSink(where), chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
-                        polygon=polygon, keep_out=keep_out, progress=not args.json)
+                        polygon=polygon, keep_out=keep_out, progress=not args.json, should_stop=stop.is_set)
         written, apogees = _outputs(s, result, where)
         write_text(where / "summary.json", json.dumps(
             {**result.summary, "inputs": {**inputs, "sigmas": dict(s.sigmas)}}, indent=2))
@@ -240,6 +269,11 @@ def montecarlo(args: argparse.Namespace) -> int:
             print(f"wrote {result.sink.path}")
             for path in written:
                 print(f"wrote {path}")
+    if stop.is_set():
+        kept = sum(r.summary["n"] for _, r, _, _ in reports)
+        print(f"rocket-sim: interrupted: the {kept} flights completed are kept in {out} (summary.json says "
+              "cancelled)", file=sys.stderr)
+        return 128 + stop.signal
     return 0
 
 

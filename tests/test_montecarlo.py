@@ -1,6 +1,7 @@
 """The Monte Carlo runner: reproducibility, a run against its flights alone, statistics, outputs."""
 import json
 import math
+import signal
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -388,3 +389,34 @@ def test_the_nominal_flight_at_the_monte_carlo_tolerance_is_the_converged_one(we
     assert at_mc["apogee_m"] == pytest.approx(converged["apogee_m"], abs=1.0)
     assert math.dist((at_mc["landing_east_m"], at_mc["landing_north_m"]),
                      (converged["landing_east_m"], converged["landing_north_m"])) < 0.5
+
+
+def test_a_run_directory_in_use_is_refused_and_left_as_it_was(tmp_path):
+    from rocket_sim.io.files import run_directory
+    out = tmp_path / "o"
+    with run_directory(out):
+        (out / "summary.json").write_text("{}")
+        refused = run_cli("montecarlo", "-n", "4", "--out", str(out), cwd=ROOT)
+    assert refused.returncode == 2 and f"{out}: in use by another run" in refused.stderr
+    assert [p.name for p in out.iterdir()] == ["summary.json"] and (out / "summary.json").read_text() == "{}"
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_run_keeps_its_completed_flights(tmp_path, signum):
+    """The README's promise: Ctrl-C (or a SIGTERM) finishes the flights under way and keeps the
+    completed ones as a cancelled run; no traceback, no partial file left."""
+    out = tmp_path / "o"
+    proc = subprocess.Popen([sys.executable, "-m", "rocket_sim.cli", "montecarlo", "-n", "200000", "--out", str(out)],
+                            stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    # The progress bar's first update with a rate says flights are being flown.
+    for line in proc.stderr:
+        if "flight/s" in line:
+            break
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=600)
+    assert proc.returncode == 128 + signum, err
+    assert "Traceback" not in err and "interrupted: the" in err
+    summary = json.loads((out / "summary.json").read_text())
+    rows = (out / "flights.csv").read_text().splitlines()
+    assert summary["cancelled"] and 0 < summary["n"] < 200000 and len(rows) == summary["n"] + 1
+    assert not list(out.glob("*.part")) and not list(out.glob(".*.part"))

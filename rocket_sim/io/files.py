@@ -2,10 +2,13 @@
 never leaves a truncated file that looks finished."""
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TextIO
+
+from rocket_sim.io.errors import InputError
 
 
 @contextmanager
@@ -38,3 +41,25 @@ def sha256(path: str | Path) -> str:
         for block in iter(lambda: fh.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+@contextmanager
+def run_directory(path: str | Path) -> Iterator[Path]:
+    """Hold ``path`` (made if missing) for one run: an exclusive lock on the directory itself, so a
+    second run into the same directory is refused instead of mixing its files with the first's. A
+    directory this made and left empty is removed at the end."""
+    import fcntl
+    path = Path(path)
+    made = not path.exists()
+    path.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(path, "", "in use by another run (choose another --out, or wait for it)") from None
+        yield path
+    finally:
+        os.close(fd)
+        if made and path.exists() and not any(path.iterdir()):
+            path.rmdir()

@@ -1,10 +1,11 @@
 """A Monte Carlo run's flights as a CSV file (flights.csv): one row per flight, the columns of
 rocket_sim.stochastic.montecarlo.fields. CsvSink is the runner's sink for it: rows are written as
-chunks arrive to flights.csv.part, renamed to flights.csv only when the run is complete, and removed
-(with the directory, if the run made it) when it is not."""
+chunks arrive to a partial file of the run's own (.flights.csv.PID.part), renamed to flights.csv
+only when the run is complete, and removed (with the directory, if the run made it) when it is not."""
 from __future__ import annotations
 
 import csv
+import os
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -17,7 +18,8 @@ class CsvSink:
     def __init__(self, out_dir):
         self.out_dir = Path(out_dir)
         self.path = self.out_dir / "flights.csv"
-        self._part = self.path.with_name(self.path.name + ".part")
+        # The run's own partial file: a run that died (SIGKILL) leaves its name to no one else.
+        self._part = self.path.with_name(f".{self.path.name}.{os.getpid()}.part")
         self._fh = self._writer = None
         self._made = False
 
