@@ -101,9 +101,11 @@ def test_reindex_keeps_every_message_of_a_truncated_file_up_to_its_last_complete
     with open(path, "r+b") as fh:
         fh.truncate(at)
     assert bag_problem(tmp_path / "b") is not None
+    damaged = path.read_bytes()
     report = reindex(tmp_path / "b")
     assert report.messages == expected and report.repaired == ["b_0.mcap"]
     assert bag_problem(tmp_path / "b") is None
+    assert (tmp_path / "b" / "b_0.mcap.orig").read_bytes() == damaged  # the original is kept
     if expected:
         messages, store = check_bag(tmp_path / "b")
         values = [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/x"]]
@@ -117,12 +119,13 @@ def test_split_bag_damages_only_its_last_file_and_readers_repair_it(tmp_path):
     last = tmp_path / "b" / "b_4.mcap"
     last.write_bytes(last.read_bytes()[:-7])
     assert "b_4.mcap did not end" in bag_problem(tmp_path / "b")
-    before = {p.name: p.read_bytes() for p in (tmp_path / "b").glob("b_[0-3].mcap")}
+    before = {p.name: p.read_bytes() for p in (tmp_path / "b").iterdir()}
     warnings = []
-    assert open_bag(tmp_path / "b", warnings.append) == tmp_path / "b"
-    assert len(warnings) == 1 and "reindexed" in warnings[0]
-    assert {p.name: p.read_bytes() for p in (tmp_path / "b").glob("b_[0-3].mcap")} == before
-    messages, _ = check_bag(tmp_path / "b")
+    copy = open_bag(tmp_path / "b", warnings.append)
+    assert copy != tmp_path / "b" and len(warnings) == 1 and "bag reindex" in warnings[0]
+    # A reader never modifies its input: the damaged bag is as it was, its copy is whole.
+    assert {p.name: p.read_bytes() for p in (tmp_path / "b").iterdir()} == before
+    messages, _ = check_bag(copy)
     # Every message flushed before the damage is kept: all of the first four files, and the last
     # file's complete chunks.
     assert len(messages["/x"]) >= 975
@@ -134,12 +137,23 @@ def test_reindex_command_and_readers_refuse_what_is_no_bag(tmp_path):
     from rocket_sim.io.errors import InputError
     with pytest.raises(InputError, match="not a bag"):
         open_bag(tmp_path / "missing")
-    junk = tmp_path / "junk"
-    junk.mkdir()
-    (junk / "junk_0.mcap").write_bytes(np.random.default_rng(1).bytes(5000))
-    out = cli("bag", "reindex", junk)
-    assert out.returncode == 0, out.stderr
-    assert "0 messages" in out.stdout
+    import os
+    for name, make in (("random", lambda p: p.write_bytes(np.random.default_rng(1).bytes(5000))),
+                       ("empty", lambda p: p.write_bytes(b"")), ("header", lambda p: p.write_bytes(b"\x89MCAX0\r\n" * 9)),
+                       ("fifo", lambda p: os.mkfifo(p)), ("loop", lambda p: p.symlink_to(p))):
+        junk = tmp_path / name
+        junk.mkdir()
+        make(junk / "junk_0.mcap")
+        (junk / "metadata.yaml").write_text("rosbag2_bagfile_information: {relative_file_paths: [junk_0.mcap]}\n")
+        before = sorted(p.name for p in junk.iterdir())
+        for verb in ("reindex", "check"):
+            out = cli("bag", verb, junk)
+            assert out.returncode in (1, 2) and "Traceback" not in out.stderr, (name, verb, out.stderr)
+            assert "junk_0.mcap" in out.stdout + out.stderr, (name, verb)
+        with pytest.raises(InputError, match="not a bag's file"):
+            open_bag(junk)
+        assert sorted(p.name for p in junk.iterdir()) == before, name  # nothing changed
+    assert (tmp_path / "random" / "junk_0.mcap").read_bytes() == np.random.default_rng(1).bytes(5000)
 
 
 HALCYON = ROOT / "rocket_sim" / "data" / "fleet" / "halcyon"

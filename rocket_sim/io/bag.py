@@ -15,18 +15,21 @@ Crash safety, as a recorder needs it: the open chunk is written out at least eve
 ``flush_interval_s`` (0.5 s), files are split by duration or size, and metadata.yaml is written only
 when a file is finished, so a killed recorder leaves finished files, one truncated file and no claim
 that the truncated one is complete. ``reindex`` rebuilds a valid file from every complete chunk of a
-truncated one and a true metadata.yaml, as ``ros2 bag reindex`` and ``mcap recover`` do; ``open_bag``
-does it for every reader of this project.
+truncated one and a true metadata.yaml, as ``ros2 bag reindex`` and ``mcap recover`` do, keeping the
+original beside it (NAME.mcap.orig); it refuses, changing nothing, a file that is no MCAP file at all.
+``open_bag`` does it for every reader of this project in a temporary copy: reading never modifies.
 
 Nothing in this module depends on ROS: messages arrive serialised, QoS profiles as dicts
 (``qos_profile``), type definitions and hashes from the ament share directories.
 """
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import re
 import shutil
+import stat
 import struct
 import sys
 import tempfile
@@ -341,6 +344,33 @@ def _file_complete(path):
         return False
 
 
+def _not_mcap(path):
+    """Why ``path`` cannot be an MCAP file at all (reindex cannot help), or None: a FIFO, a directory or
+    a device is not read (a FIFO would block), and a file must begin with MCAP's magic."""
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return "is not a regular file"
+        with open(path, "rb") as fh:
+            if fh.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+                return "is not an MCAP file (it does not begin with MCAP's magic bytes)"
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror})"
+    return None
+
+
+def _keep_original(path):
+    """Move ``path`` aside as PATH.orig (PATH.orig.1, ... if taken) before it is rewritten."""
+    target, k = path.with_name(path.name + ".orig"), 0
+    while target.exists():
+        k += 1
+        target = path.with_name(f"{path.name}.orig.{k}")
+    try:
+        os.link(path, target)
+    except OSError:  # a file system without hard links
+        shutil.copy2(path, target)
+    return target
+
+
 def _topic_of(channel, schema_name, topics):
     if channel.topic not in topics:
         qos = yaml.safe_load(channel.metadata.get("offered_qos_profiles") or "[]") or []
@@ -417,6 +447,12 @@ def reindex(directory: str | Path) -> ReindexReport:
     paths = sorted(directory.glob("*.mcap"), key=_file_index)
     if not paths:
         raise InputError(directory, "", "not a bag: no .mcap file in it")
+    for path in paths:
+        problem = _not_mcap(path)
+        if problem:
+            raise InputError(path, "", f"not a bag's file: it {problem}; nothing was changed")
+    if not os.access(directory, os.W_OK):
+        raise InputError(directory, "", "cannot be repaired in place: the directory is not writable")
     complete = [_file_complete(p) for p in paths]
     topics, files = {}, [_File(p.name) for p in paths]
     for path, info, done in zip(paths, files, complete):
@@ -426,6 +462,7 @@ def reindex(directory: str | Path) -> ReindexReport:
         if not done:
             tmp = path.with_name(path.name + ".reindex")
             _recover(path, tmp, topics, info, lambda: _bag_information(topics, files))
+            _keep_original(path)
             tmp.replace(path)
     repaired = [p.name for p, done in zip(paths, complete) if not done]
     write_text(directory / "metadata.yaml", _dump(_bag_information(topics, files)))
@@ -447,6 +484,10 @@ def bag_problem(directory: str | Path) -> str | None:
         return "metadata.yaml is missing or unreadable"
     if listed != {p.name for p in paths}:
         return "metadata.yaml does not list the bag's files"
+    for path in paths:
+        problem = _not_mcap(path)
+        if problem:
+            return f"{path.name} {problem}"
     broken = [p.name for p in paths if not _file_complete(p)]
     if broken:
         return f"{', '.join(broken)} did not end (the recorder stopped without closing it)"
@@ -454,21 +495,25 @@ def bag_problem(directory: str | Path) -> str | None:
 
 
 def open_bag(directory: str | Path, warn: Callable[[str], None] | None = None) -> Path:
-    """``directory`` as a readable bag: complete bags as they are; an incomplete one (a recorder that
-    was killed) is reindexed in place, or into a temporary copy if it cannot be written, with a warning
-    through ``warn``. InputError if it is no bag at all."""
+    """``directory`` as a readable bag, never modified: a complete bag as it is; an incomplete one (a
+    recorder that was killed) reindexed in a temporary copy (removed when the process ends), with a
+    warning through ``warn`` that names the command that repairs it. InputError if it is no bag at
+    all or holds a file that is no MCAP file."""
     directory = Path(directory)
     problem = bag_problem(directory)
     if problem is None:
         return directory
     if problem in ("not a directory", "no .mcap file in it"):
         raise InputError(directory, "", f"not a bag: {problem}")
-    target = directory
-    if not os.access(directory, os.W_OK):
-        target = Path(tempfile.mkdtemp(prefix="rocket_sim_reindex_")) / directory.name
-        shutil.copytree(directory, target)
+    broken = next((p for p in sorted(directory.glob("*.mcap")) if _not_mcap(p)), None)
+    if broken is not None:
+        raise InputError(broken, "", f"not a bag's file: it {_not_mcap(broken)}")
+    scratch = tempfile.mkdtemp(prefix="rocket_sim_reindex_")
+    atexit.register(shutil.rmtree, scratch, ignore_errors=True)
+    target = Path(scratch) / directory.name
+    shutil.copytree(directory, target)
     report = reindex(target)
     (warn or (lambda text: print(text, file=sys.stderr)))(
-        f"warning: {directory}: {problem}; reindexed{'' if target == directory else ' into ' + str(target)}: "
-        f"{report.messages} messages kept")
+        f"warning: {directory}: {problem}; read from a reindexed copy ({report.messages} messages), the bag "
+        f"left as it is: `rocket-sim bag reindex {directory}` repairs it")
     return target
