@@ -207,8 +207,9 @@ def montecarlo(args: argparse.Namespace) -> int:
     if args.rerun is not None:
         _check_rerun_inputs(inputs, out)
         return _rerun(spec, args.rerun, out)
+    runs, name = _sweep_runs(args, spec)
     with run_directory(out), _interruptible() as stop:
-        return _run_all(args, spec, inputs, polygon, keep_out, out, stop)
+        return _run_all(args, runs, name, inputs, polygon, keep_out, out, stop)
 
 
 @contextmanager
@@ -230,17 +231,21 @@ def _interruptible() -> Iterator[threading.Event]:
             signal.signal(sig, old)
 
 
-def _run_all(args, spec, inputs, polygon, keep_out, out, stop):
-    runs = [(None, spec)]
-    if args.sweep:
-        name, _, values = args.sweep.partition("=")
-        try:
-            levels = [float(v) for v in values.split(",") if v.strip()]
-        except ValueError:
-            levels = []
-        if not name or not levels:
-            raise SigmaError(f"--sweep: expected name=v1,v2,..., got '{args.sweep}'") from None
-        runs = [(v, replace(spec, sigmas=parse_sigmas({name: v}, spec.sigmas))) for v in levels]
+def _sweep_runs(args, spec):
+    """[(value or None, spec)]: the run, or one per value of --sweep NAME=V1,V2,..., and the name."""
+    if not args.sweep:
+        return [(None, spec)], None
+    name, _, values = args.sweep.partition("=")
+    try:
+        levels = [float(v) for v in values.split(",") if v.strip()]
+    except ValueError:
+        levels = []
+    if not name or not levels:
+        raise SigmaError(f"--sweep: expected name=v1,v2,..., got '{args.sweep}'") from None
+    return [(v, replace(spec, sigmas=parse_sigmas({name: v}, spec.sigmas))) for v in levels], name
+
+
+def _run_all(args, runs, name, inputs, polygon, keep_out, out, stop):
     reports = []
     for value, s in runs:
         if stop.is_set():

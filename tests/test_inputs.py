@@ -459,7 +459,7 @@ def test_a_reshaped_motor_flies_the_burn_time_and_impulse_given(rocket_dir):
 
 @pytest.mark.parametrize("drag, message", [
     ({"c_d": 0.5, "file_power_off": "off.csv"}, r"drag.file_power_off: a power-off drag curve goes with 'file'"),
-    ({"file": "on.csv", "file_power_off": 5}, r"drag.file_power_off: expected a file name, got 5"),
+    ({"file": "on.csv", "file_power_off": 5}, r"drag.file_power_off: expected a file name or a name, got 5"),
 ])
 def test_a_power_off_drag_file_s_bad_forms_are_named(rocket_dir, drag, message):
     (rocket_dir / "on.csv").write_text("mach,c_d\n0,0.5\n1,0.6\n")

@@ -38,7 +38,7 @@ from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.drag_curve import load_drag_curve
 from rocket_sim.io.eng import SIZES, load_motor
-from rocket_sim.io.errors import InputError, csv_columns, read_input, read_yaml
+from rocket_sim.io.errors import InputError, check_input_file, csv_columns, read_input, read_yaml, warn
 
 COEFFICIENT_AXES = {
     "c_a": ("re", "alpha", "mach"),
@@ -93,7 +93,18 @@ class Section:
             if required:
                 raise self.error(name, "required key is missing")
             return default
+        if self.data[name] is None:
+            # YAML's empty value or null: nothing was given, and silently taking the default would
+            # fly something the file does not say.
+            raise self.error(name, "has no value (null): give one, or leave the key out")
         return self.data[name]
+
+    def text(self, name: str, default: str | None = None, required: bool = False) -> str | None:
+        """A string value (a file name, a name, a choice); a file name must not be empty."""
+        value = self.raw(name, default, required)
+        if value is not None and (not isinstance(value, str) or not value.strip()):
+            raise self.error(name, f"expected a file name or a name, got {value!r}")
+        return value
 
     def number(self, name: str, default: float | None = None, required: bool = False, minimum: float | None = None,
                positive: bool = False) -> float | None:
@@ -113,6 +124,25 @@ class Section:
             raise self.error(name, f"is too small to be real: at least {MIN_POSITIVE:g} in SI units, got {value:g}")
         if minimum is not None and value < minimum:
             raise self.error(name, f"must be at least {minimum:g}, got {value:g}")
+        return value
+
+    def file(self, name: str, base: Path, what: str) -> Path | None:
+        """The file a key names, relative to ``base``: one that is missing or no regular file is an
+        error at the key (the description's file and key, then the file named)."""
+        value = self.text(name)
+        if value is None:
+            return None
+        path = base / value
+        try:
+            return check_input_file(path, what)
+        except InputError as exc:
+            raise self.error(name, f"{value}: {exc.problem}") from None
+
+    def list(self, name: str) -> list:
+        """A list value (empty when the key is left out)."""
+        value = self.raw(name, [])
+        if not isinstance(value, list):
+            raise self.error(name, f"expected a list, got {value!r}")
         return value
 
     def section(self, name: str, required: bool = False) -> Section | None:
@@ -163,7 +193,8 @@ def _motor(sec, base):
                                 "'table' (thrust, mass, x_cm and inertia over time)")
     if sec.has("table"):
         raw = sec.raw("table")
-        tab = _csv_columns(base / raw, "motor table") if isinstance(raw, str) else sec.section("table")
+        tab = _csv_columns(sec.file("table", base, "motor table"), "motor table") if isinstance(raw, str) \
+            else sec.section("table")
         columns = {name: _numbers(tab, name, tab.raw(name, required=True)) for name in ("t",) + TABLE_COLUMNS}
         tab.finish()
         try:
@@ -176,7 +207,7 @@ def _motor(sec, base):
         given = {k: sec.number(k, positive=k != "propellant_mass", minimum=0.0) for k in SIZES if sec.has(k)}
         if sec.has("name"):
             given["name"] = str(sec.raw("name"))
-        motor = load_motor(base / sec.raw("file"), given)
+        motor = load_motor(sec.file("file", base, "motor file"), given)
     else:
         curve = sec.section("thrust")
         t, thrust = (_numbers(curve, k, curve.raw(k, required=True)) for k in ("t", "values"))
@@ -262,7 +293,8 @@ def _mass(sec, motor, position, x_nozzle, parent, components_dry=None, base=None
     components' sum) plus the motor."""
     if sec is not None and sec.has("table"):
         raw = sec.raw("table")
-        tab = _csv_columns(base / raw, "mass table") if isinstance(raw, str) else sec.section("table")
+        tab = _csv_columns(sec.file("table", base, "mass table"), "mass table") if isinstance(raw, str) \
+            else sec.section("table")
         table = _mass_table(tab, x_nozzle)
         sec.finish()
         return table
@@ -364,7 +396,7 @@ def _recovery(sec):
     if p_fail > 1:
         raise sec.error("failure_probability", f"must be between 0 and 1, got {p_fail:g}")
     chutes = []
-    for k, item in enumerate(sec.raw("parachutes", []) or []):
+    for k, item in enumerate(sec.list("parachutes")):
         c = Section(sec.path, f"{sec.where('parachutes')}[{k}]", item)
         name = str(c.raw("name", f"parachute_{k + 1}"))
         c_d = c.number("c_d", required=True, positive=True)
@@ -398,6 +430,7 @@ def _configuration(sec, base, name_default):
     if sec.has("components"):
         return _component_configuration(sec, base, name_default, motor, position)
     geometry = _geometry(sec.section("geometry", required=True))
+    _motor_inside(sec, motor, position, geometry.x_rb)
     nozzle = position + motor.length if motor is not None and position is not None else geometry.x_rb
     return RocketConfiguration(
         name=str(sec.raw("name", name_default)),
@@ -408,6 +441,26 @@ def _configuration(sec, base, name_default):
         recovery=_recovery(sec.section("recovery")),
         drag_devices=_drag_devices(sec),
     )
+
+
+NOZZLE_OVERHANG = 0.1
+"""m: a nozzle further aft of the body's end than this is said (a motor hook's few centimetres are not)."""
+
+
+def _motor_inside(sec, motor, position, body_length):
+    """A motor must sit in the airframe: its forward end aft of the nose tip and not wholly behind the
+    body; a nozzle well aft of the body's end is flown as given, with a warning."""
+    if motor is None or position is None:
+        return
+    where = f"{sec.where('motor')}.position" if sec.key else "motor.position"
+    if position < 0:
+        raise InputError(sec.path, where, f"the motor's forward end is {-position:g} m ahead of the nose tip")
+    if position >= body_length:
+        raise InputError(sec.path, where, f"the motor starts at {position:g} m, behind the body's end at "
+                                          f"{body_length:g} m")
+    overhang = position + motor.length - body_length
+    if overhang > NOZZLE_OVERHANG:
+        warn(sec.path, where, f"the nozzle is {overhang:.3f} m aft of the body's end ({body_length:g} m): flown so")
 
 
 def _thrust(motor):
@@ -423,6 +476,7 @@ def _component_configuration(sec, base, name_default, motor, position):
     x_accel = geo_sec.number("x_accel", default=0.0) if geo_sec else 0.0
     if geo_sec:
         geo_sec.finish()
+    _motor_inside(sec, motor, position, airframe.length)
     nozzle = position + motor.length if motor is not None and position is not None else airframe.length
     try:
         components_dry = dry_mass(airframe) if not sec.has("mass") else None
@@ -543,14 +597,11 @@ def _drag(sec, base):
         # A number, or a table over Mach; c_d_power_off (the same forms) once the motor has stopped.
         axial = tuple(_drag_table(sec, k) for k in ("c_d", "c_d_power_off"))
     else:
-        axial = load_drag_curve(base / sec.raw("file"))
+        axial = load_drag_curve(sec.file("file", base, "drag curve"))
     if sec.has("file_power_off"):
         if given != ["file"]:
             raise sec.error("file_power_off", "a power-off drag curve goes with 'file' (the power-on one)")
-        off = sec.raw("file_power_off")
-        if not isinstance(off, str):
-            raise sec.error("file_power_off", f"expected a file name, got {off!r}")
-        axial = (axial[0], load_drag_curve(base / off)[0])
+        axial = (axial[0], load_drag_curve(sec.file("file_power_off", base, "drag curve"))[0])
     sec.finish()
     return axial, scale
 
@@ -570,7 +621,7 @@ def _launch(sec, base):
         raise sec.error("initial", "give either 'tower' (a flight from the pad) or 'initial' (one that starts in the "
                                    "air), not both")
     initial = _initial(initial_sec) if initial_sec is not None else None
-    weather = sec.raw("weather")
+    weather = sec.file("weather", base, "weather file")
     gravity = sec.raw("gravity", GRAVITY_MODELS[0])
     if gravity not in GRAVITY_MODELS:
         raise sec.error("gravity", f"expected one of {', '.join(GRAVITY_MODELS)}, got {gravity!r}")
@@ -602,7 +653,7 @@ def _launch(sec, base):
         site = LaunchSite(lat, site_sec.number("longitude", default=0.0), site_sec.number("altitude", default=0.0),
                           when)
         site_sec.finish()
-    return tower, site, (str(base / weather) if weather is not None else None), gravity, initial, earth_rotation
+    return tower, site, (str(weather) if weather is not None else None), gravity, initial, earth_rotation
 
 
 def launch_block(sec: Section, base: Path) -> tuple[LaunchSite, str | None]:

@@ -36,6 +36,8 @@ def load_drag_curve(path: str | Path) -> tuple[Table, Table | None]:
                                              f"off]); found {len(first)}")
         lines = [",".join(HEADERLESS[len(first)])] + lines
     rows = list(csv.DictReader(lines))
+    if not rows:
+        raise InputError(path, "", "no data rows (expected mach and c_d columns)")
     header = set(rows[0])
     if "mach" not in header:
         raise InputError(path, "mach", "missing column")

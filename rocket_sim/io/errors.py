@@ -13,6 +13,8 @@ class InputError(ValueError):
     """Bad input. ``str(err)`` is a one-line message: 'FILE: KEY: PROBLEM'."""
 
     def __init__(self, path, where, problem):
+        # One line, whatever a library's message held (a YAML parser's spans several).
+        problem = " ".join(str(problem).split())
         self.path, self.where, self.problem = str(path), where, problem
         super().__init__(f"{self.path}: {where}: {problem}" if where else f"{self.path}: {problem}")
 

@@ -47,10 +47,10 @@ def sha256(path: str | Path) -> str:
 def run_directory(path: str | Path) -> Iterator[Path]:
     """Hold ``path`` (made if missing) for one run: an exclusive lock on the directory itself, so a
     second run into the same directory is refused instead of mixing its files with the first's. A
-    directory this made and left empty is removed at the end."""
+    directory this made (or its parents) left empty is removed at the end."""
     import fcntl
     path = Path(path)
-    made = not path.exists()
+    made = [p for p in (path, *path.parents) if not p.exists()]
     path.mkdir(parents=True, exist_ok=True)
     fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
     try:
@@ -61,5 +61,6 @@ def run_directory(path: str | Path) -> Iterator[Path]:
         yield path
     finally:
         os.close(fd)
-        if made and path.exists() and not any(path.iterdir()):
-            path.rmdir()
+        for directory in made:  # innermost first: each that this made and that stayed empty
+            if directory.exists() and not any(directory.iterdir()):
+                directory.rmdir()

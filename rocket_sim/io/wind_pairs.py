@@ -31,6 +31,8 @@ def parse_pair(text: str) -> tuple[Path, Path, float | None]:
 def read_pair_list(path: str | Path) -> list[tuple[Path, Path, float | None]]:
     path = Path(path)
     rows = list(csv.DictReader(read_input(path, "pair list").splitlines()))
+    if not rows:
+        raise InputError(path, "", "no pairs: expected a header with forecast and measured columns, then a row per pair")
     pairs = []
     for number, row in enumerate(rows, start=2):
         if not row.get("forecast") or not row.get("measured"):
