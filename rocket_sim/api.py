@@ -64,9 +64,16 @@ def fly(config: FlightConfig, atmosphere: Atmosphere | Air | None = None, scenar
         **kwargs) -> FlightResult:
     """One flight (rocket_sim.flight.scenarios.fly) in ``atmosphere``, or by default in the
     description's own ``launch.weather`` (still standard air if it names none)."""
+    _check_config(config)
     if atmosphere is None and config.weather:
         atmosphere = load_atmosphere(config.weather, config.site)
     return scenarios.fly(config, atmosphere, scenario=scenario, **kwargs)
+
+
+def _check_config(config):
+    if not isinstance(config, FlightConfig):
+        raise TypeError(f"config must be a FlightConfig (rocket_sim.api.rocket(...) or load_rocket(path)), "
+                        f"got {type(config).__name__}")
 
 
 def columns(result: FlightResult, body: str | None = None) -> Columns:
@@ -96,6 +103,7 @@ def montecarlo(config: FlightConfig, n: int, seed: int = 1, sigmas: Mapping[str,
     from rocket_sim.stochastic import montecarlo as mc
     from rocket_sim.stochastic.sampling import parse_sigmas
     from rocket_sim.stochastic.sinks import MemorySink
+    _check_config(config)
     if not isinstance(uncertainty, Uncertainty):
         uncertainty, _ = resolve_uncertainty(str(uncertainty))
     given = parse_sigmas(sigmas or {}, uncertainty.sigmas)

@@ -22,7 +22,7 @@ from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
 from rocket_sim.mc_command import bounded
-from rocket_sim.stochastic.montecarlo import SchedulerError
+from rocket_sim.stochastic.montecarlo import RunError, SchedulerError
 from rocket_sim.stochastic.sampling import SigmaError
 
 SUMMARY_ROWS = (
@@ -314,7 +314,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     route_input_warnings(lambda message: print(f"rocket-sim: warning: {message}", file=sys.stderr))
     try:
         return args.func(args)
-    except (InputError, ScenarioError, FlightError, SigmaError, SchedulerError) as exc:
+    except (InputError, ScenarioError, FlightError, SigmaError, SchedulerError, RunError) as exc:
         print(f"rocket-sim: error: {exc}", file=sys.stderr)
         return 2
 

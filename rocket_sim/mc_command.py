@@ -32,7 +32,7 @@ from rocket_sim.io.wind_pairs import (
     save_wind_model,
 )
 from rocket_sim.stochastic import montecarlo as mc
-from rocket_sim.stochastic.montecarlo import MonteCarloSpec
+from rocket_sim.stochastic.montecarlo import MAX_FLIGHTS, MonteCarloSpec
 from rocket_sim.stochastic.sampling import DRAWS, SigmaError, parse_sigmas
 from rocket_sim.stochastic.sinks import Sink
 from rocket_sim.stochastic.wind_model import fit
@@ -62,9 +62,6 @@ def bounded(kind: type, low: float, high: float) -> Callable[[str], float]:
                                              f"{high:{'d' if kind is int else 'g'}}, got {text}")
         return value
     return parse
-
-
-MAX_FLIGHTS = 10_000_000
 
 
 def basis_count(text: str) -> int:

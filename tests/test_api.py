@@ -59,3 +59,34 @@ def test_a_mapping_is_validated_like_a_file():
         rs.rocket({"name": "x", "components": [dict(tube, colour="red")]})
     with pytest.raises(InputError, match=r"^<python>: motor.file: give exactly one of 'file'"):
         rs.rocket({"name": "x", "components": [tube], "motor": {"position": 0.5}})
+
+
+@pytest.mark.parametrize("call, kind, message", [
+    (lambda rs, c: rs.fly("not a config"), TypeError, "config must be a FlightConfig"),
+    (lambda rs, c: rs.montecarlo(c, n=10**10), ValueError, "n must be a whole number from 1 to 10,000,000"),
+    (lambda rs, c: rs.montecarlo(c, n=0), ValueError, "n must be a whole number"),
+    (lambda rs, c: rs.montecarlo(c, n=2.5), ValueError, "n must be a whole number"),
+    (lambda rs, c: rs.montecarlo(c, n=2, seed=-1), ValueError, "seed must be a whole number from 0"),
+    (lambda rs, c: rs.montecarlo(c, n=2, workers=0), ValueError, "workers must be a whole number from 1"),
+    (lambda rs, c: rs.montecarlo(c, n=2, scenario="bogus"), ValueError, "unknown scenario 'bogus'"),
+])
+def test_the_api_refuses_what_cannot_be_flown_naming_it(call, kind, message):
+    import rocket_sim.api as rs
+    from rocket_sim.io.config import default_rocket_path, load_rocket
+    with pytest.raises(kind, match=message):
+        call(rs, load_rocket(default_rocket_path()))
+
+
+def test_numpy_scalars_are_numbers_to_the_api():
+    import numpy as np
+    import yaml
+
+    import rocket_sim.api as rs
+    from rocket_sim.io.config import default_rocket_path, load_rocket
+    data = yaml.safe_load(default_rocket_path().read_text())
+    data["motor"]["file"] = str(default_rocket_path().parent.parent / "motors" / "Cesaroni_2765L730-P.eng")
+    data["motor"]["position"] = np.float32(data["motor"]["position"])
+    assert rs.rocket(data).rocket.name
+    flights, summary = rs.montecarlo(load_rocket(default_rocket_path()), n=np.int32(3), seed=np.int64(4),
+                                     sigmas={"c_a": np.float32(0.1)})
+    assert summary["n"] == 3 and summary["seed"] == 4

@@ -137,3 +137,27 @@ def test_every_reader_refuses_every_kind_of_wrong_file_in_one_line(tmp_path, nam
     with pytest.raises(InputError) as caught:
         _readers()[name](path)
     assert str(path) in str(caught.value) and "\n" not in str(caught.value)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda h5: h5.create_dataset("z", shape=(10**4, 37, 100, 100), dtype="f4", chunks=(1, 37, 100, 100)),
+     "z: holds 3,700,000,000 values"),
+    (lambda h5: h5.create_dataset("u", shape=(1000,), dtype="f8", external=[("/dev/zero", 0, 8000)]),
+     "u: its data are stored outside the file"),
+])
+def test_an_era5_file_is_read_only_as_far_as_a_profile_needs(tmp_path, make, message):
+    """A 10 kB file that declares 3.7 billion values, or one whose data live in /dev/zero: refused
+    before anything is read (the reader once grew to 3.3 GB on such a file)."""
+    import resource
+
+    import h5py
+
+    from rocket_sim.io.era5 import load_era5_profile
+    with h5py.File(tmp_path / "e.nc", "w") as h5:
+        make(h5)
+        h5.create_dataset("ignored", data=[1.0])
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(InputError, match=message):
+        load_era5_profile(tmp_path / "e.nc", 39.4, -8.3, datetime(2022, 10, 13, tzinfo=UTC))
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 200_000  # kB
+    assert (tmp_path / "e.nc").stat().st_size < 100_000

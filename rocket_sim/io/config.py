@@ -7,6 +7,7 @@ except the keys ending in ``_deg``.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import replace
 from datetime import UTC, datetime
 from importlib import resources
@@ -111,7 +112,8 @@ class Section:
         value = self.raw(name, default, required)
         if value is None:
             return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        # numpy's scalars too (a description built in code): numbers.Real, not a bool.
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise self.error(name, f"expected a number, got {value!r}")
         value = float(value)
         if not math.isfinite(value):

@@ -44,24 +44,59 @@ NAMES = {"level": ("level", "pressure_level"), "time": ("time", "valid_time")}
 UNIT_SECONDS = {"seconds": 1.0, "minutes": 60.0, "hours": 3600.0, "days": 86400.0}
 
 
+WANTED = {"z", "t", "u", "v", "latitude", "longitude", *NAMES["level"], *NAMES["time"]}
+"""The variables an ERA5 profile needs; the rest of a file is never read."""
+MAX_VALUES = 50_000_000
+"""Values a variable may hold (400 MB of float64): a day of hourly ERA5 on 37 levels over a 2 x 2 degree
+box is 1.5 million; more is not an ERA5 download for a launch site."""
+
+
+def _attributes(items):
+    return {k: v.decode() if isinstance(v, bytes) else v for k, v in items}
+
+
+def _checked_size(path, name, shape):
+    size = int(np.prod(shape, dtype=np.float64)) if len(shape) else 1
+    if size > MAX_VALUES:
+        raise InputError(path, name, f"holds {size:,} values, more than the {MAX_VALUES:,} an ERA5 file for a launch "
+                                     "site has")
+
+
 def _variables(path):
-    """name -> (array, attributes) of every variable of a netCDF 3 or netCDF-4 (HDF5) file."""
+    """name -> (array, attributes) of the variables of a netCDF 3 or netCDF-4 (HDF5) file that WANTED
+    names, each checked to be of a bounded size and stored in the file itself before it is read."""
     with open(path, "rb") as fh:
         magic = fh.read(4)
     try:
         if magic.startswith(b"CDF"):
             with netcdf_file(path, "r", mmap=False) as nc:
-                return {name: (np.array(var[:]), {k: v.decode() if isinstance(v, bytes) else v
-                                                  for k, v in var._attributes.items()})
-                        for name, var in nc.variables.items()}
+                out = {}
+                for name, var in nc.variables.items():
+                    if name in WANTED:
+                        _checked_size(path, name, var.shape)
+                        out[name] = (np.array(var[:]), _attributes(var._attributes.items()))
+                return out
         if magic == b"\x89HDF":
-            import h5py
-            with h5py.File(path, "r") as h5:
-                return {name: (ds[()], {k: v.decode() if isinstance(v, bytes) else v for k, v in ds.attrs.items()})
-                        for name, ds in h5.items() if isinstance(ds, h5py.Dataset)}
-    except (OSError, TypeError, ValueError, KeyError) as exc:
+            return _hdf5_variables(path)
+    except (OSError, TypeError, ValueError, KeyError, IndexError, MemoryError) as exc:
         raise InputError(path, "", f"cannot read as netCDF ({exc})") from None
     raise InputError(path, "", "not a netCDF file (neither netCDF 3 nor netCDF-4/HDF5)")
+
+
+def _hdf5_variables(path):
+    import h5py
+    out = {}
+    with h5py.File(path, "r") as h5:
+        for name in WANTED & set(h5.keys()):
+            ds = h5[name]
+            if not isinstance(ds, h5py.Dataset):
+                continue
+            if ds.external or ds.is_virtual:
+                # Data kept outside the file (which could name /dev/zero): never followed.
+                raise InputError(path, name, "its data are stored outside the file: not read")
+            _checked_size(path, name, ds.shape or ())
+            out[name] = (ds[()], _attributes(ds.attrs.items()))
+    return out
 
 
 def _hours_since_epoch(values, attributes, path, name):

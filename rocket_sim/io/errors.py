@@ -49,8 +49,8 @@ MAX_YAML_NODES = 1_000_000
 """Scalars a YAML document may expand to: a rocket description has hundreds; an alias bomb billions."""
 
 
-def check_input_file(path: str | Path, what: str) -> Path:
-    """InputError unless ``path`` is a regular, readable file of at most MAX_INPUT_BYTES (a device such
+def check_input_file(path: str | Path, what: str, max_bytes: int = MAX_INPUT_BYTES) -> Path:
+    """InputError unless ``path`` is a regular, readable file of at most ``max_bytes`` (a device such
     as /dev/zero or a named pipe would be read forever)."""
     path = Path(path)
     try:
@@ -60,16 +60,16 @@ def check_input_file(path: str | Path, what: str) -> Path:
         size = path.stat().st_size
     except OSError as exc:
         raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
-    if size > MAX_INPUT_BYTES:
-        raise InputError(path, "", f"{what} is {size / 2**20:.0f} MiB, more than the {MAX_INPUT_BYTES / 2**20:.0f} MiB "
-                                   "an input may have")
+    if size > max_bytes:
+        raise InputError(path, "", f"{what} is {size / 2**20:.0f} MiB, more than the {max_bytes / 2**20:.0f} MiB "
+                                   f"a {what} may have")
     return path
 
 
-def read_input(path: str | Path, what: str, errors: str = "strict") -> str:
+def read_input(path: str | Path, what: str, errors: str = "strict", max_bytes: int = MAX_INPUT_BYTES) -> str:
     """The text of input file ``path`` (UTF-8), checked by check_input_file; ``errors="replace"`` for
     logs whose comments may hold other encodings."""
-    path = check_input_file(path, what)
+    path = check_input_file(path, what, max_bytes)
     try:
         return path.read_bytes().decode("utf-8", errors=errors)
     except OSError as exc:

@@ -38,10 +38,14 @@ def _read_columns(path, text):
     return csv_columns(path, text, "profile")
 
 
+MAX_PROFILE_BYTES = 16 * 2**20
+"""A sounding's few thousand levels are under 1 MiB; a 3-million-row "profile" would take gigabytes."""
+
+
 def load_profile(path: str | Path, site_altitude: float = 0.0) -> Profile:
     """Read a profile file into a Profile (altitudes above mean sea level)."""
     path = Path(path)
-    text = read_input(path, "profile", errors="replace")
+    text = read_input(path, "profile", errors="replace", max_bytes=MAX_PROFILE_BYTES)
     if soundings.is_sharppy(text):
         return soundings.parse_sharppy(path, text)
     if soundings.is_wyoming(text):

@@ -23,7 +23,7 @@ from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.flight.blocks import Flight
 from rocket_sim.flight.program import STATUS_NAMES
 from rocket_sim.flight.result import FlightResult
-from rocket_sim.flight.scenarios import deployment_fails, fly, scenario_program
+from rocket_sim.flight.scenarios import SCENARIOS, deployment_fails, fly, scenario_program
 from rocket_sim.stochastic.engine import BODY_FIELDS, run_flights
 from rocket_sim.stochastic.sampling import PARAMETERS, FlightDraw, draw_flight, stage_rng, stochastic_wind
 from rocket_sim.stochastic.sinks import Sink
@@ -45,6 +45,20 @@ MC_TOLERANCE = 1e-5
 and reaches apogee within 0.1 m of its converged flight (rtol 1e-10), in still air and in the embedded
 forecast (tested); at 1e-4 its apogee is 1.5 m off, the drag tables' corners at each tabulated Mach
 number being stepped across."""
+
+
+MAX_FLIGHTS = 10_000_000
+"""The most flights a run may ask for: 10 million flights of a few seconds' flying each are days."""
+
+
+class RunError(ValueError):
+    """A run asked for what cannot be flown (its size, seed, scenario or workers)."""
+
+
+def _whole(value, name, low, high):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        raise RunError(f"{name} must be a whole number from {low:,} to {high:,}, got {value!r}")
+    return int(value)
 
 
 def fields(spec: MonteCarloSpec) -> tuple[str, ...]:
@@ -69,6 +83,12 @@ class MonteCarloSpec:
     """How scale coefficients are drawn (rocket_sim.stochastic.sampling.DRAWS)."""
     means: dict = None
     """Parameters' centres other than 1 (scales) and 0 (offsets): rocket_sim.stochastic.uncertainty."""
+
+    def __post_init__(self):
+        self.n = _whole(self.n, "n", 1, MAX_FLIGHTS)
+        self.seed = _whole(self.seed, "seed", 0, 2**63 - 1)
+        if self.scenario is not None and self.scenario not in SCENARIOS:
+            raise RunError(f"unknown scenario {self.scenario!r} (known: {', '.join(SCENARIOS)})")
 
     @property
     def scenario_name(self) -> str:
@@ -209,6 +229,7 @@ def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers:
     the result holds the flights completed so far, with
     ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
     flights/s and the time left, and leaves a final line."""
+    workers = _whole(workers, "workers", 1, 1024)
     acc = LandingAccumulator(polygon, keep_out)
     # Every body that lands has its statistics: a two-stage run's booster beside its upper stage.
     prefixes = ("", "booster_") if spec.scenario_name == "two_stage" else ("",)
