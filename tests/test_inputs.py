@@ -1,4 +1,5 @@
 """Bad input gives one clear error naming the file, the key and the problem."""
+import re
 import shutil
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import yaml
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.eng import load_motor
-from rocket_sim.io.errors import InputError
+from rocket_sim.io.errors import InputError, InputWarning
 from rocket_sim.io.logs.columns import load_column_map
 from rocket_sim.io.profile import load_atmosphere, load_forecast, load_profile
 from rocket_sim.ros import launch as launch_file
@@ -470,3 +471,44 @@ def test_a_power_off_drag_file_s_bad_forms_are_named(rocket_dir, drag, message):
     data["drag"] = drag
     with pytest.raises(InputError, match=message):
         load_rocket(write(rocket_dir, data))
+
+
+def _first_chute(d, **deploy):
+    d["recovery"]["parachutes"][0]["deploy"] = deploy or "previous"
+
+
+def _air_start(d, z, vz):
+    del d["launch"]["tower"]
+    d["launch"]["initial"] = {"position": [0, 0, z], "velocity": [0, 0, vz]}
+
+
+IMPOSSIBLE = [
+    ("previous first", lambda d: _first_chute(d), "recovery.parachutes[0].deploy: previous on the first parachute"),
+    ("below the pad", lambda d: _air_start(d, -5, 10), "launch.initial.position: the start must not be below the pad"),
+    ("on the ground falling", lambda d: _air_start(d, 0, -3), "launch.initial.velocity: starts on the ground moving down"),
+    ("no air", lambda d: d["launch"].setdefault("site", {}).update(altitude=90000.0),
+     "launch.site.altitude: 90000 m is above the standard atmosphere's table"),
+]
+
+
+@pytest.mark.parametrize("label, change, message", IMPOSSIBLE, ids=[c[0] for c in IMPOSSIBLE])
+def test_a_description_that_cannot_mean_what_it_says_is_refused(rocket_dir, label, change, message):
+    with pytest.raises(InputError, match=re.escape(message)):
+        load_rocket(write(rocket_dir, edited(change)))
+
+
+def test_a_trigger_that_can_never_fire_is_said_once(rocket_dir):
+    """A parachute 1e6 s after burnout would land the rocket at 176 m/s without a word."""
+    path = write(rocket_dir, edited(lambda d: _first_chute(d, after_burnout=1e6)))
+    with pytest.warns(InputWarning) as caught:
+        load_rocket(path)
+    said = [str(w.message) for w in caught if "can never open" in str(w.message)]
+    assert len(said) == 1 and "recovery.parachutes[0].deploy" in said[0] and "integration.max_time" in said[0]
+
+
+def test_a_brake_that_closes_before_it_opens_is_said(rocket_dir):
+    """Opened 1 s after burnout (about 4.8 s), closed at 2 s: it would log brakes_open and add no drag."""
+    brakes = {"name": "brakes", "c_d": 1.0, "area": 0.01, "open": {"after_burnout": 1.0}, "close": {"time": 2.0}}
+    path = write(rocket_dir, edited(lambda d: d.update(drag_devices=[brakes])))
+    with pytest.warns(InputWarning, match=r"drag_devices\[0\]: brakes closes at 2 s, before it opens at"):
+        load_rocket(path)

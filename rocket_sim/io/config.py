@@ -36,6 +36,7 @@ from rocket_sim.core.rocket import (
     Stages,
 )
 from rocket_sim.core.tables import ColumnTable, Table, TableError, check_axis
+from rocket_sim.flight import sanity
 from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.drag_curve import load_drag_curve
 from rocket_sim.io.eng import SIZES, load_motor
@@ -410,6 +411,8 @@ def _recovery(sec):
         if isinstance(deploy, dict) and len(deploy) == 1 and set(deploy) <= set(DEPLOY_TRIGGERS):
             (key, field_name), = ((k, DEPLOY_TRIGGERS[k]) for k in deploy)
             trigger[field_name] = Section(c.path, c.where("deploy"), deploy).number(key, minimum=0.0)
+        elif deploy == "previous" and k == 0:
+            raise c.error("deploy", "previous on the first parachute: there is no previous one to follow (apogee?)")
         elif deploy not in ("apogee", "previous"):
             raise c.error("deploy", "expected apogee, previous (the delay after the previous parachute), "
                                     f"{{altitude: m}}, {{time: s}}, {{after_burnout: s}} or {{descent_rate: m/s}}, "
@@ -748,5 +751,10 @@ def rocket_from_data(data: object, path: Path, base: Path) -> FlightConfig:
     if scenario is not None and scenario not in SCENARIOS:
         raise top.error("scenario", f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     top.finish()
-    return FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather, source=str(path),
-                        gravity=gravity, initial=initial, earth_rotation=earth_rotation)
+    config = FlightConfig(rocket, tower, site, stages, integration, scenario=scenario, weather=weather,
+                          source=str(path), gravity=gravity, initial=initial, earth_rotation=earth_rotation)
+    for key, message, fatal in sanity.problems(config):
+        if fatal:
+            raise InputError(path, key, message)
+        warn(path, key, message)
+    return config

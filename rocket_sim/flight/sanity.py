@@ -1,0 +1,65 @@
+"""What a description asks for that can never happen in flight, found before anything is flown.
+
+Each problem is (key, message, fatal): a fatal one is a description that cannot mean what it says (a
+start below the ground, a site above the atmosphere's table); the others fly as given, said once
+(a trigger that cannot fire within the flight's time limit, a brake window that never opens). A start
+below the pad is refused where the description is read.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from rocket_sim.core.atmosphere import _STANDARD_GRID
+from rocket_sim.core.rocket import FlightConfig, RocketConfiguration
+
+ATMOSPHERE_TOP = float(_STANDARD_GRID[-1])
+"""m above sea level: the top of the standard atmosphere's table."""
+
+
+def burnout_time(rocket: RocketConfiguration) -> float:
+    """s from ignition: the end of the thrust table's last segment with thrust."""
+    table = rocket.thrust
+    thrust = table.data[:, table.names.index("thrust")]
+    burning = np.flatnonzero(thrust > 0)
+    if not burning.size:
+        return 0.0
+    return float(table.axis[min(burning[-1] + 1, thrust.size - 1)])
+
+
+def _recovery_problems(rocket: RocketConfiguration, limit: float, prefix: str) -> list[tuple[str, str, bool]]:
+    burnout = burnout_time(rocket)
+    out = []
+    for k, chute in enumerate(rocket.recovery.parachutes):
+        fires = chute.trigger_time(burnout)
+        if fires is not None and fires >= limit:
+            out.append((f"{prefix}recovery.parachutes[{k}].deploy", f"{chute.name} would open at {fires:g} s, after the "
+                        f"flight's time limit ({limit:g} s, integration.max_time): it can never open", False))
+    for k, device in enumerate(rocket.drag_devices):
+        opens, closes = device.window(burnout)
+        key = f"{prefix}drag_devices[{k}]"
+        if closes <= opens:
+            out.append((key, f"{device.name} closes at {closes:g} s, before it opens at {opens:g} s (the motor burns "
+                        f"out at {burnout:g} s): it never opens", False))
+        elif opens >= limit:
+            out.append((key, f"{device.name} would open at {opens:g} s, after the flight's time limit ({limit:g} s)",
+                        False))
+    return out
+
+
+def problems(config: FlightConfig) -> list[tuple[str, str, bool]]:
+    """(key, message, fatal) of everything in ``config`` that cannot happen as described."""
+    limit = config.integration.max_time
+    out = []
+    if config.site.altitude >= ATMOSPHERE_TOP:
+        out.append(("launch.site.altitude", f"{config.site.altitude:g} m is above the standard atmosphere's table "
+                    f"({ATMOSPHERE_TOP:g} m): there is no air to fly in", True))
+    if config.initial is not None:
+        z, vz = config.initial.position[2], config.initial.velocity[2]
+        if z == 0 and vz < 0:
+            out.append(("launch.initial.velocity", "starts on the ground moving down: it would never leave it, nor "
+                        "land", True))
+    bodies = [(config.rocket, "")] if config.stages is None else [
+        (config.stages.upper, "stages.upper."), (config.stages.booster, "stages.booster.")]
+    for rocket, prefix in bodies:
+        out += _recovery_problems(rocket, limit, prefix)
+    return out
