@@ -76,9 +76,41 @@ def _points(text, width, what):
         values = [[float(v) for v in item.split(",")] for item in text.split(";") if item.strip()]
     except ValueError:
         raise SigmaError(f"{what}: expected numbers, got '{text}'") from None
-    if any(len(v) != width for v in values):
+    if not values or any(len(v) != width for v in values):
         raise SigmaError(f"{what}: expected groups of {width} comma-separated numbers, got '{text}'")
+    if not all(math.isfinite(x) for v in values for x in v):
+        raise SigmaError(f"{what}: every number must be finite, got '{text}'")
     return values
+
+
+def _crosses(a, b, c, d):
+    """True if segments ab and cd cross at a point inside both."""
+    def side(p, q, r):
+        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    return side(a, b, c) * side(a, b, d) < 0 and side(c, d, a) * side(c, d, b) < 0
+
+
+def _polygon(text):
+    """--polygon's vertices: at least three, enclosing an area, its edges crossing nowhere (a
+    self-intersecting outline has no inside to be in)."""
+    points = _points(text, 2, "--polygon")
+    n = len(points)
+    edges = [(points[k], points[(k + 1) % n]) for k in range(n)]
+    for i in range(n):
+        for j in range(i + 2, n - (i == 0)):
+            if _crosses(*edges[i], *edges[j]):
+                raise SigmaError(f"--polygon: edges {i + 1} and {j + 1} cross: the outline must not intersect itself")
+    area = 0.5 * sum(points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1] for k in range(n))
+    if n < 3 or area == 0:
+        raise SigmaError(f"--polygon: needs at least three vertices around an area, got '{text}'")
+    return points
+
+
+def _keep_out(text):
+    values = _points(text, 3, "--keep-out")
+    if len(values) != 1 or values[0][2] <= 0:
+        raise SigmaError(f"--keep-out: expected one EAST,NORTH,RADIUS with a positive radius, got '{text}'")
+    return values[0]
 
 
 def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
@@ -198,8 +230,8 @@ def _outputs(spec, result, out):
 
 def montecarlo(args: argparse.Namespace) -> int:
     spec, inputs = build_spec(args)
-    polygon = _points(args.polygon, 2, "--polygon") if args.polygon else None
-    keep_out = _points(args.keep_out, 3, "--keep-out")[0] if args.keep_out else None
+    polygon = _polygon(args.polygon) if args.polygon is not None else None
+    keep_out = _keep_out(args.keep_out) if args.keep_out is not None else None
     out = Path(args.out)
     if args.rerun is not None:
         _check_rerun_inputs(inputs, out)

@@ -1,5 +1,6 @@
 """Atmosphere, tables and mass properties against their libraries and closed forms."""
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -127,9 +128,10 @@ def test_the_grain_burns_from_its_core_and_the_case_is_a_tube():
     assert motor_inertia(motor, 0.0) == pytest.approx((case_t, case_roll))
 
 
-def _as_netcdf4(source, target):
+def _as_netcdf4(source, target, edit=None):
     """The shipped netCDF 3 ERA5 file rewritten as the data store writes it since 2024: netCDF-4 (HDF5),
-    ``valid_time`` in seconds since 1970, ``pressure_level``, the same packed int16 values."""
+    ``valid_time`` in seconds since 1970, ``pressure_level``, the same packed int16 values; ``edit(name,
+    data, attrs)`` may change a variable on the way."""
     import h5py
     from scipy.io import netcdf_file
     with netcdf_file(source, "r", mmap=False) as nc, h5py.File(target, "w") as h5:
@@ -139,9 +141,53 @@ def _as_netcdf4(source, target):
                 name, data = "valid_time", (data.astype(np.int64) - 613608) * 3600  # 1970-01-01 is hour 613,608
                 attrs["units"] = b"seconds since 1970-01-01"
             name = "pressure_level" if name == "level" else name
+            if edit is not None:
+                data = edit(name, data, attrs)
             ds = h5.create_dataset(name, data=data, compression="gzip")
             for key, value in attrs.items():
                 ds.attrs[key] = value
+
+
+def _fill_winds(name, data, attrs):
+    if name == "u":
+        data = data.copy()
+        data[..., :] = attrs["_FillValue"]
+    return data
+
+
+def _text_scale(name, data, attrs):
+    if name == "t":
+        attrs["scale_factor"] = b"one"
+    return data
+
+
+def _time_units(name, data, attrs):
+    if name == "valid_time":
+        attrs["units"] = b"fortnights since 1970-01-01"
+    return data
+
+
+ERA5_DAMAGE = [
+    (_fill_winds, "u: has missing values (its fill value, or NaN) at the site and time"),
+    (lambda n, d, a: d.ravel()[:37] if n == "z" else d, "z: expected (time, level, latitude, longitude) values"),
+    (lambda n, d, a: d[:0] if n == "latitude" else d, "latitude: is empty or holds missing values"),
+    (_text_scale, "t: its scale_factor, add_offset or fill value is not a number"),
+    (_time_units, "valid_time: time units 'fortnights since 1970-01-01'"),
+]
+
+
+@pytest.mark.parametrize("edit, message", ERA5_DAMAGE)
+def test_a_damaged_era5_file_is_one_line_naming_the_variable(tmp_path, edit, message):
+    """The data store's files as they break: winds at their fill value (once flown as 0.6 and -6 m/s),
+    a geopotential without its axes, no latitudes, a scale factor in words, impossible time units."""
+    from datetime import UTC, datetime
+
+    from rocket_sim.io.era5 import load_era5_profile
+    from rocket_sim.io.errors import InputError
+    source = Path(__file__).resolve().parents[1] / "rocket_sim" / "data" / "flights" / "ndrt_2020" / "era5_weather.nc"
+    _as_netcdf4(source, tmp_path / "era5.nc", edit)
+    with pytest.raises(InputError, match=re.escape(message)):
+        load_era5_profile(tmp_path / "era5.nc", 41.775447, -86.572467, datetime(2020, 2, 23, 16, 30, tzinfo=UTC))
 
 
 def test_era5_netcdf4_gives_the_profile_of_the_same_data_in_netcdf3(tmp_path):

@@ -27,7 +27,12 @@ EPOCH = datetime(1900, 1, 1, tzinfo=UTC)
 
 
 def _weights(axis, value, name, path):
-    axis = np.asarray(axis, dtype=float)
+    try:
+        axis = np.asarray(axis, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InputError(path, name, "is not numeric") from None
+    if axis.size == 0 or not np.all(np.isfinite(axis)):
+        raise InputError(path, name, "is empty or holds missing values")
     order = np.argsort(axis)
     sorted_axis = axis[order]
     if not sorted_axis[0] <= value <= sorted_axis[-1]:
@@ -132,8 +137,18 @@ def load_era5_profile(path: str | Path, latitude: float, longitude: float, time:
         raise InputError(path, missing[0], "missing variable (an ERA5 pressure-level file needs z, t, u, v)")
 
     def field(name):
+        """The variable unpacked, its fill values (netCDF's _FillValue and missing_value) as NaN."""
         data, attributes = variables[name]
-        return data.astype(float) * float(attributes.get("scale_factor", 1.0)) + float(attributes.get("add_offset", 0.0))
+        if np.ndim(data) != 4:
+            raise InputError(path, name, f"expected (time, level, latitude, longitude) values, got shape {np.shape(data)}")
+        try:
+            scale, offset = (float(attributes.get(k, d)) for k, d in (("scale_factor", 1.0), ("add_offset", 0.0)))
+            raw = np.asarray(data, dtype=float)
+            fills = [float(np.ravel(attributes[k])[0]) for k in ("_FillValue", "missing_value") if k in attributes]
+        except (TypeError, ValueError):
+            raise InputError(path, name, "its scale_factor, add_offset or fill value is not a number") from None
+        raw = np.where(np.isin(raw, fills), np.nan, raw) if fills else raw
+        return raw * scale + offset
 
     hours = (time - EPOCH).total_seconds() / 3600.0
     w_t = _weights(_hours_since_epoch(*variables[axis["time"]], path, axis["time"]), hours, "time", path)
@@ -142,7 +157,14 @@ def load_era5_profile(path: str | Path, latitude: float, longitude: float, time:
 
     def at_site(name):
         data = field(name)
-        return sum(wt * wa * wo * data[it, :, ia, io] for it, wt in w_t for ia, wa in w_lat for io, wo in w_lon)
+        try:
+            values = sum(wt * wa * wo * data[it, :, ia, io] for it, wt in w_t for ia, wa in w_lat for io, wo in w_lon)
+        except IndexError:
+            raise InputError(path, name, "its shape does not match the time, latitude and longitude axes") from None
+        if not np.all(np.isfinite(values)):
+            # A fill value flown as a number would be a 0.6 or -6 m/s wind that nobody measured.
+            raise InputError(path, name, "has missing values (its fill value, or NaN) at the site and time")
+        return values
 
     geopotential_height = at_site("z") / G0
     altitude = EARTH_RADIUS_GEOPOTENTIAL * geopotential_height / (EARTH_RADIUS_GEOPOTENTIAL - geopotential_height)
