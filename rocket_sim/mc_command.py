@@ -152,8 +152,10 @@ RERUN_KEYS = ("config_sha256", "forecast_sha256", "wind_model_sha256", "seed", "
 
 
 def _check_rerun_inputs(inputs, out):
-    path = out / "summary.json"
+    path, flights = out / "summary.json", out / "flights.csv"
     if not path.exists():
+        if flights.exists():
+            raise InputError(flights, "", "has no summary.json beside it: which inputs flew it cannot be checked")
         return
     try:
         recorded = json.loads(read_input(path, "run summary")).get("inputs")
@@ -162,6 +164,8 @@ def _check_rerun_inputs(inputs, out):
     if not recorded:
         raise InputError(path, "inputs", "the run did not record its inputs (written by an older rocket-sim): "
                                          "run it again to rerun its flights")
+    if flights.exists() and json.loads(read_input(path, "run summary")).get("flights_sha256") != sha256(flights):
+        raise InputError(flights, "", "was changed after the run (its SHA-256 is not the one summary.json recorded)")
     differ = [k for k in RERUN_KEYS if recorded.get(k) != inputs[k]]
     if differ:
         names = {"config_sha256": "config", "forecast_sha256": "forecast", "wind_model_sha256": "wind_model"}
@@ -284,7 +288,8 @@ def _run_all(args, runs, name, inputs, polygon, keep_out, out, stop):
                         polygon=polygon, keep_out=keep_out, progress=not args.json, should_stop=stop.is_set)
         written, apogees = _outputs(s, result, where)
         write_text(where / "summary.json", json.dumps(
-            {**result.summary, "inputs": {**inputs, "sigmas": dict(s.sigmas)}}, indent=2))
+            {**result.summary, "inputs": {**inputs, "sigmas": dict(s.sigmas)},
+             "flights_sha256": sha256(result.sink.path)}, indent=2))
         reports.append((value, result, written, apogees))
     if args.sweep:
         from rocket_sim.io.plots import plot_apogees, plot_sweep

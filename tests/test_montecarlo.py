@@ -420,3 +420,16 @@ def test_an_interrupted_run_keeps_its_completed_flights(tmp_path, signum):
     rows = (out / "flights.csv").read_text().splitlines()
     assert summary["cancelled"] and 0 < summary["n"] < 200000 and len(rows) == summary["n"] + 1
     assert not list(out.glob("*.part")) and not list(out.glob(".*.part"))
+
+
+def test_rerun_refuses_a_run_whose_records_were_changed_or_lost(tmp_path):
+    out = tmp_path / "o"
+    assert run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(out), "--json", cwd=ROOT).returncode == 0
+    flights = out / "flights.csv"
+    rows = flights.read_text().splitlines()
+    flights.write_text("\n".join(rows[:-1]) + "\n")  # a row removed by hand
+    edited = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(out), "--rerun", "1", cwd=ROOT)
+    assert edited.returncode == 2 and "flights.csv: was changed after the run" in edited.stderr
+    (out / "summary.json").unlink()
+    lost = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(out), "--rerun", "1", cwd=ROOT)
+    assert lost.returncode == 2 and "flights.csv: has no summary.json beside it" in lost.stderr
