@@ -173,6 +173,7 @@ ERA5_DAMAGE = [
     (lambda n, d, a: d[:0] if n == "latitude" else d, "latitude: is empty or holds missing values"),
     (_text_scale, "t: its scale_factor, add_offset or fill value is not a number"),
     (_time_units, "valid_time: time units 'fortnights since 1970-01-01'"),
+    (lambda n, d, a: d * 0 if n == "pressure_level" else d, "pressure_level: pressure levels must be positive hPa"),
 ]
 
 

@@ -169,6 +169,8 @@ def load_era5_profile(path: str | Path, latitude: float, longitude: float, time:
     geopotential_height = at_site("z") / G0
     altitude = EARTH_RADIUS_GEOPOTENTIAL * geopotential_height / (EARTH_RADIUS_GEOPOTENTIAL - geopotential_height)
     pressure = variables[axis["level"]][0].astype(float) * 100.0
+    if pressure.shape != altitude.shape or not np.all(np.isfinite(pressure) & (pressure > 0)):
+        raise InputError(path, axis["level"], "pressure levels must be positive hPa, one per level of z")
     temperature, east, north = at_site("t"), at_site("u"), at_site("v")
     order = np.argsort(altitude)
     if not np.all(np.isfinite(altitude)):
