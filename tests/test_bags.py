@@ -176,3 +176,18 @@ def test_log2bag_puts_the_gnss_track_on_navsat_fix_and_it_reads_back(tmp_path):
     np.testing.assert_allclose([f.longitude for f in fixes], track.longitude[kept])
     back = bag_to_log(tmp_path / "bag")
     assert back.gnss is not None and back.landing is not None
+
+
+@pytest.mark.parametrize("head", [b"", b"\x89MCA"])
+def test_a_split_file_killed_as_it_opened_is_repaired_as_no_messages(tmp_path, head):
+    """A recorder killed just after it opened its next split file leaves that file empty (or cut inside
+    MCAP's magic): beside files that are MCAP it is a truncated file, not a stranger."""
+    bag, _ = write_flushed(tmp_path / "b", 200, 50, split_s=1.0)
+    bag._fh.close()
+    files = sorted((tmp_path / "b").glob("b_*.mcap"))
+    files[-1].write_bytes(head)
+    report = reindex(tmp_path / "b")
+    assert files[-1].name in report.repaired and bag_problem(tmp_path / "b") is None
+    assert (tmp_path / "b" / (files[-1].name + ".orig")).read_bytes() == head
+    messages, _ = check_bag(tmp_path / "b")
+    assert 0 < len(messages["/x"]) < 200

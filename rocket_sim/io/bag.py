@@ -344,18 +344,32 @@ def _file_complete(path):
         return False
 
 
+UNBEGUN = "holds no MCAP record yet"
+
+
 def _not_mcap(path):
     """Why ``path`` cannot be an MCAP file at all (reindex cannot help), or None: a FIFO, a directory or
-    a device is not read (a FIFO would block), and a file must begin with MCAP's magic."""
+    a device is not read (a FIFO would block), and a file must begin with MCAP's magic. UNBEGUN for a
+    file cut before its magic ended (empty, or a prefix of it): a writer killed as it opened the file."""
     try:
         if not stat.S_ISREG(os.stat(path).st_mode):
             return "is not a regular file"
         with open(path, "rb") as fh:
-            if fh.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-                return "is not an MCAP file (it does not begin with MCAP's magic bytes)"
+            head = fh.read(len(MCAP_MAGIC))
     except OSError as exc:
         return f"cannot be read ({exc.strerror})"
-    return None
+    if head == MCAP_MAGIC:
+        return None
+    return UNBEGUN if MCAP_MAGIC.startswith(head) else "is not an MCAP file (it does not begin with MCAP's magic bytes)"
+
+
+def _unrepairable(paths):
+    """(path, problem) of the first file no reindex can make part of a bag, or None. A file a writer
+    left unbegun is repairable (as no messages) beside files that are MCAP; alone, there is no bag."""
+    problems = {p: _not_mcap(p) for p in paths}
+    begun = any(problem is None for problem in problems.values())
+    return next(((p, problem) for p, problem in problems.items()
+                 if problem is not None and not (problem == UNBEGUN and begun)), None)
 
 
 def _keep_original(path):
@@ -447,10 +461,9 @@ def reindex(directory: str | Path) -> ReindexReport:
     paths = sorted(directory.glob("*.mcap"), key=_file_index)
     if not paths:
         raise InputError(directory, "", "not a bag: no .mcap file in it")
-    for path in paths:
-        problem = _not_mcap(path)
-        if problem:
-            raise InputError(path, "", f"not a bag's file: it {problem}; nothing was changed")
+    unrepairable = _unrepairable(paths)
+    if unrepairable:
+        raise InputError(unrepairable[0], "", f"not a bag's file: it {unrepairable[1]}; nothing was changed")
     if not os.access(directory, os.W_OK):
         raise InputError(directory, "", "cannot be repaired in place: the directory is not writable")
     complete = [_file_complete(p) for p in paths]
@@ -484,10 +497,9 @@ def bag_problem(directory: str | Path) -> str | None:
         return "metadata.yaml is missing or unreadable"
     if listed != {p.name for p in paths}:
         return "metadata.yaml does not list the bag's files"
-    for path in paths:
-        problem = _not_mcap(path)
-        if problem:
-            return f"{path.name} {problem}"
+    unrepairable = _unrepairable(paths)
+    if unrepairable:
+        return f"{unrepairable[0].name} {unrepairable[1]}"
     broken = [p.name for p in paths if not _file_complete(p)]
     if broken:
         return f"{', '.join(broken)} did not end (the recorder stopped without closing it)"
@@ -505,9 +517,9 @@ def open_bag(directory: str | Path, warn: Callable[[str], None] | None = None) -
         return directory
     if problem in ("not a directory", "no .mcap file in it"):
         raise InputError(directory, "", f"not a bag: {problem}")
-    broken = next((p for p in sorted(directory.glob("*.mcap")) if _not_mcap(p)), None)
-    if broken is not None:
-        raise InputError(broken, "", f"not a bag's file: it {_not_mcap(broken)}")
+    unrepairable = _unrepairable(sorted(directory.glob("*.mcap")))
+    if unrepairable:
+        raise InputError(unrepairable[0], "", f"not a bag's file: it {unrepairable[1]}")
     scratch = tempfile.mkdtemp(prefix="rocket_sim_reindex_")
     atexit.register(shutil.rmtree, scratch, ignore_errors=True)
     target = Path(scratch) / directory.name
