@@ -171,9 +171,9 @@ def _validate_fleet(args):
     from rocket_sim.analysis.fleet import compare_flight, default_fleet_path, flown, format_fleet, load_fleet
     from rocket_sim.io.plots import plot_leave_one_out
     fleet = load_fleet(default_fleet_path() if args.fleet is True else args.fleet)
-    rows = []
-    for k, flight in enumerate(flown(fleet)):
-        print(f"flying {flight.name} ({k + 1} of {len(flown(fleet))})", file=sys.stderr)
+    rows, flights = [], flown(fleet)
+    for k, flight in enumerate(flights):
+        print(f"flying {flight.name} ({k + 1} of {len(flights)})", file=sys.stderr)
         rows.append(compare_flight(flight))
     predicted = [] if args.loo == 0 else loo.leave_one_out(fleet, n=args.loo, apply_bias=args.apply_bias,
                                                            progress=lambda text: print(text, file=sys.stderr))

@@ -158,13 +158,14 @@ def _check_rerun_inputs(inputs, out):
             raise InputError(flights, "", "has no summary.json beside it: which inputs flew it cannot be checked")
         return
     try:
-        recorded = json.loads(read_input(path, "run summary")).get("inputs")
+        summary = json.loads(read_input(path, "run summary"))
+        recorded = summary.get("inputs")
     except (ValueError, AttributeError):
         raise InputError(path, "", "not a summary.json of rocket-sim montecarlo") from None
     if not recorded:
         raise InputError(path, "inputs", "the run did not record its inputs (written by an older rocket-sim): "
                                          "run it again to rerun its flights")
-    if flights.exists() and json.loads(read_input(path, "run summary")).get("flights_sha256") != sha256(flights):
+    if flights.exists() and summary.get("flights_sha256") != sha256(flights):
         raise InputError(flights, "", "was changed after the run (its SHA-256 is not the one summary.json recorded)")
     differ = [k for k in RERUN_KEYS if recorded.get(k) != inputs[k]]
     if differ:

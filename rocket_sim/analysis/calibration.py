@@ -46,10 +46,7 @@ STEPS = (1e-2, 1e-2, 2e-3)
 
 def _track_apogee(track, launch, t_apogee):
     """(east, north) m of the track at the log's apogee time, or None where its fixes are stale there."""
-    latitude, longitude, _ = track.origin(launch)
-    east, north = track.enu(latitude, longitude)
-    fresh = np.append(True, (np.diff(east) != 0) | (np.diff(north) != 0))
-    t, east, north = track.time[fresh], east[fresh], north[fresh]
+    t, east, north = track.fresh_enu(launch)
     k = int(np.searchsorted(t, t_apogee))
     if k == 0 or k == t.size or t[k] - t_apogee > MAX_FIX_GAP or t_apogee - t[k - 1] > MAX_FIX_GAP:
         return None
@@ -76,8 +73,8 @@ def calibrate_flight(flight: FleetFlight) -> dict:
 
     nominal = flown({})
     row["apogee_simulated_m"] = _apogee_point(nominal)[2]
-    row["c_d"] = _canopy_factors(config, nominal, log, t_apogee, flight)
     track = None if flight.gnss is None else load_gnss(flight.gnss)
+    row["c_d"] = _canopy_factors(config, nominal, log, t_apogee, track)
     seen = None if track is None else _track_apogee(track, log.launch_time, t_apogee)
     if seen is None:
         row["c_a"] = brentq(lambda k: _apogee_point(flown({"c_a": k}))[2] - apogee, *C_A_RANGE, xtol=1e-5)
@@ -86,9 +83,8 @@ def calibrate_flight(flight: FleetFlight) -> dict:
     return row
 
 
-def _canopy_factors(config, nominal, log, t_apogee, flight):
+def _canopy_factors(config, nominal, log, t_apogee, track):
     t, _, _, up = _history(nominal)
-    track = None if flight.gnss is None else load_gnss(flight.gnss)
     chutes = {c.name: c for c in config.rocket.recovery.parachutes}
     factors = {}
     for name, top, bottom in _canopy_bands(nominal):

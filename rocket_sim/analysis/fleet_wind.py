@@ -96,10 +96,8 @@ def measured_wind(flight: FleetFlight) -> tuple[np.ndarray, np.ndarray, np.ndarr
     track = load_gnss(flight.gnss)
     log = None if flight.log is None else load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
     launch = log.launch_time if log is not None else 0.0
-    latitude, longitude, pad_altitude = track.origin(launch)
-    east, north = track.enu(latitude, longitude)
-    fresh = np.append(True, (np.diff(east) != 0) | (np.diff(north) != 0))
-    fix_time, east, north = track.time[fresh], east[fresh], north[fresh]
+    pad_altitude = track.origin(launch)[2]
+    fix_time, east, north = track.fresh_enu(launch)
     t = np.arange(math.ceil(fix_time[0]), fix_time[-1], 1.0)
     if t.size <= SMOOTHING:
         return None

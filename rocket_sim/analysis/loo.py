@@ -28,7 +28,7 @@ from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.gnss import load_gnss
-from rocket_sim.io.profile import load_atmosphere, load_forecast
+from rocket_sim.io.profile import load_forecast
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.statistics import mahalanobis_squared
 from rocket_sim.stochastic.uncertainty import Uncertainty, from_factors
@@ -38,16 +38,17 @@ N_FLIGHTS = 200
 SEED = 2026
 
 
+def _position_at(result, since_launch: float) -> np.ndarray:
+    """East/north (m) of a flight ``since_launch`` s after lift-off (its landing if it came down before)."""
+    t, east, north, _ = _history(result)
+    t = t - result.bodies["rocket"].event("liftoff").t
+    return np.array([np.interp(since_launch, t, east), np.interp(since_launch, t, north)])
+
+
 def _positions_at(spec: mc.MonteCarloSpec, since_launch: float) -> np.ndarray:
-    """(n, 2) east/north of every flight of ``spec`` at ``since_launch`` s after lift-off (its landing
-    if it came down before)."""
-    out = np.empty((spec.n, 2))
-    for i in range(spec.n):
-        result = mc.rerun(spec, i)
-        t, east, north, _ = _history(result)
-        t = t - result.bodies["rocket"].event("liftoff").t
-        out[i] = np.interp(since_launch, t, east), np.interp(since_launch, t, north)
-    return out
+    """(n, 2) east/north of every flight of ``spec`` at ``since_launch`` s after lift-off, each flown
+    again with its history."""
+    return np.array([_position_at(mc.rerun(spec, i), since_launch) for i in range(spec.n)])
 
 
 def _landing_scores(points: np.ndarray, fix: np.ndarray, nominal: np.ndarray) -> dict:
@@ -81,10 +82,7 @@ def predict(flight: FleetFlight, uncertainty: Uncertainty, wind_model: WindModel
     height_at = lambda time: np.interp(time, log.baro_time, log.altitude)  # noqa: E731
     fix = load_gnss(flight.gnss).landing(log.launch_time, height_at)
     since_launch = fix["time_s"] - log.launch_time
-    nominal_result = fly(config, load_atmosphere(config.weather, config.site), values=dict(uncertainty.means))
-    t, east, north, _ = _history(nominal_result)
-    t = t - nominal_result.bodies["rocket"].event("liftoff").t
-    nominal = np.array([np.interp(since_launch, t, east), np.interp(since_launch, t, north)])
+    nominal = _position_at(fly(config, spec.forecast_atmosphere(), values=dict(uncertainty.means)), since_launch)
     if fix["on_ground"]:
         landed = outcome["status"] == 0
         points = np.column_stack([outcome["landing_east_m"][landed], outcome["landing_north_m"][landed]])

@@ -7,8 +7,6 @@ below the pad is refused where the description is read.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from rocket_sim.core.atmosphere import _STANDARD_GRID
 from rocket_sim.core.rocket import FlightConfig, RocketConfiguration
 
@@ -16,18 +14,8 @@ ATMOSPHERE_TOP = float(_STANDARD_GRID[-1])
 """m above sea level: the top of the standard atmosphere's table."""
 
 
-def burnout_time(rocket: RocketConfiguration) -> float:
-    """s from ignition: the end of the thrust table's last segment with thrust."""
-    table = rocket.thrust
-    thrust = table.data[:, table.names.index("thrust")]
-    burning = np.flatnonzero(thrust > 0)
-    if not burning.size:
-        return 0.0
-    return float(table.axis[min(burning[-1] + 1, thrust.size - 1)])
-
-
 def _recovery_problems(rocket: RocketConfiguration, limit: float, prefix: str) -> list[tuple[str, str, bool]]:
-    burnout = burnout_time(rocket)
+    burnout = rocket.burnout_time
     out = []
     for k, chute in enumerate(rocket.recovery.parachutes):
         fires = chute.trigger_time(burnout)

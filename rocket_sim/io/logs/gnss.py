@@ -45,6 +45,14 @@ class GnssTrack:
         altitude = float(np.median(self.altitude[k])) if self.altitude is not None else math.nan
         return float(np.median(self.latitude[k])), float(np.median(self.longitude[k])), altitude
 
+    def fresh_enu(self, launch_time: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(time, east, north) of the fixes that moved, east and north m of the pad: a receiver that
+        has lost lock repeats its last fix, which is no measurement of where the rocket was."""
+        latitude, longitude, _ = self.origin(launch_time)
+        east, north = self.enu(latitude, longitude)
+        fresh = np.append(True, (np.diff(east) != 0) | (np.diff(north) != 0))
+        return self.time[fresh], east[fresh], north[fresh]
+
     def enu(self, latitude: float, longitude: float) -> tuple[np.ndarray, np.ndarray]:
         """(east, north) m of every fix from the point given (pymap3d, on the WGS 84 ellipsoid)."""
         e, n, _ = pymap3d.geodetic2enu(self.latitude, self.longitude, np.zeros(self.time.size),
