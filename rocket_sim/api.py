@@ -21,9 +21,10 @@ import numpy as np
 
 from rocket_sim.core.atmosphere import Air, Atmosphere, Profile
 from rocket_sim.core.rocket import FlightConfig
-from rocket_sim.flight import scenarios
+from rocket_sim.flight import sanity, scenarios
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.io.config import rocket_from_data
+from rocket_sim.io.errors import warn
 from rocket_sim.io.profile import load_atmosphere, load_forecast
 from rocket_sim.stochastic.uncertainty import Uncertainty
 from rocket_sim.stochastic.wind_model import WindModel
@@ -67,7 +68,10 @@ def fly(config: FlightConfig, atmosphere: Atmosphere | Air | None = None, scenar
     _check_config(config)
     if atmosphere is None and config.weather:
         atmosphere = load_atmosphere(config.weather, config.site)
-    return scenarios.fly(config, atmosphere, scenario=scenario, **kwargs)
+    result = scenarios.fly(config, atmosphere, scenario=scenario, **kwargs)
+    for key, message in sanity.after_flight(config, result):
+        warn(config.source, key, message)
+    return result
 
 
 def _check_config(config):

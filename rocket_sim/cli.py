@@ -11,13 +11,14 @@ from pathlib import Path
 from rocket_sim.bag_command import add_parsers as add_bag_parsers
 from rocket_sim.compare_command import add_parsers as add_compare_parsers
 from rocket_sim.fleet_command import add_parsers as add_fleet_parsers
+from rocket_sim.flight import sanity
 from rocket_sim.flight.blocks import FlightError
 from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ
 from rocket_sim.io.config import default_rocket_path, load_rocket
-from rocket_sim.io.errors import InputError, route_input_warnings
-from rocket_sim.io.files import write_text
+from rocket_sim.io.errors import InputError, route_input_warnings, warn
+from rocket_sim.io.files import output_directory, write_text
 from rocket_sim.io.profile import load_atmosphere
 from rocket_sim.io.results import summary_json, write_csv, write_summary
 from rocket_sim.mc_command import add_parsers as add_stochastic_parsers
@@ -58,6 +59,8 @@ def _fly(args):
         raise InputError(args.out, "", "--out names a file; it must be a directory (made if absent)")
     config, atmosphere = _description(args.config, args.wind)
     result = fly(config, atmosphere, scenario=args.scenario)
+    for key, message in sanity.after_flight(config, result):
+        warn(config.source, key, message)
     written = []
     if args.out:
         written += write_csv(result, args.out)
@@ -149,7 +152,7 @@ def _describe(args):
     if args.plot:
         from rocket_sim.io.plots import plot_profile
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        output_directory(out)
         rockets = [config.rocket] + ([config.stages.upper, config.stages.booster] if config.stages else [])
         for rocket in rockets:
             print(f"wrote {plot_profile(rocket, out / f'{rocket.name}_profile.png')}")
@@ -160,7 +163,7 @@ def _report_rows(args, rows, text, name):
     """Validation rows: JSON or the readable ``text`` on stdout, and with --out the JSON as ``name``."""
     print(json.dumps(rows) if args.json else text)
     if args.out:
-        Path(args.out).mkdir(parents=True, exist_ok=True)
+        output_directory(args.out)
         print(f"wrote {write_text(Path(args.out) / name, json.dumps(rows, indent=2))}",
               file=sys.stderr if args.json else sys.stdout)
     return 0
@@ -180,7 +183,7 @@ def _validate_fleet(args):
     report = {"flights": rows, "leave_one_out": [loo.without_arrays(r) for r in predicted],
               "summary": loo.summary(predicted) if predicted else {}}
     out = Path(args.out or "out/fleet")
-    out.mkdir(parents=True, exist_ok=True)
+    output_directory(out)
     written = [write_text(out / "fleet.json", json.dumps(report, indent=2, default=_plain))]
     if predicted:
         written.append(plot_leave_one_out(predicted, out / "leave_one_out.png"))
@@ -217,7 +220,7 @@ def _validate(args):
             print(f"  {key:<36} {value:10.2f}")
     if args.out:
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        output_directory(out)
         write_text(out / "ndrt_2020.json", json.dumps(figures, indent=2))
         path = plot_ndrt(figures, result, log, out / "ndrt_2020_overlay.png")
         if not args.json:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim.io.errors import InputError
-from rocket_sim.io.files import write_text
+from rocket_sim.io.files import output_directory, write_text
 from rocket_sim.io.logs.flight_log import FlightLog
 
 
@@ -158,7 +158,7 @@ def compare_cmd(args: argparse.Namespace) -> int:
     figures = {k: (v.item() if hasattr(v, "item") else v) for k, v in figures.items()}
     if args.out:
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        output_directory(out)
         write_text(out / "comparison.json", json.dumps(figures, indent=2))
         write_text(out / "comparison.md", markdown_report(figures, Path(args.log).name, Path(args.sim).name))
         plot_comparison(measured, simulated, figures, out)

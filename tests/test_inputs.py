@@ -376,6 +376,7 @@ def _hostile_files(tmp):
     (tmp / "empty").mkdir()
     (tmp / "random.bin").write_bytes(np.random.default_rng(0).bytes(3000))
     (tmp / "file").write_text("x")
+    (tmp / "loop").symlink_to(tmp / "loop")
     profiles = {"zero_pressure": ("height,wind_east,wind_north,pressure", "0,1,1,0.0", "5000,1,1,0.0"),
                 "direction": ("height,wind_speed,wind_direction_deg", "0,5,400", "5000,5,400"),
                 "cold": ("height,wind_east,wind_north,temperature", "0,1,1,-5", "5000,1,1,-5"),
@@ -395,6 +396,13 @@ HOSTILE = [
     (["fly", "{tmp}/huge.yaml"], "diameter: must be at most"),
     (["fly", "{tmp}/fins.yaml"], "n_fin_points"),
     (["fly", "--out", "{tmp}/file"], "--out names a file"),
+    (["fly", "--out", "{tmp}/file/run"], "file/run: cannot make the output directory (Not a directory)"),
+    (["fly", "--out", "{tmp}/loop"], "loop: cannot make the output directory (Too many levels of symbolic links)"),
+    (["compare", "{tmp}/loop", "--sim", str(ROCKET)], "loop: cannot read log (Too many levels of symbolic links)"),
+    (["compare", str(ROCKET.parent.parent.parent / "rocket_sim" / "data" / "flights" / "ndrt_2020" /
+                     "raven_flight_data.csv"), "--sim", str(ROCKET), "--out", "{tmp}/loop"],
+     "cannot make the output directory"),
+    (["montecarlo", "-n", "3", "--out", "{tmp}/loop"], "cannot make the output directory"),
     (["montecarlo", "-n", "5", "--rtol", "0"], "--rtol"),
     (["montecarlo", "-n", "5", "--rtol", "1e-300"], "--rtol"),
     (["montecarlo", "-n", "5", "--seed", "-1"], "--seed"),
@@ -513,6 +521,27 @@ def test_a_trigger_that_can_never_fire_is_said_once(rocket_dir):
         load_rocket(path)
     said = [str(w.message) for w in caught if "can never open" in str(w.message)]
     assert len(said) == 1 and "recovery.parachutes[0].deploy" in said[0] and "integration.max_time" in said[0]
+
+
+def test_a_main_set_above_the_apogee_is_said_after_the_flight(rocket_dir):
+    """An altimeter opens a canopy set to 30 km 'on the way down' as soon as the descent begins."""
+    from rocket_sim import api
+    path = write(rocket_dir, edited(lambda d: d["recovery"]["parachutes"][1].update(deploy={"altitude": 30000.0})))
+    with pytest.warns(InputWarning) as caught:
+        result = api.fly(load_rocket(path))
+    said = [str(w.message) for w in caught if "above the apogee" in str(w.message)]
+    apogee = result.bodies["rocket"].event("apogee")
+    assert result.bodies["rocket"].event("main").t == pytest.approx(apogee.t, abs=1e-6)
+    assert len(said) == 1 and "recovery.parachutes[1].deploy: main is set to open at 30000 m" in said[0]
+
+
+def test_a_main_below_the_apogee_flies_without_a_word(rocket_dir):
+    import warnings
+
+    from rocket_sim import api
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InputWarning)
+        api.fly(load_rocket(write(rocket_dir, paper_data())))
 
 
 def test_a_brake_that_closes_before_it_opens_is_said(rocket_dir):

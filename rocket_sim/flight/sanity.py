@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from rocket_sim.core.atmosphere import _STANDARD_GRID
 from rocket_sim.core.rocket import FlightConfig, RocketConfiguration
+from rocket_sim.flight.result import FlightResult
 
 ATMOSPHERE_TOP = float(_STANDARD_GRID[-1])
 """m above sea level: the top of the standard atmosphere's table."""
@@ -46,8 +47,31 @@ def problems(config: FlightConfig) -> list[tuple[str, str, bool]]:
         if z == 0 and vz < 0:
             out.append(("launch.initial.velocity", "starts on the ground moving down: it would never leave it, nor "
                         "land", True))
-    bodies = [(config.rocket, "")] if config.stages is None else [
-        (config.stages.upper, "stages.upper."), (config.stages.booster, "stages.booster.")]
-    for rocket, prefix in bodies:
+    for rocket, prefix, _ in _bodies(config):
         out += _recovery_problems(rocket, limit, prefix)
+    return out
+
+
+def _bodies(config: FlightConfig) -> list[tuple[RocketConfiguration, str, str]]:
+    """(rocket, its key prefix in the description, its body's name in a FlightResult)."""
+    return [(config.rocket, "", "rocket")] if config.stages is None else [
+        (config.stages.upper, "stages.upper.", "upper"), (config.stages.booster, "stages.booster.", "booster")]
+
+
+def after_flight(config: FlightConfig, result: FlightResult) -> list[tuple[str, str]]:
+    """(key, message) of what flew other than the description reads: a canopy set to open on the way
+    down at a height the flight never reached opened at apogee instead."""
+    out = []
+    for rocket, prefix, name in _bodies(config):
+        body = result.bodies.get(name)
+        apogee = body.event("apogee") if body is not None else None
+        if apogee is None:
+            continue
+        for k, chute in enumerate(rocket.recovery.parachutes):
+            opened = body.event(chute.name)
+            if (chute.deploy_altitude is not None and chute.deploy_altitude > apogee.position[2]
+                    and opened is not None):
+                out.append((f"{prefix}recovery.parachutes[{k}].deploy",
+                            f"{chute.name} is set to open at {chute.deploy_altitude:g} m on the way down, above "
+                            f"the apogee ({apogee.position[2]:.0f} m): it opened at {opened.t:.1f} s, as the descent began"))
     return out

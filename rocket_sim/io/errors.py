@@ -52,14 +52,16 @@ MAX_YAML_NODES = 1_000_000
 def check_input_file(path: str | Path, what: str, max_bytes: int = MAX_INPUT_BYTES) -> Path:
     """InputError unless ``path`` is a regular, readable file of at most ``max_bytes`` (a device such
     as /dev/zero or a named pipe would be read forever)."""
+    import stat
     path = Path(path)
     try:
-        if not path.is_file():
-            problem = "No such file or directory" if not path.exists() else "not a regular file"
-            raise InputError(path, "", f"cannot read {what} ({problem})")
-        size = path.stat().st_size
+        info = path.stat()  # the OS's own reason (no such file, a symlink loop, permission) when it fails
     except OSError as exc:
         raise InputError(path, "", f"cannot read {what} ({exc.strerror})") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a directory" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise InputError(path, "", f"cannot read {what} ({kind})")
+    size = info.st_size
     if size > max_bytes:
         raise InputError(path, "", f"{what} is {size / 2**20:.0f} MiB, more than the {max_bytes / 2**20:.0f} MiB "
                                    f"a {what} may have")

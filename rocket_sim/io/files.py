@@ -43,6 +43,24 @@ def sha256(path: str | Path) -> str:
     return digest.hexdigest()
 
 
+def output_directory(path: str | Path) -> Path:
+    """``path`` made (with its parents) if missing, for outputs to go in; InputError naming the reason if
+    it cannot be (a file or a symlink loop in the way, no permission)."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        try:
+            os.stat(path)
+            reason = "a file that is not a directory is in the way"
+        except OSError as exc:
+            reason = exc.strerror
+        raise InputError(path, "", f"cannot make the output directory ({reason})") from None
+    except OSError as exc:
+        raise InputError(path, "", f"cannot make the output directory ({exc.strerror})") from None
+    return path
+
+
 @contextmanager
 def run_directory(path: str | Path) -> Iterator[Path]:
     """Hold ``path`` (made if missing) for one run: an exclusive lock on the directory itself, so a
@@ -51,7 +69,7 @@ def run_directory(path: str | Path) -> Iterator[Path]:
     import fcntl
     path = Path(path)
     made = [p for p in (path, *path.parents) if not p.exists()]
-    path.mkdir(parents=True, exist_ok=True)
+    output_directory(path)
     fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
     try:
         try:

@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike  # noqa: E402
 
 from rocket_sim.core.rocket import RocketConfiguration  # noqa: E402
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult  # noqa: E402
+from rocket_sim.io.files import output_directory  # noqa: E402
 from rocket_sim.io.logs.flight_log import FlightLog  # noqa: E402
 from rocket_sim.stochastic.wind_model import WindModel  # noqa: E402
 
@@ -80,7 +81,7 @@ def plot_histories(result: FlightResult, path: Path) -> Path:
 
 def plot_flight(result: FlightResult, directory: Path) -> list[Path]:
     directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    output_directory(directory)
     return [plot_path(result, directory / "flight_path.png"), plot_histories(result, directory / "histories.png")]
 
 

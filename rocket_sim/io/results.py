@@ -8,13 +8,13 @@ import math
 from pathlib import Path
 
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
-from rocket_sim.io.files import atomic_open
+from rocket_sim.io.files import atomic_open, output_directory
 
 
 def write_csv(result: FlightResult, directory: Path) -> list[Path]:
     """<body>.csv (time histories, OUTPUT_COLUMNS plus phase) and events.csv; returns the paths."""
     directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    output_directory(directory)
     paths = []
     for name, body in result.bodies.items():
         history, phases = body.history()

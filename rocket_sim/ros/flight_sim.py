@@ -18,6 +18,7 @@ from rocket_sim_msgs.msg import FlightEvent, WindProfile
 from std_srvs.srv import Trigger
 
 from rocket_sim.core.atmosphere import Atmosphere, Profile
+from rocket_sim.flight import sanity
 from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import SCENARIOS, fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
@@ -125,6 +126,8 @@ class FlightSim(Node):
     def fly_and_publish(self) -> FlightResult:
         with self._busy:
             result = fly(self.config, self.atmosphere(), scenario=self.p["scenario"] or None)
+            for key, message in sanity.after_flight(self.config, result):
+                self.get_logger().warn(f"{key}: {message}")
             self._wait_for_subscribers()
             s = result.summary()
             self.get_logger().info(f"flown: apogee {s['apogee_m']:.1f} m at {s['time_to_apogee_s']:.2f} s, "
