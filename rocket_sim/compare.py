@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import median_filter
 from scipy.optimize import curve_fit
-from scipy.signal import correlate, savgol_filter
+from scipy.signal import correlate
 
 from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.telemetry import sample
@@ -59,11 +59,35 @@ def max_acceleration(log: FlightLog, launch: float | None = None) -> float:
     return float(np.max(median_filter(log.specific_force[boost, 2], size=_median_size(log.accel_time[boost]))))
 
 
+RATE_HALF_WINDOW_S = 0.25
+"""s: the altitude rate is the slope of a quadratic fitted over this either side of each sample."""
+RATE_MIN_SAMPLES = 5
+
+
+def altitude_rate(t: np.ndarray, z: np.ndarray, half_window: float = RATE_HALF_WINDOW_S) -> np.ndarray:
+    """dz/dt (m/s) at each sample of (t s, z m): the slope at t_i of a least-squares quadratic in
+    t - t_i over the samples within ``half_window`` s (at least the RATE_MIN_SAMPLES nearest in order),
+    so that uneven sampling is taken as it is, not as a grid of its median step."""
+    n = t.size
+    v = np.full(n, np.nan)
+    if n < RATE_MIN_SAMPLES:
+        return v
+    lo = np.searchsorted(t, t - half_window, "left")
+    hi = np.searchsorted(t, t + half_window, "right")
+    for i in range(n):
+        a, b = lo[i], hi[i]
+        if b - a < RATE_MIN_SAMPLES:
+            start = min(max(0, i - RATE_MIN_SAMPLES // 2), n - RATE_MIN_SAMPLES)
+            a, b = min(a, start), max(b, start + RATE_MIN_SAMPLES)
+        v[i] = np.polynomial.polynomial.polyfit(t[a:b] - t[i], z[a:b], 2)[1]
+    return v
+
+
 def speed_history(log: FlightLog, launch: float) -> tuple[np.ndarray, np.ndarray, str]:
     """(t s, speed m/s, source) of a log from launch to apogee: the unit's own velocity when it
     records one; else the axial specific force less g integrated from rest (the near-vertical boost
-    and coast, as R-DAS and Raven units compute it); else the smoothed rate of climb of the altitude."""
-    t_apogee = log.apogee()[0] if log.altitude is not None else math.inf
+    and coast, as R-DAS and Raven units compute it); else the rate of climb of the altitude."""
+    t_apogee = log.apogee()[0] if log.has_altitude else math.inf
     if log.velocity is not None:
         keep = (log.velocity_time >= launch) & (log.velocity_time <= t_apogee)
         return log.velocity_time[keep], np.abs(log.velocity[keep]), "recorded velocity"
@@ -72,19 +96,23 @@ def speed_history(log: FlightLog, launch: float) -> tuple[np.ndarray, np.ndarray
         t, a = log.accel_time[keep], log.specific_force[keep, 2] - G0
         v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])
         return t, v, "integrated accelerometer"
-    keep = (log.baro_time >= launch) & (log.baro_time <= t_apogee)
+    keep = (log.baro_time >= launch - RATE_HALF_WINDOW_S) & (log.baro_time <= t_apogee + RATE_HALF_WINDOW_S)
     t, z = log.baro_time[keep], log.altitude[keep]
-    window = min(z.size - (1 - z.size % 2), max(5, int(round(0.5 / float(np.median(np.diff(t))))) | 1))
-    if window < 5:
-        return t, np.full(t.size, math.nan), "altitude"
-    return t, savgol_filter(z, window, 2, deriv=1, delta=float(np.median(np.diff(t)))), "altitude rate"
+    inside = (t >= launch) & (t <= t_apogee)
+    return (t[inside], altitude_rate(t, z)[inside],
+            f"altitude rate (quadratic over ±{RATE_HALF_WINDOW_S:g} s, at least {RATE_MIN_SAMPLES} samples)")
+
+
+CLEAR_MIN_SAMPLES = 3
+"""Samples a speed history needs between launch and tower clearance to say the speed there."""
 
 
 def tower_clear_speed(t: np.ndarray, v: np.ndarray, rail_length: float) -> float:
-    """Speed (m/s) where the distance travelled since launch first reaches ``rail_length`` m."""
+    """Speed (m/s) where the distance travelled since launch first reaches ``rail_length`` m; NaN when
+    fewer than CLEAR_MIN_SAMPLES samples come before it (a log at 1 Hz does not see the rail)."""
     s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
     k = np.flatnonzero(s >= rail_length)
-    if not k.size or not k[0]:
+    if not k.size or k[0] < CLEAR_MIN_SAMPLES:
         return math.nan
     i = k[0]
     return float(np.interp(rail_length, s[i - 1:i + 1], v[i - 1:i + 1]))
@@ -102,7 +130,8 @@ def _fix_miss(measured: FlightLog, simulated: FlightLog, t_sim, launch: float) -
     at = t[-1]
     e, n = float(np.interp(at, t_sim(ts), es)), float(np.interp(at, t_sim(ts), ns))
     de, dn = float(east[-1]) - e, float(north[-1]) - n
-    height = float(np.interp(at, measured.baro_time, measured.altitude)) if measured.baro_time[-1] >= at else math.nan
+    height = (float(np.interp(at, measured.baro_time, measured.altitude))
+              if measured.has_altitude and measured.baro_time[-1] >= at else math.nan)
     return {"fix_time_s": float(at - launch), "fix_height_m": height, "fix_east_north_m": [float(east[-1]), float(north[-1])],
             "simulated_at_fix_m": [e, n], "fix_miss_m": math.hypot(de, dn),
             "fix_miss_bearing_deg": math.degrees(math.atan2(de, dn)) % 360.0}
@@ -157,6 +186,8 @@ def align(reference: FlightLog, other: FlightLog, max_lag: float = 0.5) -> float
     accelerometer, the times both climb through ALIGN_HEIGHT_M (a quarter of the lower apogee if
     that is less): the barometric launch time itself is late by the sensor's noise."""
     if not (reference.has_axial and other.has_axial):
+        if not (reference.has_altitude and other.has_altitude):
+            raise ValueError("a side has neither an accelerometer to align on nor an altitude")
         height = min(ALIGN_HEIGHT_M, 0.25 * min(reference.apogee()[1], other.apogee()[1]))
         shift = altitude_crossing(reference, height) - altitude_crossing(other, height)
         if not math.isfinite(shift):
@@ -176,7 +207,7 @@ def burnout_time(log: FlightLog, launch: float | None = None) -> float:
     """Time after launch at which the axial specific force, past its peak, first falls below zero
     (searched before apogee, so that a parachute's opening shock is not taken for the boost)."""
     t0 = log.launch_time if launch is None else launch
-    end = log.apogee()[0] if log.altitude is not None else t0 + 60.0
+    end = log.apogee()[0] if log.has_altitude else t0 + 60.0
     boost = (log.accel_time >= t0) & (log.accel_time <= end)
     t, a = log.accel_time[boost] - t0, median_filter(log.specific_force[boost, 2], size=9)
     peak = int(np.argmax(a))
@@ -236,6 +267,25 @@ def _peak_lag(a, b, dt, max_lag):
 
 STILL_MPS2 = 1e-3
 """A lateral signal that moves less than this in its window is taken as no oscillation."""
+FLOOR_FACTOR = 3.0
+
+
+def oscillation_floor(t: np.ndarray, y: np.ndarray, launch: float) -> float:
+    """m/s^2: the smallest oscillation amplitude a channel (raw samples t, y) can show: FLOOR_FACTOR
+    times the larger of its resolution (the smallest step between the values it records) and its
+    noise (the standard deviation of its last second on the pad, or of its sample-to-sample
+    differences over root 2 when the log starts in flight)."""
+    finite = np.isfinite(y)
+    t, y = t[finite], y[finite]
+    levels = np.unique(y)
+    steps = np.diff(levels)
+    resolution = float(steps.min()) if steps.size else 0.0
+    pad = y[(t >= launch - 1.0) & (t < launch)]
+    if pad.size >= 5:
+        noise = float(np.std(pad))
+    else:
+        noise = float(np.median(np.abs(np.diff(y)))) / (math.sqrt(2) * 0.6745) if y.size > 2 else 0.0
+    return FLOOR_FACTOR * max(resolution, noise, STILL_MPS2 / FLOOR_FACTOR)
 MAX_LAG_S = 0.5
 
 
@@ -250,13 +300,15 @@ def _launch(log, other, shift_to_log):
 
 
 def _flight_figures(log, launch, tmap, rail_length):
-    """Table 8's rows of one side, times relative to ``launch`` on the measured time base."""
-    t_apogee, apogee = log.apogee()
+    """Table 8's rows of one side, times relative to ``launch`` on the measured time base (those of
+    the altitude left out where the side has none)."""
     t, v, source = speed_history(log, launch)
-    figures = {"apogee": apogee, "time_to_apogee": tmap(t_apogee) - tmap(launch),
-               "max_velocity": float(np.nanmax(v)) if v.size else math.nan,
-               "tower_clear_velocity": tower_clear_speed(t, v, rail_length) if rail_length else math.nan,
-               "flight_time": landing_time(log) - launch}
+    figures = {"max_velocity": float(np.nanmax(v)) if np.isfinite(v).any() else math.nan,
+               "tower_clear_velocity": tower_clear_speed(t, v, rail_length) if rail_length else math.nan}
+    if log.has_altitude:
+        t_apogee, figures["apogee"] = log.apogee()
+        figures.update(apogee_highest_sample=log.raw_apogee()[1], time_to_apogee=tmap(t_apogee) - tmap(launch),
+                       flight_time=landing_time(log) - launch)
     if log.has_axial:
         figures["max_acceleration"] = max_acceleration(log, launch)
         figures["burnout"] = burnout_time(log, launch)
@@ -284,8 +336,8 @@ def compare(measured: FlightLog, simulated: FlightLog, window: tuple[float, floa
     rail_length = rail_length or rail_length_of(simulated) or rail_length_of(measured)
     figures = {"time_shift_s": shift, "launch_s": launch,
                "alignment": "axial specific force" if measured.has_axial and simulated.has_axial else "altitude"}
-    units = {"apogee": "m", "time_to_apogee": "s", "max_velocity": "mps", "tower_clear_velocity": "mps",
-             "flight_time": "s", "max_acceleration": "mps2", "burnout": "s"}
+    units = {"apogee": "m", "apogee_highest_sample": "m", "time_to_apogee": "s", "max_velocity": "mps",
+             "tower_clear_velocity": "mps", "flight_time": "s", "max_acceleration": "mps2", "burnout": "s"}
     for label, log, tmap, t0 in (("measured", measured, lambda t: t, launch), ("simulated", simulated, t_sim, launch_sim)):
         side, source = _flight_figures(log, t0, tmap, rail_length)
         figures.update({f"{name}_{label}_{units[name]}": v for name, v in side.items() if math.isfinite(v)})
@@ -297,10 +349,11 @@ def compare(measured: FlightLog, simulated: FlightLog, window: tuple[float, floa
         figures["landing_difference_m"] = float(math.dist(measured.landing, simulated.landing))
     if measured.ground_track is not None and simulated.ground_track is not None:
         figures.update(_fix_miss(measured, simulated, t_sim, launch))
-    grid = np.arange(0.0, min(measured.baro_time[-1] - launch, t_sim(simulated.baro_time[-1]) - launch), 0.05)
-    z_m = np.interp(grid + launch, measured.baro_time, measured.altitude)
-    z_s = np.interp(grid + launch - shift, simulated.baro_time, simulated.altitude)
-    figures["altitude_rms_error_m"] = float(np.sqrt(np.mean((z_m - z_s) ** 2)))
+    if measured.has_altitude and simulated.has_altitude:
+        grid = np.arange(0.0, min(measured.baro_time[-1] - launch, t_sim(simulated.baro_time[-1]) - launch), 0.05)
+        z_m = np.interp(grid + launch, measured.baro_time, measured.altitude)
+        z_s = np.interp(grid + launch - shift, simulated.baro_time, simulated.altitude)
+        figures["altitude_rms_error_m"] = float(np.sqrt(np.mean((z_m - z_s) ** 2)))
     if not (measured.has_axial and simulated.has_axial):
         figures["lateral_note"] = "a side has no accelerometer: no acceleration or weathercocking figures"
         return figures
@@ -319,13 +372,15 @@ def compare(measured: FlightLog, simulated: FlightLog, window: tuple[float, floa
     figures["weathercock_window_s"] = [float(start), float(length)]
     if np.all(np.isfinite(lat_m)) and np.all(np.isfinite(lat_s)):
         notes, still = [], []
-        for label, y in (("measured", lat_m), ("simulated", lat_s)):
-            if np.ptp(y) < STILL_MPS2:
-                # A flat signal has no frequency or damping: a fit to it would only return its start.
+        for label, y, log, t0 in (("measured", lat_m, measured, launch), ("simulated", lat_s, simulated, launch_sim)):
+            floor = oscillation_floor(log.accel_time, log.specific_force[:, lateral_axis], t0)
+            osc = fit_oscillation(t, y) if np.ptp(y) >= STILL_MPS2 else None
+            if osc is None or not osc.amplitude > floor:
+                # A signal within its own noise and resolution has no frequency or damping to report.
                 still.append(label)
-                notes.append(f"no {label} lateral oscillation (peak to peak below {STILL_MPS2:g} m/s²)")
+                notes.append(f"no {label} lateral oscillation (amplitude below {floor:.3g} m/s², {FLOOR_FACTOR:g} times "
+                             "the channel's noise or resolution)")
                 continue
-            osc = fit_oscillation(t, y)
             figures[f"lateral_amplitude_{label}_mps2"] = osc.amplitude
             figures[f"lateral_frequency_{label}_hz"] = osc.frequency_hz
             figures[f"lateral_damping_ratio_{label}"] = osc.damping_ratio

@@ -11,6 +11,7 @@ import numpy as np
 
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import output_directory, write_text
+from rocket_sim.io.logs import KINDS
 from rocket_sim.io.logs.flight_log import FlightLog
 
 
@@ -35,26 +36,25 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     from rocket_sim.io.plots import plt
     shift, launch = figures["time_shift_s"], figures["launch_s"]
     paths = []
-    fig, axes = plt.subplots(2, 1, figsize=(8, 8))
-    axes[0].plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
-    axes[0].plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
-    axes[0].set_ylabel("altitude above the pad (m)")
-    if measured.has_axial and simulated.has_axial:
-        boost = (measured.accel_time - launch > -0.5) & (measured.accel_time - launch < 8)
-        axes[1].plot(measured.accel_time[boost] - launch, measured.specific_force[boost, 2], lw=0.6, color="k",
-                     label="measured")
-        sboost = (simulated.accel_time + shift - launch > -0.5) & (simulated.accel_time + shift - launch < 8)
-        axes[1].plot(simulated.accel_time[sboost] + shift - launch, simulated.specific_force[sboost, 2], label="simulated")
-        axes[1].set_ylabel("axial specific force (m/s²)")
-    else:  # an altimeter alone: no accelerometer to overlay
-        axes[1].set_visible(False)
-        axes = axes[:1]
-    for ax in axes:
+    panels = [name for name, shown in (("altitude", measured.has_altitude and simulated.has_altitude),
+                                       ("axial", measured.has_axial and simulated.has_axial)) if shown]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 4 * len(panels)), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        if panel == "altitude":
+            ax.plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
+            ax.plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
+            ax.set_ylabel("altitude above the pad (m)")
+        else:
+            for label, log, offset, style in (("measured", measured, 0.0, {"lw": 0.6, "color": "k"}),
+                                              ("simulated", simulated, shift, {})):
+                boost = (log.accel_time + offset - launch > -0.5) & (log.accel_time + offset - launch < 8)
+                ax.plot(log.accel_time[boost] + offset - launch, log.specific_force[boost, 2], label=label, **style)
+            ax.set_ylabel("axial specific force (m/s²)")
         ax.set_xlabel("time since launch (s)")
         ax.grid(alpha=0.3)
         ax.legend()
     fig.tight_layout()
-    paths.append(out / "altitude_and_axial.png")
+    paths.append(out / "altitude_and_axial.png")  # one name whichever panels a log allows
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
     if measured.ground_track is not None and simulated.ground_track is not None:
@@ -88,7 +88,8 @@ def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> s
     rows = [("launch tower clearance velocity (m/s)", "tower_clear_velocity_measured_mps",
              "tower_clear_velocity_simulated_mps"),
             ("maximum velocity (m/s)", "max_velocity_measured_mps", "max_velocity_simulated_mps"),
-            ("apogee (m)", "apogee_measured_m", "apogee_simulated_m"),
+            ("apogee, 0.5 s median (m)", "apogee_measured_m", "apogee_simulated_m"),
+            ("apogee, highest sample (m)", "apogee_highest_sample_measured_m", "apogee_highest_sample_simulated_m"),
             ("time to apogee (s)", "time_to_apogee_measured_s", "time_to_apogee_simulated_s"),
             ("total flight time (s)", "flight_time_measured_s", "flight_time_simulated_s"),
             ("landing position [E, N] (m)", "landing_measured_m", "landing_simulated_m"),
@@ -112,8 +113,9 @@ def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> s
     lines += ["", f"- aligned on the {figures['alignment']}; time shift applied to the simulation: "
                   f"{figures['time_shift_s']:.4f} s",
               f"- velocities: measured from the {figures['velocity_source_measured']}, simulated from the "
-              f"{figures['velocity_source_simulated']}",
-              f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m"]
+              f"{figures['velocity_source_simulated']}"]
+    if "altitude_rms_error_m" in figures:
+        lines.append(f"- altitude RMS error: {figures['altitude_rms_error_m']:.2f} m")
     if "axial_gain" in figures:
         lines.append(f"- axial gain (measured / simulated): {figures['axial_gain']:.4f}")
     if "lateral_lag_s" in figures:
@@ -184,11 +186,46 @@ def log2bag_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
+def identify_cmd(args: argparse.Namespace) -> int:
+    """What a log is and how each of its columns is read; with -o, that as a column map to edit."""
+    import yaml
+
+    from rocket_sim.io.logs import identify
+    found = identify(args.file)
+    if args.json:
+        print(json.dumps({"format": found.format, "title": found.title, "column_map": found.column_map,
+                          "notes": found.notes, "assumed": found.assumed, "gnss": found.gnss}))
+    else:
+        print(f"{args.file}: {found.title} ({found.format})")
+        for note in found.notes:
+            print(f"  - {note}")
+        for note in found.assumed:
+            print(f"  ! assumed: {note}")
+    if args.output:
+        if found.format == "gnss":
+            raise InputError(args.file, "", "a GNSS track has no column map: give it with --gnss")
+        header = [f"# Column map of {Path(args.file).name}: {found.title}, as rocket-sim logs identify read it.",
+                  "# Edit and give it with --columns.", *(f"#   {note}" for note in found.notes),
+                  *(f"#   ASSUMED: {note}" for note in found.assumed), ""]
+        text = "\n".join(header) + yaml.safe_dump(found.column_map, sort_keys=False, allow_unicode=True)
+        print(f"wrote {write_text(args.output, text)}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
 def add_parsers(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("logs", help="flight logs: identify a file's format and how its columns are read")
+    logs = p.add_subparsers(dest="logs_command", required=True)
+    q = logs.add_parser("identify", help="say what a log is, how each column maps (units, gravity convention), "
+                        "and with -o write that as a column map to edit")
+    q.add_argument("file")
+    q.add_argument("-o", "--output", metavar="MAP.yaml", help="write the column map")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=identify_cmd)
     p = sub.add_parser("compare", help="a flight log (or bag) against a simulation: Table 8 and Figure 17 figures")
-    p.add_argument("log", help="log file (Raven, CATS, AltOS, R-DAS/other with --columns) or bag directory")
+    p.add_argument("log", help="log file (its format recognised: rocket-sim logs identify; any other with --columns) "
+                   "or bag directory")
     p.add_argument("--sim", required=True, help="rocket description YAML (flown here) or a bag")
-    p.add_argument("--kind", help="log format: raven, cats, altos, rdas")
+    p.add_argument("--kind", help="log format, when it is not recognised from the file: " + ", ".join(KINDS))
     p.add_argument("--columns", help="YAML column map for the log")
     p.add_argument("--wind", help="wind profile for the simulation")
     p.add_argument("--window", metavar="START,LENGTH", help="weathercocking window, s after launch")
@@ -203,7 +240,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("log2bag", help="a flight log to a rosbag2 MCAP bag of avionics topics")
     p.add_argument("log")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
-    p.add_argument("--kind")
-    p.add_argument("--columns")
+    p.add_argument("--kind", help="log format, when it is not recognised from the file: " + ", ".join(KINDS))
+    p.add_argument("--columns", help="YAML column map for the log")
     p.add_argument("--gnss", metavar="TRACK.csv", help="the flight computer's GNSS track, on /navsat/fix")
     p.set_defaults(func=log2bag_cmd)

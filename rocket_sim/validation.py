@@ -15,7 +15,7 @@ from rocket_sim.compare import log_from_result, max_acceleration
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
-from rocket_sim.io.logs import load_raven
+from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.profile import load_atmosphere
 
@@ -31,7 +31,7 @@ def ndrt_2020() -> tuple[dict, FlightResult, FlightLog]:
     """Fly NDRT 2020 and compare with its Raven log; returns (figures dict, result, log)."""
     config = load_rocket(_data("rockets", "ndrt_2020.yaml"))
     result = fly(config, load_atmosphere(config.weather, config.site))
-    log = load_raven(_data("flights", "ndrt_2020", "raven_flight_data.csv"))
+    log = load_log(_data("flights", "ndrt_2020", "raven_flight_data.csv"))
     body = result.bodies["rocket"]
     history, _ = body.history()
     t_sim, z_sim = history[:, 0], history[:, OUTPUT_COLUMNS.index("z")]

@@ -162,8 +162,7 @@ HALCYON = ROOT / "rocket_sim" / "data" / "fleet" / "halcyon"
 def test_log2bag_puts_the_gnss_track_on_navsat_fix_and_it_reads_back(tmp_path):
     from rocket_sim.io.logs.gnss import load_gnss
     from rocket_sim.ros.log_bag import bag_to_log
-    out = cli("log2bag", HALCYON / "altimeter_halcyon_10hz.csv", "--columns", HALCYON / "altimeter_columns.yaml",
-              "--gnss", HALCYON / "gnss_halcyon.csv", "-o", tmp_path / "bag")
+    out = cli("log2bag", HALCYON / "altimeter_halcyon_10hz.csv", "--gnss", HALCYON / "gnss_halcyon.csv", "-o", tmp_path / "bag")
     assert out.returncode == 0, out.stderr
     messages, store = check_bag(tmp_path / "bag")
     fixes = [store.deserialize_cdr(raw, t) for _, raw, t in messages["/navsat/fix"]]

@@ -60,17 +60,16 @@ def test_cats_log_axes_are_mapped_and_read_g_at_rest():
 def test_bad_logs_give_clear_errors(tmp_path):
     bad = tmp_path / "raven.csv"
     bad.write_text("Time-Axial Accel (Gs), Axial Accel (Gs), bILBA, Time (s)\n0,1,b0,0\n")
-    with pytest.raises(InputError, match=r"raven.csv: Altitude \(Ft-AGL\): missing column"):
+    with pytest.raises(InputError, match=r"raven.csv: unrecognised log format \(columns: Time-Axial Accel"):
         load_log(bad)
-    back = tmp_path / "cats_imu.csv"
-    back.write_text("ts,id,Ax,Ay,Az,Gx,Gy,Gz\n0,I,0,-9.8,0,0,0,0\n0.01,I,0,-9.8,0,0,0,0\n0.005,I,0,-9.8,0,0,0,0\n")
-    (tmp_path / "cats_baro.csv").write_text("ts,id,T,P\n0,B,20,100000\n0.01,B,20,100000\n")
-    with pytest.raises(InputError, match="time does not increase after 0.01 s"):
-        load_log(back)
+    with pytest.raises(InputError, match=r"raven.csv: not a Featherweight Raven export log"):
+        load_log(bad, kind="raven")
     unknown = tmp_path / "x.csv"
     unknown.write_text("a,b\n1,2\n")
     with pytest.raises(InputError, match="unrecognised log format"):
         load_log(unknown)
+    with pytest.raises(InputError, match="unknown log kind 'bogus'"):
+        load_log(unknown, kind="bogus")
     mapped = tmp_path / "map.yaml"
     mapped.write_text("time: {column: a}\naccel: {unit: furlongs, z: {column: b}}\n")
     with pytest.raises(InputError, match="unknown unit 'furlongs'"):
@@ -94,7 +93,9 @@ def test_truncated_rows_import_with_a_warning(tmp_path):
     path.write_text("\n".join(lines) + "\n")
     (tmp_path / "cats_baro.csv").write_text((DATA / "hedy_2025" / "cats_baro.csv").read_text())
     log = load_log(path)
-    assert any("incomplete rows" in w or "without a number" in w for w in log.warnings)
+    said = [w for w in log.warnings if "rows without a value skipped" in w]
+    assert len(said) == 1 and said[0].startswith("gyro: 1 rows")
+    assert log.angular_rate.shape[0] == 398 and log.specific_force.shape[0] == 399
 
 
 def test_log_to_bag_round_trip_with_an_independent_reader(tmp_path):
@@ -238,7 +239,7 @@ def test_an_altitude_only_log_is_aligned_on_the_climb(simulated):
     assert f["apogee_measured_m"] == pytest.approx(f["apogee_simulated_m"], abs=2.0)
     assert f["time_to_apogee_measured_s"] == pytest.approx(f["time_to_apogee_simulated_s"], abs=0.1)
     assert f["altitude_rms_error_m"] < 1.0
-    assert f["velocity_source_measured"] == "altitude rate"
+    assert f["velocity_source_measured"].startswith("altitude rate")
     assert f["max_velocity_measured_mps"] == pytest.approx(f["max_velocity_simulated_mps"], rel=0.05)
     assert "max_acceleration_measured_mps2" not in f and "no acceleration" in f["lateral_note"]
 

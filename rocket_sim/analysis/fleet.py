@@ -79,7 +79,8 @@ def load_fleet(path: str | Path) -> list[FleetFlight]:
             raise InputError(path, where, "expected {name, rocket (or launch), log, gnss}")
         log = item.get("log")
         if log is not None and not (isinstance(log, dict) and isinstance(log.get("file"), str)):
-            raise InputError(path, f"{where}.log", "expected {file, kind or columns}")
+            raise InputError(path, f"{where}.log", "expected {file} (its format recognised), with kind or columns "
+                                                  "to name one")
         for key in ("rocket", "gnss"):
             if item.get(key) is not None and not (path.parent / str(item[key])).is_file():
                 raise InputError(path, f"{where}.{key}", f"no such file: {item[key]}")

@@ -28,7 +28,7 @@ UNITS = {
     "m/s^2": 1.0, "g": G0, "ft/s^2": 0.3048,
     "rad/s": 1.0, "deg/s": math.pi / 180,
     "Pa": 1.0, "hPa": 100.0, "kPa": 1000.0, "mbar": 100.0,
-    "m": 1.0, "ft": 0.3048,
+    "m": 1.0, "ft": 0.3048, "m/s": 1.0, "ft/s": 0.3048,
 }
 AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -77,19 +77,23 @@ def _column(files, spec, where, unit_default=None):
     return path, np.array(values), bad
 
 
-def load_mapped(path: str | Path, column_map: Mapping, base: Path | None = None) -> FlightLog:
-    """FlightLog from the CSV ``path`` and a column map (dict). With ``repeated_times: last`` in the
-    map, rows that repeat a time are taken as updates of one sample and the last is kept (AltosUI
-    writes a row per received packet, several at one time)."""
+def load_mapped(path: str | Path, column_map: Mapping, base: Path | None = None,
+                table: tuple[list[str], list[list[str]]] | None = None) -> FlightLog:
+    """FlightLog from the CSV ``path`` (its ``table`` of header and rows, when already read) and a column
+    map (dict). With ``repeated_times: last`` in the map, rows that repeat a time are taken as updates of
+    one sample and the last is kept (AltosUI writes a row per received packet, several at one time)."""
     files = _Files(path, base or Path(path).parent)
+    if table is not None:
+        files.cache[Path(path)] = table
     warnings = []
+    repeated = column_map.get("repeated_times")
 
     def times(spec, where):
         tspec = spec.get("time", column_map.get("time"))
         if tspec is None:
             raise InputError(path, "time", "the column map names no time column")
         tspec = dict(tspec, file=tspec.get("file", spec.get("file")))
-        p, t, bad = _column(files, tspec, f"{where} time", "s")
+        p, t, _ = _column(files, tspec, f"{where} time", "s")
         return p, t
 
     def channel_group(name):
@@ -99,53 +103,95 @@ def load_mapped(path: str | Path, column_map: Mapping, base: Path | None = None)
         first = next(v for k, v in group.items() if k in AXES)
         p, t = times(first, name)
         data = np.full((t.size, 3), np.nan)
+        absent = [axis for axis in AXES if group.get(axis) is None]
+        if absent:
+            warnings.append(f"{name}: axis {', '.join(absent)} not recorded")
         for axis_name in AXES:
             spec = group.get(axis_name)
             if spec is None:
-                warnings.append(f"{name} axis {axis_name} not recorded")
                 continue
-            _, values, bad = _column(files, dict(spec, unit=spec.get("unit", group.get("unit"))), f"{name}.{axis_name}")
+            _, values, _ = _column(files, dict(spec, unit=spec.get("unit", group.get("unit"))), f"{name}.{axis_name}")
             sign, target = spec.get("axis", f"+{axis_name}")[0], AXES[spec.get("axis", f"+{axis_name}")[1]]
             data[:, target] = values if sign == "+" else -values
-            if bad:
-                warnings.append(f"{name}.{axis_name}: {bad} rows without a number")
-        return _clean(p, t, data, name, warnings, column_map.get("repeated_times"))
+        return _clean(p, t, data, name, warnings, repeated)
+
+    def single(name):
+        spec = column_map.get(name)
+        if spec is None:
+            return None, None
+        p, t = times(spec, name)
+        _, values, _ = _column(files, spec, name)
+        return _clean(p, t, values, name, warnings, repeated)
 
     accel_t, accel = channel_group("accel")
     gyro_t, gyro = channel_group("gyro")
-    baro_t = pressure = altitude = None
-    for name in ("pressure", "altitude"):
-        spec = column_map.get(name)
-        if spec is None:
-            continue
-        p, t = times(spec, name)
-        _, values, bad = _column(files, spec, name)
-        t, values = _clean(p, t, values, name, warnings, column_map.get("repeated_times"))
-        if baro_t is None or t.size == baro_t.size:
-            baro_t = t
-        if name == "pressure":
-            pressure = values
-        else:
-            altitude = values
+    pressure_t, pressure = single("pressure")
+    altitude_t, altitude = single("altitude")
+    velocity_t, velocity = single("velocity")
     if accel is None and pressure is None and altitude is None:
         raise InputError(path, "", "the column map names no accelerometer, pressure or altitude channel")
-    return FlightLog(str(path), accel_t, accel, gyro_t, gyro, baro_t, pressure, altitude, warnings=warnings)
+    baro_t = altitude_t if altitude is not None else pressure_t
+    if altitude is not None and pressure is not None and pressure.size != altitude.size:
+        pressure = None  # on its own clock: the altitude is what the log is compared on
+        warnings.append("pressure on another time base than the altitude: the altitude is used")
+    return FlightLog(str(path), accel_t, accel, gyro_t, gyro, baro_t, pressure, altitude, velocity_t, velocity,
+                     warnings=warnings)
+
+
+MAX_SPEED = 2000.0
+"""m/s: faster than any amateur rocket climbs or falls; an altitude sample that would need more is a
+glitch of the sensor or the file."""
+MAX_ACCELERATION = 100.0 * 9.80665
+"""m/s^2: more than any amateur motor gives; a velocity sample that would need more is a glitch."""
+LIMITS = {"altitude": (MAX_SPEED, 20.0), "pressure": (MAX_SPEED, 20.0), "velocity": (MAX_ACCELERATION, 5.0)}
+"""Channel -> (the fastest it can change per s, its noise): what _jumps allows."""
+
+
+def _jumps(t: np.ndarray, y: np.ndarray, rate: float, noise: float) -> np.ndarray:
+    """Samples of ``y`` that stand off the median of their neighbours (two each side, as many as there
+    are) by more than ``rate`` could cover in that span, plus ``noise``: isolated spikes, and corrupt
+    last rows, which have no later neighbours to hide among."""
+    n = y.size
+    if n < 3:
+        return np.zeros(n, bool)
+    shifts = (-2, -1, 1, 2)
+    padded, times = np.pad(y, 2, constant_values=np.nan), np.pad(t, 2, constant_values=np.nan)
+    around = np.stack([padded[2 + k:2 + k + n] for k in shifts])
+    near = np.stack([times[2 + k:2 + k + n] for k in shifts])
+    span = np.nanmax(near, axis=0) - np.nanmin(near, axis=0)
+    return np.abs(y - np.nanmedian(around, axis=0)) > rate * span + noise
 
 
 def _clean(path, t, values, name, warnings, repeated=None):
+    """A channel's samples in increasing time: rows without its time are not its samples (channels at
+    different rates share rows); rows with a time and no value, rows whose time runs backwards and
+    altitudes no rocket could reach are dropped, each kind said once with how many and where."""
     finite = np.any(np.isfinite(values), axis=1) if values.ndim == 2 else np.isfinite(values)
-    keep = np.isfinite(t) & finite
-    if (~keep).any():
-        warnings.append(f"{name}: {int((~keep).sum())} incomplete rows skipped")
-    t, values = t[keep], values[keep]
+    timed = np.isfinite(t)
+    if (timed & ~finite).any():
+        k = int(np.flatnonzero(timed & ~finite)[0])
+        warnings.append(f"{name}: {int((timed & ~finite).sum())} rows without a value skipped (the first at "
+                        f"t = {t[k]:g} s)")
+    t, values = t[timed & finite], values[timed & finite]
     if repeated == "last" and t.size:
         last = np.append(np.diff(t) != 0, True)
         t, values = t[last], values[last]
+    before = np.concatenate([[-np.inf], np.maximum.accumulate(t)[:-1]]) if t.size else t
+    back = t <= before
+    if back.any():
+        k = int(np.flatnonzero(back)[0])
+        warnings.append(f"{name}: {int(back.sum())} rows whose time does not advance dropped (the first at "
+                        f"t = {t[k]:g} s, after {before[k]:g} s)")
+        t, values = t[~back], values[~back]
+    if name in LIMITS and t.size:
+        from rocket_sim.core.atmosphere import pressure_altitude
+        jump = _jumps(t, pressure_altitude(values) if name == "pressure" else values, *LIMITS[name])
+        if jump.any():
+            where = ", ".join(f"{v:g}" for v in t[jump][:3]) + (" ..." if jump.sum() > 3 else "")
+            warnings.append(f"{name}: {int(jump.sum())} samples no rocket could reach dropped (t = {where} s)")
+            t, values = t[~jump], values[~jump]
     if t.size < 2:
         raise InputError(path, name, "fewer than two complete samples")
-    if np.any(np.diff(t) <= 0):
-        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
-        raise InputError(path, name, f"time does not increase after {t[k]:g} s (row {k + 2})")
     return t, values
 
 

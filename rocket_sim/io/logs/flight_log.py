@@ -13,6 +13,9 @@ import numpy as np
 from rocket_sim.core.atmosphere import pressure_altitude
 from rocket_sim.core.constants import G0
 
+APOGEE_MEDIAN_S = 0.5
+"""s: the running median an apogee is read from."""
+
 
 @dataclass
 class FlightLog:
@@ -40,6 +43,9 @@ class FlightLog:
     """The GnssTrack the ground track came from (rocket_sim.io.logs.gnss), for /navsat/fix."""
     events: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    format: str = ""
+    """What the file was read as ('Featherweight Raven export', a column map), for the reports."""
+    _apogee: tuple = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         if self.altitude is None and self.pressure is not None and len(self.pressure):
@@ -48,6 +54,10 @@ class FlightLog:
             z = pressure_altitude(self.pressure)
             self.altitude = z - z[0]
             self.warnings.append("altitude derived from pressure (1976 standard atmosphere), 0 at the first sample")
+
+    @property
+    def has_altitude(self) -> bool:
+        return self.altitude is not None and bool(np.isfinite(self.altitude).any())
 
     @property
     def has_axial(self) -> bool:
@@ -63,7 +73,23 @@ class FlightLog:
         return detect_altitude_launch(self.baro_time, self.altitude)
 
     def apogee(self) -> tuple[float, float]:
-        """(time s, altitude m) of the highest altitude sample."""
+        """(time s, altitude m) of the highest point of the altitude's running median over
+        APOGEE_MEDIAN_S: a spike of a few samples (an ejection charge's pressure pulse) does not set it."""
+        t, z = self.baro_time, self.altitude
+        key = (id(t), id(z), z.size)
+        if self._apogee is not None and self._apogee[0] == key:
+            return self._apogee[1]
+        peak = np.nanmax(z)
+        top = np.flatnonzero(z >= (0.5 * peak if peak > 0 else peak))  # the upper half: no median needed elsewhere
+        lo = np.searchsorted(t, t[top] - APOGEE_MEDIAN_S / 2, "left")
+        hi = np.searchsorted(t, t[top] + APOGEE_MEDIAN_S / 2, "right")
+        smooth = np.array([np.median(z[a:b]) for a, b in zip(lo, hi)])
+        k = int(np.argmax(smooth))
+        self._apogee = (key, (float(t[top[k]]), float(smooth[k])))
+        return self._apogee[1]
+
+    def raw_apogee(self) -> tuple[float, float]:
+        """(time s, altitude m) of the highest altitude sample, reported beside ``apogee``."""
         k = int(np.nanargmax(self.altitude))
         return float(self.baro_time[k]), float(self.altitude[k])
 
