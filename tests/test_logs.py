@@ -201,12 +201,12 @@ def altosui_export(log, path, shift=0.0):
     header = ("#version,serial,flight,call,time,clock,rssi,lqi,state,state_name,acceleration,pressure,altitude,"
               "height,accel_speed,baro_speed,temperature,battery_voltage,drogue_voltage,main_voltage")
     rows = [header]
-    previous = (0.0, log.pressure[0], log.altitude[0])
-    for t, a, p, h in zip(log.accel_time, log.specific_force[:, 2], log.pressure, log.altitude):
-        for acc, pres, height in (previous, (a - 9.80665, p, h)):
+    previous = (0.0, log.pressure[0], log.altitude[0], 0.0)
+    for t, a, p, h, v in zip(log.accel_time, log.specific_force[:, 2], log.pressure, log.altitude, log.velocity):
+        for acc, pres, height, speed in (previous, (a - 9.80665, p, h, v)):
             rows.append(f"6, 1234, 3,N0CALL, {t + shift:8.3f}, {t:8.2f},    0,   0, 3,   boost, {acc:8.3f}, "
-                        f"{pres:10.2f}, {height + 200.0:8.2f}, {height:8.3f},   0.00,   0.00, 21.0, 3.9, 3.8, 3.8")
-        previous = (a - 9.80665, p, h)
+                        f"{pres:10.2f}, {height + 200.0:8.2f}, {height:8.3f}, {speed:8.2f}, {speed:8.2f}, 21.0, 3.9, 3.8, 3.8")
+        previous = (a - 9.80665, p, h, v)
     path.write_text("\n".join(rows) + "\n")
     return path
 

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.optimize import brentq, least_squares
 
 from rocket_sim.aero.descent import hanging_drag_area
-from rocket_sim.analysis.fleet import FleetFlight, _canopy_bands, _history, _logged_rate, descent_rate, log_apogee
+from rocket_sim.analysis.fleet import FleetFlight, _canopy_bands, _history, _logged_rate, descent_rate
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.logs import load_log
@@ -65,7 +65,7 @@ def calibrate_flight(flight: FleetFlight) -> dict:
     config = load_rocket(flight.rocket)
     atmosphere = load_atmosphere(config.weather, config.site)
     log = load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
-    t_apogee, apogee = log_apogee(log)
+    t_apogee, apogee = log.apogee()
     row: dict = {"flight": flight.name, "apogee_logged_m": apogee}
 
     def flown(values):

@@ -24,7 +24,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.ndimage import median_filter
 
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
@@ -36,8 +35,6 @@ from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.logs.gnss import GnssTrack, load_gnss
 from rocket_sim.io.profile import load_atmosphere
 
-MEDIAN_WINDOW = 0.5
-"""s: the running median the log's apogee is read from."""
 BAND_MARGIN = (150.0, 50.0)
 """m: a canopy's descent band starts this far below where it opened and ends this far above where the
 next one opened (or the ground), clear of the opening's transient; at most a quarter and a tenth of
@@ -98,15 +95,6 @@ def flown(flights: list[FleetFlight]) -> list[FleetFlight]:
     return [f for f in flights if f.rocket is not None]
 
 
-def log_apogee(log: FlightLog) -> tuple[float, float]:
-    """(time s, altitude m) of the highest point of the log's altitude after a 0.5 s running median."""
-    t, z = log.baro_time, log.altitude
-    step = float(np.median(np.diff(t)))
-    smooth = median_filter(z, size=max(1, int(round(MEDIAN_WINDOW / step)) | 1), mode="nearest")
-    k = int(np.nanargmax(smooth))
-    return float(t[k]), float(smooth[k])
-
-
 def descent_rate(t: np.ndarray, z: np.ndarray, top: float, bottom: float, after: float) -> float:
     """m/s: minus the slope of a straight line through the samples after ``after`` between ``bottom``
     and ``top`` m; NaN with fewer than 5 of them."""
@@ -149,7 +137,7 @@ def compare_flight(flight: FleetFlight) -> dict:
     track = None if flight.gnss is None else load_gnss(flight.gnss)
     t_apogee = None
     if log is not None:
-        t_apogee, apogee = log_apogee(log)
+        t_apogee, apogee = log.apogee()
         row.update(apogee_logged_m=apogee, apogee_error_percent=100 * (float(up.max()) / apogee - 1))
     for name, top, bottom in _canopy_bands(result):
         row[f"descent_{name}_band_m"] = (round(top), round(bottom))

@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from rocket_sim.analysis.calibration import calibrate_fleet
-from rocket_sim.analysis.fleet import FleetFlight, _history, log_apogee
+from rocket_sim.analysis.fleet import FleetFlight, _history
 from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_wind_model, track_pairs
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
@@ -71,7 +71,7 @@ def predict(flight: FleetFlight, uncertainty: Uncertainty, wind_model: WindModel
                              means=dict(uncertainty.means))
     outcome = mc.run_chunk(spec, range(n))
     log = load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
-    _, logged = log_apogee(log)
+    _, logged = log.apogee()
     apogees = outcome["apogee_m"][np.isfinite(outcome["apogee_m"])]
     p5, p50, p95 = np.percentile(apogees, [5, 50, 95])
     row = {"flight": flight.name, "apogee_logged_m": logged, "apogee_p5_m": p5, "apogee_p95_m": p95,

@@ -200,9 +200,10 @@ def _altos(t: Table) -> Identified:
     notes = ["'time' s from boost (negative on the pad); rows repeating a time are updates of one record: the last "
              "is kept", "'acceleration' m/s² along the axis, zeroed on the pad: 9.80665 added to give the specific force",
              "'pressure' Pa, 'height' m above the pad"]
-    if t.find("speed") is not None:
-        cmap["velocity"] = _channel("speed", "m/s")
-        notes.append("'speed' m/s: the unit's own (Kalman) velocity")
+    speed = t.find("speed", "accel_speed")
+    if speed is not None:
+        cmap["velocity"] = _channel(speed, "m/s")
+        notes.append(f"'{speed}' m/s: the unit's own velocity")
     gnss = t.find("nsat") is not None and t.find("latitude") is not None
     if gnss:
         notes.append("GNSS columns after 'nsat' (TeleMega, TeleMetrum): read as the flight's track")
@@ -276,12 +277,12 @@ def _plain_matches(t: Table) -> bool:
 FORMATS = (
     LogFormat("raven", "Featherweight Raven export", _has("Axial Accel (Gs)", "Altitude (Ft-AGL)", "Time (s)"), _raven),
     LogFormat("cats", "CATS Vega raw export (imu)", _has("ts", "id", "Ax", "Ay", "Az"), _cats_raw),
+    LogFormat("euroc", "EuRoC telemetry", lambda t: "ts" in t.header and "filtered_altitude_AGL" in t.header,
+              _filtered("euroc", "EuRoC-style telemetry (ts, filtered_altitude_AGL, filtered_acceleration)")),
     LogFormat("cats_filtered", "CATS Vega filtered data", _has("ts", "filteredAltitudeAGL"),
               _filtered("cats_filtered", "CATS Vega filtered data (filteredDataInfo)")),
     LogFormat("cats_flight_info", "CATS Vega flight info", _has("ts", "height", "velocity", "acceleration"),
               _filtered("cats_flight_info", "CATS Vega flight info (height, velocity, acceleration)")),
-    LogFormat("euroc", "EuRoC telemetry", _has("ts", "filtered_altitude_AGL"),
-              _filtered("euroc", "EuRoC-style telemetry (ts, filtered_altitude_AGL, filtered_acceleration)")),
     LogFormat("altos", "Altus Metrum AltOS export", _has("version", "serial", "flight", "time", "acceleration", "height"),
               _altos),
     LogFormat("rrc3", "Missile Works RRC3", _has("time", "altitude", "pressure", "velocity", "events", "voltages"), _rrc3),
