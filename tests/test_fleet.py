@@ -135,7 +135,8 @@ def test_descent_rates_are_read_from_the_log_or_the_track_where_the_log_ends(fle
     ("flights:\n  - {rocket: r.yaml}\n", r"fleet.yaml: flights\[0\]: expected \{name, rocket \(or launch\), log, gnss\}"),
     ("flights:\n  - {name: a, launch: {site: {latitude: 95}}}\n",
      r"fleet.yaml: flights\[0\].launch.site.latitude: must be within \[-90, 90\] degrees, got 95"),
-    ("flights:\n  - {name: a, rocket: r.yaml, log: x.csv}\n", r"fleet.yaml: flights\[0\].log: expected \{file\} \(its format recognised\)"),
+    ("flights:\n  - {name: a, rocket: r.yaml, log: x.csv}\n",
+     r"fleet.yaml: flights\[0\].log: expected \{file\} \(its format recognised\)"),
     ("flights:\n  - {name: a, rocket: r.yaml, gnss: none.csv}\n", r"fleet.yaml: flights\[0\].gnss: no such file: none.csv"),
 ])
 def test_a_bad_fleet_file_is_named_with_its_key(tmp_path, text, message):

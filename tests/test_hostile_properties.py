@@ -94,6 +94,7 @@ def _readers():
     from rocket_sim.io.eng import load_motor
     from rocket_sim.io.era5 import load_era5_profile
     from rocket_sim.io.logs import load_log
+    from rocket_sim.io.logs.columns import load_column_map
     from rocket_sim.io.logs.gnss import load_gnss
     from rocket_sim.io.openrocket import read_ork
     from rocket_sim.io.profile import load_profile
@@ -103,7 +104,8 @@ def _readers():
     return {"rocket.yaml": load_rocket, "drag.csv": load_drag_curve, "motor.eng": load_motor,
             "era5.nc": lambda p: load_era5_profile(p, 39.4, -8.3, noon), "log.csv": load_log, "track.csv": load_gnss,
             "design.ork": read_ork, "profile.csv": load_profile, "uncertainty.json": load_uncertainty,
-            "model.json": load_wind_model, "pairs.csv": read_pair_list, "fleet.yaml": load_fleet}
+            "model.json": load_wind_model, "pairs.csv": read_pair_list, "fleet.yaml": load_fleet,
+            "columns.yaml": load_column_map}
 
 
 def _hostile(kind, path):

@@ -277,3 +277,24 @@ def test_compare_out_plots_an_accelerometer_only_log(tmp_path):
     assert figures["alignment"] == "axial specific force" and "apogee_measured_m" not in figures
     assert figures["max_velocity_measured_mps"] == pytest.approx(figures["max_velocity_simulated_mps"], rel=0.25)
     assert _png_size(tmp_path / "out" / "altitude_and_axial.png") == (440, 880)
+
+
+BAD_MAPS = [
+    ("velocty: {column: v}\n", "velocty: unknown channel"),
+    ("- a\n", "expected a mapping of channels"),
+    ("altitude: 5\n", "altitude: expected a mapping of"),
+    ("altitude: {column: 5}\n", "altitude.column: expected text, got 5"),
+    ("accel: {z: {column: a, axis: up}}\n", "accel.z.axis: expected +x, -x"),
+    ("altitude: {column: a, scale: .nan}\n", "altitude.scale: expected a finite number, got nan"),
+    ("altitude: {column: a, colour: red}\n", "altitude.colour: unknown key"),
+    ("repeated_times: first\n", "repeated_times: expected 'last'"),
+]
+
+
+@pytest.mark.parametrize("text, message", BAD_MAPS, ids=[m for _, m in BAD_MAPS])
+def test_a_column_map_s_every_key_is_checked(tmp_path, text, message):
+    """A misspelt channel or key would be read as absent without a word."""
+    from rocket_sim.io.logs.columns import load_column_map
+    (tmp_path / "map.yaml").write_text(text)
+    with pytest.raises(InputError, match=f"map.yaml: {message}".replace("(", r"\(").replace("+", r"\+")):
+        load_column_map(tmp_path / "map.yaml")

@@ -195,8 +195,45 @@ def _clean(path, t, values, name, warnings, repeated=None):
     return t, values
 
 
-def load_column_map(path: str | Path) -> object:
-    return read_yaml(path, "column map")
+CHANNELS = ("pressure", "altitude", "velocity")
+GROUPS = ("accel", "gyro")
+SPEC_KEYS = {"column", "unit", "axis", "scale", "offset", "time", "file"}
+
+
+def _check_spec(path, where, spec, group=False):
+    if not isinstance(spec, dict):
+        raise InputError(path, where, f"expected a mapping of {', '.join(sorted(SPEC_KEYS))}, got {spec!r:.60}")
+    allowed = SPEC_KEYS | (set(AXES) if group else set())
+    for key, value in spec.items():
+        if key not in allowed:
+            raise InputError(path, f"{where}.{key}", f"unknown key (known: {', '.join(sorted(allowed))})")
+        if key in AXES or key == "time":
+            _check_spec(path, f"{where}.{key}", value)
+        elif key in ("column", "file", "unit", "axis") and not isinstance(value, str):
+            raise InputError(path, f"{where}.{key}", f"expected text, got {value!r:.60}")
+        elif key in ("scale", "offset") and not (isinstance(value, (int, float)) and math.isfinite(value)):
+            raise InputError(path, f"{where}.{key}", f"expected a finite number, got {value!r:.60}")
+    if key_axis := spec.get("axis"):
+        if len(key_axis) != 2 or key_axis[0] not in "+-" or key_axis[1] not in AXES:
+            raise InputError(path, f"{where}.axis", f"expected +x, -x, +y, -y, +z or -z, got {key_axis!r}")
+
+
+def load_column_map(path: str | Path) -> dict:
+    """A column map from YAML, every key checked: a misspelt channel would otherwise be ignored."""
+    data = read_yaml(path, "column map")
+    if not isinstance(data, dict):
+        raise InputError(path, "", "expected a mapping of channels (time, accel, gyro, pressure, altitude, velocity)")
+    for key, value in data.items():
+        if key == "repeated_times":
+            if value not in ("last", None):
+                raise InputError(path, key, f"expected 'last', got {value!r:.60}")
+        elif key in GROUPS:
+            _check_spec(path, key, value, group=True)
+        elif key in (*CHANNELS, "time"):
+            _check_spec(path, key, value)
+        else:
+            raise InputError(path, key, f"unknown channel (known: time, {', '.join(GROUPS + CHANNELS)}, repeated_times)")
+    return data
 
 
 CATS = {
