@@ -20,41 +20,19 @@ A flight in a few lines (rocket_sim.api)::
 __version__ = "0.1.0"
 
 
-def _kernel_cache():
-    """Where numba keeps the compiled kernels: a directory named after a hash of the compiled modules'
-    sources. numba invalidates a cached function when its own file changes, not when a function it
-    calls does, so after an upgrade a kernel could load stale code: here any change compiles afresh.
-    Under NUMBA_CACHE_DIR if set, else the user's cache directory (an install may be read-only)."""
-    import hashlib
-    import os
-    from pathlib import Path
-
-    import numba
-    here = Path(__file__).resolve().parent
-    digest = hashlib.sha256(numba.__version__.encode())
-    for part in ("core", "flight", "stochastic"):
-        for path in sorted((here / part).glob("*.py")):
-            source = path.read_bytes()
-            if b"numba" in source:
-                digest.update(source)
-    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "rocket_sim")
-    path = os.path.join(base, f"kernels-{digest.hexdigest()[:16]}")
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError:  # a read-only home: the temporary directory, still keyed by the sources
-        import tempfile
-        path = os.path.join(tempfile.gettempdir(), f"rocket_sim-{os.getuid()}", os.path.basename(path))
-        os.makedirs(path, exist_ok=True)
-    numba.config.CACHE_DIR = path
+_NAMES = {"Columns": "rocket_sim.api", "columns": "rocket_sim.api", "fly": "rocket_sim.api",
+          "montecarlo": "rocket_sim.api", "rocket": "rocket_sim.api", "SCENARIOS": "rocket_sim.flight.scenarios",
+          "default_rocket_path": "rocket_sim.io.config", "load_rocket": "rocket_sim.io.config",
+          "load_ork": "rocket_sim.io.openrocket"}
+"""The convenience names, imported when first used (PEP 562): ``import rocket_sim`` loads no kernel, so
+that a caller (the CLI, the nodes, the tests) can choose numba's cache first (rocket_sim.kernel_cache)."""
 
 
-_kernel_cache()
+def __getattr__(name: str) -> object:
+    if name not in _NAMES:
+        raise AttributeError(f"module 'rocket_sim' has no attribute {name!r}")
+    import importlib
+    return getattr(importlib.import_module(_NAMES[name]), name)
 
-from rocket_sim.api import Columns, columns, fly, montecarlo, rocket  # noqa: E402
-from rocket_sim.flight.scenarios import SCENARIOS  # noqa: E402
-from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
-from rocket_sim.io.openrocket import load_ork  # noqa: E402
 
-__all__ = ["__version__", "Columns", "SCENARIOS", "columns", "default_rocket_path", "fly", "load_ork", "load_rocket",
-           "montecarlo", "rocket"]
+__all__ = ["__version__", *_NAMES]

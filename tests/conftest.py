@@ -5,9 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from rocket_sim.core.atmosphere import Atmosphere, Profile
-from rocket_sim.core.rocket import Aerodynamics, Geometry, Integration, Recovery, RocketConfiguration
-from rocket_sim.core.tables import ColumnTable, Table
+from rocket_sim import kernel_cache
+
+kernel_cache.configure()  # the test harness, like the CLI, keeps kernels keyed by their sources
+
+from rocket_sim.core.atmosphere import Atmosphere, Profile  # noqa: E402
+from rocket_sim.core.rocket import Aerodynamics, Geometry, Integration, Recovery, RocketConfiguration  # noqa: E402
+from rocket_sim.core.tables import ColumnTable, Table  # noqa: E402
 
 G0 = 9.80665
 

@@ -169,7 +169,7 @@ def _raven_apogee():
 
 
 def test_ndrt_2020_apogee_within_three_percent_of_the_log():
-    from rocket_sim.validation import ndrt_2020
+    from rocket_sim.analysis.validation import ndrt_2020
     figures, result, log = ndrt_2020()
     apogee, t_apogee = _raven_apogee()
     assert figures["apogee_measured_m"] == pytest.approx(apogee)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rocket_sim.compare import altitude_rate, compare, log_from_result, speed_history
+from rocket_sim.analysis.compare import altitude_rate, compare, log_from_result, speed_history
 from rocket_sim.core.constants import G0
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs import identify, load_log

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rocket_sim import default_rocket_path, fly, load_rocket
-from rocket_sim.compare import compare, damped_sinusoid, fit_oscillation, log_from_result
+from rocket_sim.analysis.compare import compare, damped_sinusoid, fit_oscillation, log_from_result
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs import load_log
@@ -37,7 +37,7 @@ def test_raven_log_units_launch_burnout_peak_and_apogee():
     pad = np.median(a[t_a < 0.1])
     rising = np.flatnonzero(np.convolve(a > pad + 0.3, np.ones(5), "valid") == 5)[0]
     assert abs(log.launch_time - t_a[rising]) < 0.05
-    from rocket_sim.compare import burnout_time
+    from rocket_sim.analysis.compare import burnout_time
     assert burnout_time(log) == pytest.approx(3.433, abs=0.3)  # the L1395's published burn time
     assert log.apogee()[1] == pytest.approx(h.max() * 0.3048)
     assert np.max(log.specific_force[:, 2]) == pytest.approx(a.max() * 9.80665)
@@ -260,8 +260,8 @@ def test_table_8_rows_of_a_flight_against_its_own_accelerometer(simulated):
 
 
 def test_validate_and_compare_share_one_maximum_acceleration():
-    from rocket_sim.compare import max_acceleration
-    from rocket_sim.validation import ndrt_2020
+    from rocket_sim.analysis.compare import max_acceleration
+    from rocket_sim.analysis.validation import ndrt_2020
     figures, result, log = ndrt_2020()
     compared = compare(log, log_from_result(result))
     assert figures["max_axial_accel_measured_mps2"] == compared["max_acceleration_measured_mps2"]

@@ -129,7 +129,7 @@ def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):
             s = alone.summary(body)
             assert row[prefix + "landing_east_m"] == pytest.approx(s["landing_east_m"], abs=1e-6)
             assert row[prefix + "landing_north_m"] == pytest.approx(s["landing_north_m"], abs=1e-6)
-    from rocket_sim.mc_command import landing_layers
+    from rocket_sim.cli.montecarlo import landing_layers
     layers = landing_layers(summary, result.sink)
     assert [layer["name"] for layer in layers] == ["upper stage", "booster"]
     assert all(len(layer["points"]) == 6 and layer["cov"] is not None for layer in layers)
@@ -361,9 +361,9 @@ def test_a_mixture_of_outcomes_gets_statistics_per_outcome(tmp_path):
     # The pooled ellipse is stretched between the clusters; each outcome's is its own cluster's.
     assert s["ellipse_1sigma"][0] > 5 * by["nominal"]["ellipse_1sigma"][0]
     # Maps and plots get a layer per outcome, with that outcome's ellipses.
+    from rocket_sim.cli.montecarlo import landing_layers
     from rocket_sim.core.rocket import LaunchSite
     from rocket_sim.io.geo import write_geojson
-    from rocket_sim.mc_command import landing_layers
     from rocket_sim.stochastic.sinks import MemorySink
     flights = MemorySink()
     flights.begin(("status", "failed", "landing_east_m", "landing_north_m"))
@@ -433,3 +433,16 @@ def test_rerun_refuses_a_run_whose_records_were_changed_or_lost(tmp_path):
     (out / "summary.json").unlink()
     lost = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(out), "--rerun", "1", cwd=ROOT)
     assert lost.returncode == 2 and "flights.csv: has no summary.json beside it" in lost.stderr
+
+
+def test_inside_polygon_agrees_with_an_independent_test_and_the_area():
+    """A concave polygon (a square with a notch, area 10000 - 3500 m²): the even-odd test gives
+    matplotlib's answer point for point, and the fraction of uniform points inside is its area's."""
+    from matplotlib.path import Path as Reference
+
+    from rocket_sim.stochastic.statistics import inside_polygon
+    polygon = np.array([[0, 0], [100, 0], [100, 100], [50, 30], [0, 100]], float)
+    points = np.random.default_rng(2).uniform(-20.0, 120.0, (40000, 2))
+    inside = inside_polygon(points, polygon)
+    np.testing.assert_array_equal(inside, Reference(polygon).contains_points(points))
+    assert inside.mean() == pytest.approx(6500.0 / 140.0**2, abs=0.01)

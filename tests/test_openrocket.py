@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rocket_sim.analysis.validation import openrocket
 from rocket_sim.cli import main
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.flight.scenarios import fly
@@ -14,7 +15,6 @@ from rocket_sim.io.config import load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.openrocket import atmosphere, import_ork, load_ork, read_ork, simulations
 from rocket_sim.io.profile import load_atmosphere
-from rocket_sim.validation import openrocket
 
 DESIGNS = Path(__file__).resolve().parents[1] / "rocket_sim" / "data" / "openrocket"
 GRP, CARD, NYLON, LINE = 1850.0, 680.0, 0.067, 0.0023

@@ -19,7 +19,6 @@ inputs) and a standard deviation (the flight-to-flight spread): rocket_sim.stoch
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -139,5 +138,4 @@ def calibrate_fleet(flights: Sequence[FleetFlight], progress: Callable[[str], No
     return rows
 
 
-def print_progress(name: str) -> None:
-    print(f"calibrating {name}", file=sys.stderr)
+

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocket_sim.compare import log_from_result, max_acceleration
+from rocket_sim.analysis.compare import log_from_result, max_acceleration
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket

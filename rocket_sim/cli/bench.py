@@ -5,6 +5,7 @@ Figures, not assertions: the README quotes what this prints on the project's mac
 """
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import platform
@@ -293,3 +294,26 @@ def run_ros(real_time: bool = True) -> int:
     else:
         print("flight_sim did not report its jitter:\n" + out.stdout[-2000:] + out.stderr[-2000:])
     return 0
+
+
+def _bench(args):
+    if args.compile:
+        return compile_kernels()
+    if args.montecarlo:
+        return run_montecarlo(args.montecarlo, args.workers, args.rtol)
+    if args.ros:
+        return run_ros(real_time=not args.no_jitter)
+    return run(repeats=args.repeats)
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
+    p.add_argument("--repeats", type=int, default=20)
+    p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")
+    p.add_argument("--ros", action="store_true", help="instead: bag export speed, messages lost at 10x, 20x, 50x "
+                                                       "and as fast as possible, flight_sim jitter (6 min)")
+    p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
+    p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
+    p.set_defaults(func=_bench)

@@ -12,7 +12,6 @@ import numpy as np
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import output_directory, write_text
 from rocket_sim.io.logs import KINDS
-from rocket_sim.io.logs.flight_log import FlightLog
 
 
 def _load_side(path, kind=None, columns=None, wind=None):
@@ -22,7 +21,7 @@ def _load_side(path, kind=None, columns=None, wind=None):
         from rocket_sim.ros.log_bag import bag_to_log
         return bag_to_log(path)
     if path.suffix.lower() in (".yaml", ".yml") and columns is None:
-        from rocket_sim.compare import log_from_result
+        from rocket_sim.analysis.compare import log_from_result
         from rocket_sim.flight.scenarios import fly
         from rocket_sim.io.config import load_rocket
         from rocket_sim.io.profile import load_atmosphere
@@ -30,58 +29,6 @@ def _load_side(path, kind=None, columns=None, wind=None):
         return log_from_result(fly(config, load_atmosphere(wind or config.weather, config.site)))
     from rocket_sim.io.logs import load_log
     return load_log(path, kind, columns)
-
-
-def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, out: Path) -> list[Path]:
-    from rocket_sim.io.plots import plt
-    shift, launch = figures["time_shift_s"], figures["launch_s"]
-    paths = []
-    panels = [name for name, shown in (("altitude", measured.has_altitude and simulated.has_altitude),
-                                       ("axial", measured.has_axial and simulated.has_axial)) if shown]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 4 * len(panels)), squeeze=False)
-    for ax, panel in zip(axes[:, 0], panels):
-        if panel == "altitude":
-            ax.plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
-            ax.plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
-            ax.set_ylabel("altitude above the pad (m)")
-        else:
-            for label, log, offset, style in (("measured", measured, 0.0, {"lw": 0.6, "color": "k"}),
-                                              ("simulated", simulated, shift, {})):
-                boost = (log.accel_time + offset - launch > -0.5) & (log.accel_time + offset - launch < 8)
-                ax.plot(log.accel_time[boost] + offset - launch, log.specific_force[boost, 2], label=label, **style)
-            ax.set_ylabel("axial specific force (m/s²)")
-        ax.set_xlabel("time since launch (s)")
-        ax.grid(alpha=0.3)
-        ax.legend()
-    fig.tight_layout()
-    paths.append(out / "altitude_and_axial.png")  # one name whichever panels a log allows
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-    if measured.ground_track is not None and simulated.ground_track is not None:
-        from rocket_sim.io.plots import plot_ground_tracks
-        paths.append(plot_ground_tracks(measured, simulated, figures, out / "ground_tracks.png"))
-    if "weathercock_window_s" not in figures:
-        return paths
-    start, length = figures["weathercock_window_s"]
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for label, log, offset in (("measured", measured, 0.0), ("simulated", simulated, shift)):
-        sel = (log.accel_time + offset - launch >= start - 0.5) & (log.accel_time + offset - launch <= start + length + 0.5)
-        for k, axis in enumerate("xy"):
-            if np.all(np.isnan(log.specific_force[sel, k])):
-                continue
-            ax.plot(log.accel_time[sel] + offset - launch, log.specific_force[sel, k], lw=0.8,
-                    label=f"{label}, lateral {axis}")
-    ax.axvspan(start, start + length, color="0.9", label="weathercocking window")
-    ax.set_xlabel("time since launch (s)")
-    ax.set_ylabel("lateral specific force (m/s²)")
-    ax.set_title("Lateral acceleration during weathercocking (the paper's Figure 17)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    paths.append(out / "lateral_weathercocking.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-    return paths
 
 
 def markdown_report(figures: dict, measured_name: str, simulated_name: str) -> str:
@@ -142,7 +89,7 @@ def _pair(text, option, expected):
 
 
 def compare_cmd(args: argparse.Namespace) -> int:
-    from rocket_sim.compare import compare
+    from rocket_sim.analysis.compare import compare
     measured = _load_side(args.log, args.kind, args.columns)
     if args.gnss:
         from rocket_sim.io.logs.gnss import attach_track, load_gnss
@@ -163,6 +110,7 @@ def compare_cmd(args: argparse.Namespace) -> int:
         output_directory(out)
         write_text(out / "comparison.json", json.dumps(figures, indent=2))
         write_text(out / "comparison.md", markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+        from rocket_sim.io.plots import plot_comparison
         plot_comparison(measured, simulated, figures, out)
     for warning in measured.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -170,57 +118,7 @@ def compare_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
-def log2bag_cmd(args: argparse.Namespace) -> int:
-    from rocket_sim.io.logs import load_log
-    from rocket_sim.ros.log_bag import log_to_bag
-    log = load_log(args.log, args.kind, args.columns)
-    if args.gnss:
-        from rocket_sim.io.logs.gnss import attach_track, load_gnss
-        attach_track(log, load_gnss(args.gnss))
-    for warning in log.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    try:
-        print(f"wrote {log_to_bag(log, args.output)}")
-    except OSError as exc:
-        raise InputError(args.output, "", str(exc)) from None
-    return 0
-
-
-def identify_cmd(args: argparse.Namespace) -> int:
-    """What a log is and how each of its columns is read; with -o, that as a column map to edit."""
-    import yaml
-
-    from rocket_sim.io.logs import identify
-    found = identify(args.file)
-    if args.json:
-        print(json.dumps({"format": found.format, "title": found.title, "column_map": found.column_map,
-                          "notes": found.notes, "assumed": found.assumed, "gnss": found.gnss}))
-    else:
-        print(f"{args.file}: {found.title} ({found.format})")
-        for note in found.notes:
-            print(f"  - {note}")
-        for note in found.assumed:
-            print(f"  ! assumed: {note}")
-    if args.output:
-        if found.format == "gnss":
-            raise InputError(args.file, "", "a GNSS track has no column map: give it with --gnss")
-        header = [f"# Column map of {Path(args.file).name}: {found.title}, as rocket-sim logs identify read it.",
-                  "# Edit and give it with --columns.", *(f"#   {note}" for note in found.notes),
-                  *(f"#   ASSUMED: {note}" for note in found.assumed), ""]
-        text = "\n".join(header) + yaml.safe_dump(found.column_map, sort_keys=False, allow_unicode=True)
-        print(f"wrote {write_text(args.output, text)}", file=sys.stderr if args.json else sys.stdout)
-    return 0
-
-
 def add_parsers(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("logs", help="flight logs: identify a file's format and how its columns are read")
-    logs = p.add_subparsers(dest="logs_command", required=True)
-    q = logs.add_parser("identify", help="say what a log is, how each column maps (units, gravity convention), "
-                        "and with -o write that as a column map to edit")
-    q.add_argument("file")
-    q.add_argument("-o", "--output", metavar="MAP.yaml", help="write the column map")
-    q.add_argument("--json", action="store_true")
-    q.set_defaults(func=identify_cmd)
     p = sub.add_parser("compare", help="a flight log (or bag) against a simulation: Table 8 and Figure 17 figures")
     p.add_argument("log", help="log file (its format recognised: rocket-sim logs identify; any other with --columns) "
                    "or bag directory")
@@ -237,10 +135,3 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="DIR", help="write comparison.json, comparison.md and PNG overlays")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=compare_cmd)
-    p = sub.add_parser("log2bag", help="a flight log to a rosbag2 MCAP bag of avionics topics")
-    p.add_argument("log")
-    p.add_argument("-o", "--output", required=True, metavar="DIR")
-    p.add_argument("--kind", help="log format, when it is not recognised from the file: " + ", ".join(KINDS))
-    p.add_argument("--columns", help="YAML column map for the log")
-    p.add_argument("--gnss", metavar="TRACK.csv", help="the flight computer's GNSS track, on /navsat/fix")
-    p.set_defaults(func=log2bag_cmd)

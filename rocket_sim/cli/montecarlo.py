@@ -7,7 +7,7 @@ import math
 import signal
 import sys
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from rocket_sim import __version__
-from rocket_sim.fleet_command import add_wind_learn
+from rocket_sim.cli.common import bounded, progress_bar
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.errors import InputError, read_input
@@ -25,50 +25,12 @@ from rocket_sim.io.profile import load_forecast
 from rocket_sim.io.uncertainty import resolve_uncertainty
 from rocket_sim.io.wind_pairs import (
     default_wind_model_path,
-    differences,
     load_wind_model,
-    parse_pair,
-    read_pair_list,
-    save_wind_model,
 )
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.montecarlo import MAX_FLIGHTS, MonteCarloSpec
 from rocket_sim.stochastic.sampling import DRAWS, SigmaError, parse_sigmas
 from rocket_sim.stochastic.sinks import Sink
-from rocket_sim.stochastic.wind_model import fit
-
-
-def _grid(text):
-    """Heights (m) of a START:STOP:STEP argument, STOP included."""
-    try:
-        start, stop, step = (float(v) for v in text.split(":"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP in metres, got '{text}'") from None
-    if not (step > 0 and stop > start):
-        raise argparse.ArgumentTypeError(f"expected STEP > 0 and STOP > START, got '{text}'")
-    return np.arange(start, stop + step / 2, step)
-
-
-def bounded(kind: type, low: float, high: float) -> Callable[[str], float]:
-    """An argparse type: a finite ``kind`` (int or float) in [low, high]."""
-    def parse(text):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, "
-                                             f"got '{text}'") from None
-        if not (math.isfinite(value) and low <= value <= high):
-            raise argparse.ArgumentTypeError(f"must be from {low:{'d' if kind is int else 'g'}} to "
-                                             f"{high:{'d' if kind is int else 'g'}}, got {text}")
-        return value
-    return parse
-
-
-def basis_count(text: str) -> int:
-    value = int(text)
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"at least 2 basis functions, got {value}")
-    return value
 
 
 def _points(text, width, what):
@@ -285,8 +247,10 @@ def _run_all(args, runs, name, inputs, polygon, keep_out, out, stop):
         if stop.is_set():
             break
         where = out if value is None else out / f"sweep_{name}_{value:g}"
-        result = mc.run(s, CsvSink(where), chunk_size=args.batch_size, workers=args.workers, scheduler=args.scheduler,
-                        polygon=polygon, keep_out=keep_out, progress=not args.json, should_stop=stop.is_set)
+        with progress_bar("Monte Carlo", "flight", enabled=not args.json) as progress:
+            result = mc.run(s, CsvSink(where), chunk_size=args.batch_size, workers=args.workers,
+                            scheduler=args.scheduler, polygon=polygon, keep_out=keep_out, progress=progress,
+                            should_stop=stop.is_set)
         written, apogees = _outputs(s, result, where)
         write_text(where / "summary.json", json.dumps(
             {**result.summary, "inputs": {**inputs, "sigmas": dict(s.sigmas)},
@@ -373,46 +337,6 @@ def _rerun(spec, index, out):
     return 0
 
 
-def wind_fit(args: argparse.Namespace) -> int:
-    pairs = [parse_pair(p) for p in args.pairs] + (read_pair_list(args.pair_list) if args.pair_list else [])
-    if len(pairs) < 2:
-        raise InputError("wind fit", "", f"at least two forecast/measured pairs are needed, got {len(pairs)}")
-    heights = args.grid
-    # A model is for one lead time (Section 4.2.2): forecast errors grow with it, and pooling lead
-    # times would give a model right for none of them.
-    leads = sorted({lead for _, _, lead in pairs if lead is not None})
-    lead_time = args.lead_time
-    if lead_time is None and len(leads) > 1:
-        raise InputError("wind fit", "lead_time_h", f"the pairs have {len(leads)} lead times "
-                         f"({', '.join(f'{v:g}' for v in leads)} h): choose one with --lead-time")
-    if lead_time is None and leads:
-        lead_time = leads[0]
-    d = differences(pairs, heights, args.site_altitude, lead_time)
-    used = len(next(iter(d.values())))
-    if used < 2:
-        raise InputError("wind fit", "", f"fewer than two pairs have lead time {lead_time} h")
-    model = fit(d, heights, n_basis=args.basis, lead_time_h=lead_time or 0.0,
-                description=f"fitted by rocket-sim wind fit from {used} pairs at lead time {lead_time or 0:g} h")
-    print(f"{used} of {len(pairs)} pairs used (lead time {lead_time or 0:g} h)")
-    save_wind_model(model, args.output)
-    for name, c in model.components.items():
-        print(f"{name}: {c.iterations} EM iterations ({'converged' if c.converged else 'not converged'}), "
-              f"noise sd {c.beta ** -0.5:.3f} m/s, log-likelihood {c.log_likelihood[-1]:.2f}")
-    print(f"wrote {args.output}")
-    return 0
-
-
-def wind_sample(args: argparse.Namespace) -> int:
-    model = load_wind_model(args.model or default_wind_model_path())
-    samples = model.sample(np.random.default_rng(args.seed), n=args.n, noise=args.noise)
-    if args.plot:
-        from rocket_sim.io.plots import plot_wind_samples
-        print(f"wrote {plot_wind_samples(model, samples, args.plot)}")
-    else:
-        print(json.dumps({"heights_m": model.heights.tolist(), **{k: v.tolist() for k, v in samples.items()}}))
-    return 0
-
-
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("montecarlo", help="landing dispersion: stochastic parameters and wind, many flights")
     p.add_argument("config", nargs="?", help="rocket description YAML (default: the embedded demo rocket)")
@@ -445,25 +369,3 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="flights.csv, summary.json, plots, KML and GeoJSON (default out/montecarlo)")
     p.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     p.set_defaults(func=montecarlo)
-    wind = sub.add_parser("wind", help="wind uncertainty model: fit from profile pairs, sample").add_subparsers(
-        dest="wind_command", required=True)
-    p = wind.add_parser("fit", help="fit mu, Sigma and beta from forecast/measured pairs (EM)")
-    p.add_argument("pairs", nargs="*", metavar="FORECAST,MEASURED")
-    p.add_argument("--pair-list", metavar="CSV", help="CSV with forecast, measured[, lead_time_h] columns")
-    p.add_argument("-o", "--output", required=True, metavar="MODEL")
-    p.add_argument("--grid", type=_grid, default="0:5000:100", metavar="START:STOP:STEP",
-                   help="heights above the site, m (default 0:5000:100)")
-    p.add_argument("--basis", type=basis_count, default=12, help="number of Gaussian basis functions (default 12)")
-    p.add_argument("--lead-time", type=float,
-                   help="forecast lead time (h) to fit; pairs of other lead times are skipped")
-    p.add_argument("--site-altitude", type=float, default=0.0, help="m above mean sea level")
-    p.set_defaults(func=wind_fit)
-    p = wind.add_parser("sample", help="draw difference profiles (Figure 13)")
-    p.add_argument("model", nargs="?")
-    p.add_argument("-n", type=int, default=20)
-    p.add_argument("--seed", type=int, default=1,
-                   help="random seed: flight i of seed S is the same in any run (default 1)")
-    p.add_argument("--noise", action="store_true")
-    p.add_argument("--plot", metavar="PNG")
-    p.set_defaults(func=wind_sample)
-    add_wind_learn(wind)

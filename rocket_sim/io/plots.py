@@ -3,26 +3,30 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.patches
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from numpy.typing import ArrayLike  # noqa: E402
-
-from rocket_sim.core.rocket import RocketConfiguration  # noqa: E402
-from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult  # noqa: E402
-from rocket_sim.io.files import output_directory  # noqa: E402
-from rocket_sim.io.logs.flight_log import FlightLog  # noqa: E402
-from rocket_sim.stochastic.wind_model import WindModel  # noqa: E402
+from rocket_sim.core.rocket import RocketConfiguration
+from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
+from rocket_sim.io.files import output_directory
+from rocket_sim.io.logs.flight_log import FlightLog
+from rocket_sim.stochastic.wind_model import WindModel
 
 _C = OUTPUT_COLUMNS.index
+
+
+def _subplots(nrows: int = 1, ncols: int = 1, figsize: tuple = (8, 6), **kwargs):
+    """A figure and its axes without pyplot: no backend chosen, no global figure state (the library
+    draws files; a user's interactive matplotlib is left as it was)."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return Path(path)
 
 
@@ -37,7 +41,7 @@ _MARKED = ("tower_clear", "burnout", "apogee", "separation", "drogue", "main", "
 
 
 def plot_path(result: FlightResult, path: Path) -> Path:
-    fig = plt.figure(figsize=(7, 7))
+    fig = Figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     for name, body in result.bodies.items():
         h, _ = body.history()
@@ -56,7 +60,7 @@ def plot_path(result: FlightResult, path: Path) -> Path:
 
 
 def plot_histories(result: FlightResult, path: Path) -> Path:
-    fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    fig, axes = _subplots(3, 1, figsize=(8, 9), sharex=True)
     for name, body in result.bodies.items():
         h, _ = body.history()
         t = h[:, 0]
@@ -88,7 +92,7 @@ def plot_flight(result: FlightResult, directory: Path) -> list[Path]:
 def plot_profile(rocket: RocketConfiguration, path: Path) -> Path:
     """Side view of the rocket with its centres of pressure (Mach 0.3) and of mass (loaded, burnt out),
     like OpenRocket's design view."""
-    fig, ax = plt.subplots(figsize=(10, 3))
+    fig, ax = _subplots(figsize=(10, 3))
     frame = rocket.airframe
     if frame is not None:
         for body in frame.bodies:
@@ -126,7 +130,7 @@ def plot_log_overlay(result: FlightResult, log: FlightLog, launch_time: float, p
     h, _ = body.history()
     liftoff = body.event("liftoff").t
     t_sim = h[:, 0] - liftoff
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 8))
+    fig, (top, bottom) = _subplots(2, 1, figsize=(8, 8))
     top.plot(log.baro_time - launch_time, log.altitude, ".", ms=2, color="k", label="measured (barometric)")
     top.plot(t_sim, h[:, _C("z")], color="C0", label="simulated")
     top.set_xlabel("time since launch (s)")
@@ -168,7 +172,7 @@ def plot_landing(layers: list[dict], path: Path, title: str = "", max_points: in
     per layer (an outcome, a body): dicts with name, points (n, 2), and mean and cov (None: points
     only). ``pooled`` = (mean, cov) of all the main body's landings, drawn in grey, when it has more
     than one outcome."""
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = _subplots(figsize=(7, 7))
     total = sum(len(layer["points"]) for layer in layers)
     step = max(1, total // max_points)
     for k, layer in enumerate(layers):
@@ -189,7 +193,7 @@ def plot_landing(layers: list[dict], path: Path, title: str = "", max_points: in
 def plot_mean_path(result: FlightResult, mean: ArrayLike, cov: np.ndarray, path: Path) -> Path:
     """The nominal flight path in 3-D with the landing ellipses on the ground (Figure 11, right)."""
     from rocket_sim.stochastic.statistics import ellipse_outline
-    fig = plt.figure(figsize=(7, 7))
+    fig = Figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     h, _ = result.bodies[result.main].history()
     ax.plot(h[:, _C("x")], h[:, _C("y")], h[:, _C("z")], label="nominal flight path")
@@ -203,7 +207,7 @@ def plot_mean_path(result: FlightResult, mean: ArrayLike, cov: np.ndarray, path:
 
 def plot_apogees(runs: list[tuple[str, np.ndarray]], path: Path, max_points: int = 100) -> Path:
     """Apogee scatter, one colour per run (Figures 20 and 22); runs: [(label, (k, 3) east/north/altitude)]."""
-    fig = plt.figure(figsize=(7, 6))
+    fig = Figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     for label, pts in runs:
         pts = pts[:max_points]
@@ -215,7 +219,7 @@ def plot_apogees(runs: list[tuple[str, np.ndarray]], path: Path, max_points: int
 def plot_sweep(runs: list[tuple[float, np.ndarray, np.ndarray]], path: Path, parameter: str) -> Path:
     """2σ landing ellipses for each value of a swept sigma (Figures 19, 21 and 23); runs: [(value, mean, cov)]."""
     from rocket_sim.stochastic.statistics import ellipse_outline
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = _subplots(figsize=(7, 7))
     for k, (value, mean, cov) in enumerate(runs):
         outline = ellipse_outline(mean, cov, 2.0)
         ax.plot(outline[:, 0], outline[:, 1], color=f"C{k}", label=f"σ({parameter}) = {value:g}")
@@ -232,7 +236,7 @@ def plot_sweep(runs: list[tuple[float, np.ndarray, np.ndarray]], path: Path, par
 
 def plot_wind_samples(model: WindModel, samples: dict[str, np.ndarray], path: Path) -> Path:
     """Sampled wind difference profiles against height (the paper's Figure 13)."""
-    fig, axes = plt.subplots(1, len(samples), figsize=(4 * len(samples), 6), sharey=True)
+    fig, axes = _subplots(1, len(samples), figsize=(4 * len(samples), 6), sharey=True)
     axes = np.atleast_1d(axes)
     for ax, (name, d) in zip(axes, samples.items()):
         for row in d:
@@ -248,7 +252,7 @@ def plot_leave_one_out(rows: list[dict], path: Path) -> Path:
     """Leave-one-out (rocket_sim.analysis.loo): each flight's logged apogee over its simulated [p5, p95]
     (as a ratio to the median), and each GNSS landing (or last fix) over its 1σ and 2σ ellipses."""
     landings = [r for r in rows if "points" in r]
-    fig, axes = plt.subplots(1, 1 + len(landings), figsize=(4.2 * (1 + len(landings)), 4.4), squeeze=False)
+    fig, axes = _subplots(1, 1 + len(landings), figsize=(4.2 * (1 + len(landings)), 4.4), squeeze=False)
     ax = axes[0, 0]
     for k, row in enumerate(rows):
         mid = 0.5 * (row["apogee_p5_m"] + row["apogee_p95_m"])
@@ -271,7 +275,7 @@ def plot_leave_one_out(rows: list[dict], path: Path) -> Path:
 
 def plot_ground_tracks(measured: FlightLog, simulated: FlightLog, figures: dict, path: Path) -> Path:
     """The measured (GNSS) and simulated ground tracks, and the miss at the last fix (rocket-sim compare)."""
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = _subplots(figsize=(7, 7))
     for label, log, style in (("measured (GNSS)", measured, "k."), ("simulated", simulated, "C0-")):
         _, east, north = log.ground_track
         ax.plot(east, north, style, ms=2, label=label)
@@ -280,3 +284,53 @@ def plot_ground_tracks(measured: FlightLog, simulated: FlightLog, figures: dict,
         ax.plot([fe, se], [fn, sn], "r--", label=f"miss {figures['fix_miss_m']:.0f} m at the last fix")
     _ground_axes(ax, 8, "pad")
     return _save(fig, path)
+
+
+def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, out: Path) -> list[Path]:
+    """The overlays of rocket-sim compare in ``out``: altitude and axial specific force (the panels both
+    sides allow), the ground tracks, and the lateral acceleration in the weathercocking window."""
+    shift, launch = figures["time_shift_s"], figures["launch_s"]
+    paths = []
+    panels = [name for name, shown in (("altitude", measured.has_altitude and simulated.has_altitude),
+                                       ("axial", measured.has_axial and simulated.has_axial)) if shown]
+    fig, axes = _subplots(len(panels), 1, figsize=(8, 4 * len(panels)), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        if panel == "altitude":
+            ax.plot(measured.baro_time - launch, measured.altitude, ".", ms=2, color="k", label="measured")
+            ax.plot(simulated.baro_time + shift - launch, simulated.altitude, label="simulated")
+            ax.set_ylabel("altitude above the pad (m)")
+        else:
+            for label, log, offset, style in (("measured", measured, 0.0, {"lw": 0.6, "color": "k"}),
+                                              ("simulated", simulated, shift, {})):
+                boost = (log.accel_time + offset - launch > -0.5) & (log.accel_time + offset - launch < 8)
+                ax.plot(log.accel_time[boost] + offset - launch, log.specific_force[boost, 2], label=label, **style)
+            ax.set_ylabel("axial specific force (m/s²)")
+        ax.set_xlabel("time since launch (s)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    paths.append(out / "altitude_and_axial.png")  # one name whichever panels a log allows
+    fig.savefig(paths[-1], dpi=110)
+    if measured.ground_track is not None and simulated.ground_track is not None:
+        paths.append(plot_ground_tracks(measured, simulated, figures, out / "ground_tracks.png"))
+    if "weathercock_window_s" not in figures:
+        return paths
+    start, length = figures["weathercock_window_s"]
+    fig, ax = _subplots(figsize=(8, 4))
+    for label, log, offset in (("measured", measured, 0.0), ("simulated", simulated, shift)):
+        sel = (log.accel_time + offset - launch >= start - 0.5) & (log.accel_time + offset - launch <= start + length + 0.5)
+        for k, axis in enumerate("xy"):
+            if np.all(np.isnan(log.specific_force[sel, k])):
+                continue
+            ax.plot(log.accel_time[sel] + offset - launch, log.specific_force[sel, k], lw=0.8,
+                    label=f"{label}, lateral {axis}")
+    ax.axvspan(start, start + length, color="0.9", label="weathercocking window")
+    ax.set_xlabel("time since launch (s)")
+    ax.set_ylabel("lateral specific force (m/s²)")
+    ax.set_title("Lateral acceleration during weathercocking (the paper's Figure 17)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    paths.append(out / "lateral_weathercocking.png")
+    fig.savefig(paths[-1], dpi=110)
+    return paths

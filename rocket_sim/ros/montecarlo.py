@@ -157,7 +157,7 @@ class MonteCarlo(Node):
                 progress[:] = [done, total]
                 send_feedback()
 
-            run = mc.run(spec, MemorySink(), workers=self.p["workers"], on_chunk=on_chunk, should_stop=stop)
+            run = mc.run(spec, MemorySink(), workers=self.p["workers"], progress=on_chunk, should_stop=stop)
             points = np.vstack(list(run.sink.rows(("landing_east_m", "landing_north_m"))) or [np.zeros((0, 2))])
         except mc.Cancelled:
             run, points = None, np.zeros((0, 2))

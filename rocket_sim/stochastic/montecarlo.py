@@ -10,7 +10,6 @@ memory does not grow with the number of flights.
 """
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 
@@ -194,20 +193,24 @@ def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
         try:
             client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:
-            raise SchedulerError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                 f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})") from None
+            raise SchedulerError(f"{scheduler}: no Dask scheduler answered within {SCHEDULER_TIMEOUT_S:g} s "
+                                 f"({type(exc).__name__})") from None
         with client:
             futures = client.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
             for future in futures:
                 yield future.result()
         return
     import numba
+    threads = numba.get_num_threads()  # the process's setting, given back however the run ends
     numba.set_num_threads(max(1, min(workers, numba.config.NUMBA_NUM_THREADS)))
-    for chunk in chunks:
-        out = run_chunk(spec, chunk, should_stop, progress)
-        yield out
-        if out.get("cancelled") or (should_stop is not None and should_stop()):
-            raise Cancelled
+    try:
+        for chunk in chunks:
+            out = run_chunk(spec, chunk, should_stop, progress)
+            yield out
+            if out.get("cancelled") or (should_stop is not None and should_stop()):
+                raise Cancelled
+    finally:
+        numba.set_num_threads(threads)
 
 
 @dataclass
@@ -218,17 +221,16 @@ class MonteCarloResult:
 
 
 def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers: int = 2, scheduler: str | None = None,
-        polygon: ArrayLike | None = None, keep_out: ArrayLike | None = None, progress: bool = False,
-        on_chunk: Callable[[int, int], None] | None = None,
+        polygon: ArrayLike | None = None, keep_out: ArrayLike | None = None,
+        progress: Callable[[int, int], None] | None = None,
         should_stop: Callable[[], bool] | None = None) -> MonteCarloResult:
     """Fly the run, every flight written through ``sink`` (rocket_sim.stochastic.sinks); returns
     MonteCarloResult.
 
-    ``on_chunk(completed, total)`` is called as flights complete (every fraction of a second).
-    ``should_stop()`` is polled as often; when it returns True the flights under way are finished and
-    the result holds the flights completed so far, with
-    ``summary["cancelled"]`` True. ``progress`` shows a bar on stderr updated as flights complete, with
-    flights/s and the time left, and leaves a final line."""
+    ``progress(completed, total)`` is called as flights complete (every fraction of a second): the
+    caller draws a bar or sends feedback. ``should_stop()`` is polled as often; when it returns True
+    the flights under way are finished and the result holds the flights completed so far, with
+    ``summary["cancelled"]`` True."""
     workers = _whole(workers, "workers", 1, 1024)
     acc = LandingAccumulator(polygon, keep_out)
     # Every body that lands has its statistics: a two-stage run's booster beside its upper stage.
@@ -236,16 +238,10 @@ def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers:
     accumulators = {prefix: acc if not prefix else LandingAccumulator(polygon, keep_out) for prefix in prefixes}
     failures = {prefix: {} for prefix in prefixes}
     chunks = _chunks(spec.n, chunk_size)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=spec.n, unit="flight", desc="Monte Carlo", leave=True, mininterval=0.2, file=sys.stderr)
 
     def running(in_chunk):
-        if bar:
-            bar.update(acc.n + in_chunk - bar.n)
-        if on_chunk:
-            on_chunk(acc.n + in_chunk, spec.n)
+        if progress:
+            progress(acc.n + in_chunk, spec.n)
     try:
         columns_of_run = fields(spec)
         sink.begin(columns_of_run)
@@ -262,8 +258,6 @@ def run(spec: MonteCarloSpec, sink: Sink, chunk_size: int = BATCH_SIZE, workers:
                 running(0)
         except Cancelled:
             cancelled = True
-        if bar:
-            bar.close()
     except BaseException:
         # A run that did not end leaves nothing that looks like its result.
         sink.abort()

@@ -9,7 +9,6 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from matplotlib.path import Path as PolygonPath
 from numpy.typing import ArrayLike
 
 Z95 = 1.959963984540054
@@ -83,7 +82,17 @@ def wilson_interval(hits: int, n: int, z: float = Z95) -> tuple[float, float, fl
 
 
 def inside_polygon(points: np.ndarray, polygon: ArrayLike) -> np.ndarray:
-    return PolygonPath(np.asarray(polygon, dtype=float)).contains_points(np.asarray(points, dtype=float))
+    """(n,) bool: which of the (n, 2) ``points`` lie inside ``polygon`` ((m, 2) vertices, in order, not
+    repeated), by the even-odd rule: a ray towards +x from the point crosses its edges an odd number
+    of times."""
+    x, y = np.asarray(points, dtype=float).T[:, :, None]
+    v = np.asarray(polygon, dtype=float)
+    x0, y0 = v[:, 0], v[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    straddles = (y0 > y) != (y1 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossing = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return np.count_nonzero(straddles & (x < crossing), axis=1) % 2 == 1
 
 
 OUTCOMES = ("nominal", "parachute_failed")
