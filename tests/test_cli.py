@@ -1,6 +1,7 @@
 """The rocket-sim command as a user runs it, results read back with independent readers."""
 import csv
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -20,10 +21,15 @@ def test_fly_json_has_the_documented_keys():
     out = run("fly", "launch_configs/rockets/paper_l730.yaml", "--json")
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
-    for key in ("apogee_m", "time_to_apogee_s", "max_speed_mps", "tower_clear_speed_mps", "flight_time_s",
-                "landing_east_m", "landing_north_m"):
-        assert isinstance(summary[key], float), key
-    assert [e["name"] for e in summary["events"]][-1] == "landed"
+    events = {e["name"]: e for e in summary["events"]}
+    assert summary["events"][0]["name"] == "liftoff" and summary["events"][-1]["name"] == "landed"
+    # The summary's figures are its own events' (located by the integrator), not a second estimate.
+    assert summary["apogee_m"] == pytest.approx(events["apogee"]["position"][2], abs=1e-6)
+    assert summary["time_to_apogee_s"] == pytest.approx(events["apogee"]["t"], abs=1e-9)
+    assert summary["flight_time_s"] == pytest.approx(events["landed"]["t"], abs=1e-9)
+    assert [summary["landing_east_m"], summary["landing_north_m"]] == pytest.approx(events["landed"]["position"][:2])
+    assert summary["tower_clear_speed_mps"] == pytest.approx(math.hypot(*events["tower_clear"]["velocity"]))
+    assert summary["max_speed_mps"] >= math.hypot(*events["burnout"]["velocity"]) > summary["tower_clear_speed_mps"]
 
 
 def test_fly_writes_csv_that_an_independent_reader_agrees_with(tmp_path):

@@ -157,23 +157,30 @@ def test_damped_sinusoid_fit_recovers_its_parameters():
     assert osc.frequency_hz == pytest.approx(f_natural * math.sqrt(1 - zeta**2), rel=0.02)
 
 
-SHIPPED = [DATA / "ndrt_2020" / "raven_flight_data.csv", DATA / "hedy_2025" / "cats_imu.csv",
-           DATA.parent.parent.parent / "bags" / "ndrt_2020_raven", DATA.parent.parent.parent / "bags" / "hedy_2025_cats"]
+NDRT_ROCKET = DATA.parent.parent.parent / "launch_configs" / "rockets" / "ndrt_2020.yaml"
+HEDY_ROCKET = DATA.parent / "fleet" / "hedy" / "hedy.yaml"
+SHIPPED = [(DATA / "ndrt_2020" / "raven_flight_data.csv", NDRT_ROCKET, 1320.3),
+           (DATA / "hedy_2025" / "cats_imu.csv", HEDY_ROCKET, 5231.5),
+           (DATA.parent.parent.parent / "bags" / "ndrt_2020_raven", NDRT_ROCKET, 1320.3),
+           (DATA.parent.parent.parent / "bags" / "hedy_2025_cats", HEDY_ROCKET, 5231.5)]
+"""Each log and bag with its rocket and its flight's published apogee (the NDRT file's maximum,
+4331.9 ft; RocketPy's 5231.5 m for Hedy, from the CATS computer's filtered altitude)."""
 
 
-@pytest.mark.parametrize("source", SHIPPED, ids=lambda p: p.name)
-def test_compare_runs_on_every_shipped_log_and_bag(source):
+@pytest.mark.parametrize("source, rocket, published", SHIPPED, ids=[s.name for s, _, _ in SHIPPED])
+def test_compare_runs_on_every_shipped_log_and_bag(source, rocket, published):
     import json
     import subprocess
     import sys
     if source.is_dir():
         pytest.importorskip("rosbags")
-    rocket = DATA.parent.parent.parent / "launch_configs" / "rockets" / "ndrt_2020.yaml"
     out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "compare", str(source), "--sim", str(rocket),
                           "--json"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     figures = json.loads(out.stdout)  # stdout is JSON alone: warnings go to stderr
-    assert figures["apogee_measured_m"] > 1000 and figures["altitude_rms_error_m"] >= 0
+    # The raw barometer of Hedy's CATS reads its apogee within 0.5 % of the filtered figure published.
+    assert figures["apogee_highest_sample_measured_m"] == pytest.approx(published, rel=0.005)
+    assert 0.0 < figures["altitude_rms_error_m"] < 0.1 * published
 
 
 def test_pressure_only_log_gets_its_altitude_from_the_standard_atmosphere():

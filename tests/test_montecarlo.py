@@ -110,7 +110,9 @@ def test_dask_local_cluster_gives_the_same_results(spec, tmp_path):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         on_dask = read(mc.run(small, CsvSink(tmp_path / "d"), chunk_size=4, scheduler=cluster.scheduler_address).sink.path)
     local = read(mc.run(small, CsvSink(tmp_path / "l"), chunk_size=8, workers=1).sink.path)
-    np.testing.assert_allclose(on_dask["landing_east_m"], local["landing_east_m"], atol=1e-4)
+    # The same kernel on the same inputs, in another process: the same bits.
+    for column in ("landing_east_m", "landing_north_m", "apogee_m"):
+        np.testing.assert_array_equal(on_dask[column], local[column])
 
 
 def test_two_stage_runs_give_both_bodies_their_landings(tmp_path):

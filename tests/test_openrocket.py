@@ -339,6 +339,8 @@ def test_every_stored_simulation_within_5_percent_of_openrocket(name):
     charge opening the parachute when OpenRocket's did (the model rocket's "too short delay" opens it
     3 s after burnout, on the way up)."""
     rows = [r for r in openrocket(DESIGNS / name) if r["figure"] != "warnings"]
+    checked = {r["figure"] for r in rows} & {"mass_kg", "x_cm_m", "x_cp_m", "apogee_m"}
+    assert checked == {"mass_kg", "x_cm_m", "x_cp_m", "apogee_m"}, checked  # no figure goes unchecked
     for row in rows:
         bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0, "apogee_m": 5.0}.get(row["figure"])
         if bound:

@@ -181,14 +181,11 @@ def montecarlo_graph(node, *params):
 
 def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
     node, executor = ros
-    with montecarlo_graph(node, "max_flights:=100", "workers:=1") as (client, _):
-        # A refused goal tells the client why, in its result.
-        for goal, reason in ((RunMonteCarlo.Goal(n=1000, seed=5), "n must be between 1 and max_flights = 100"),
-                             (RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"]), "c_a")):
-            refused = run_goal(executor, client, goal).get_result_async()
-            assert spin_until(executor, refused.done, 20)
-            assert refused.result().status == GoalStatus.STATUS_ABORTED
-            assert not refused.result().result.success and reason in refused.result().result.message
+    reasons = ("n must be between 1 and max_flights = 100", "c_a")
+    with montecarlo_graph(node, "max_flights:=100", "workers:=1") as (client, processes):
+        # A goal out of bounds is rejected when it arrives, the reason in the node's log.
+        for goal in (RunMonteCarlo.Goal(n=1000, seed=5), RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"])):
+            assert not send_goal(executor, client, goal).accepted
         feedback = []
         handle = run_goal(executor, client, RunMonteCarlo.Goal(n=12, seed=5), lambda f: feedback.append(f.feedback))
         result_future = handle.get_result_async()
@@ -196,6 +193,8 @@ def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
         result = result_future.result().result
         assert result.success, result.message
     assert feedback and feedback[-1].completed == 12 and feedback[-1].total == 12
+    log = processes["montecarlo"].stdout.read()
+    assert all(f"goal rejected: {reason}" in log for reason in reasons), log
     cli = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "montecarlo", "-n", "12", "--seed", "5",
                           "--forecast", str(default_forecast_path()), "--workers", "1", "--out", str(tmp_path), "--json"],
                          capture_output=True, text=True, timeout=300)
@@ -211,16 +210,22 @@ def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
     assert len(result.landings.poses) == 12
 
 
-def run_goal(executor, client, goal, feedback=None):
-    # A service request sent while the server has not yet matched this client's response reader gets
-    # no response (DDS drops it; seen once in 12 runs under two busy cores): ask again, as a client
-    # that waits in vain would.
+def send_goal(executor, client, goal, feedback=None):
+    """The server's answer to a goal (its handle, accepted or not). A request sent while the server has
+    not yet matched this client's response reader gets no answer (DDS drops it; seen once in 12 runs
+    under two busy cores): ask again, as a client that waits in vain would."""
     for timeout in (20, 40):
         future = client.send_goal_async(goal, feedback_callback=feedback)
         if spin_until(executor, future.done, timeout):
             break
-    assert future.done() and future.result().accepted
+    assert future.done()
     return future.result()
+
+
+def run_goal(executor, client, goal, feedback=None):
+    handle = send_goal(executor, client, goal, feedback)
+    assert handle.accepted
+    return handle
 
 
 @pytest.mark.slow
@@ -245,9 +250,11 @@ def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros
         # The node serves the next goal at once: its workers are gone.
         again = run_goal(executor, client, RunMonteCarlo.Goal(n=4, seed=3)).get_result_async()
         assert spin_until(executor, again.done, 120) and again.result().result.success
-    assert ended < 5.0, f"the goal ended {ended:.1f} s after the cancel"
+    assert ended < 1.0, f"the goal ended {ended:.2f} s after the cancel"
     times = [t for t, _ in feedback]
-    assert max(np.diff(times)) < 3.0  # every 0.5 s; the bound only catches feedback that waits for the end
+    # Feedback every 0.5 s (the node's timer; also as each slice of flights ends), with a quarter of a
+    # period for this busy test process to take it.
+    assert max(np.diff(times)) < 0.75, max(np.diff(times))
     last = feedback[-1][1]
     assert last.total == 20000 and last.elapsed_s > 0 and np.isfinite(last.eta_s) and last.eta_s > 0
 
@@ -262,8 +269,9 @@ def test_montecarlo_goal_aborts_when_weather_dies_and_node_stops_on_sigterm_mid_
         assert result.result().status == GoalStatus.STATUS_ABORTED
         assert "weather" in result.result().result.message
         processes["weather"] = start("weather")
-        handle = run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=2))
-        spin_until(executor, lambda: False, 3.0)
+        feedback = []
+        run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=2), lambda f: feedback.append(f.feedback))
+        assert spin_until(executor, lambda: any(f.completed > 0 for f in feedback), 120), "the goal never ran"
         mc = processes["montecarlo"]
         mc.send_signal(signal.SIGTERM)
         output, _ = mc.communicate(timeout=15)
@@ -319,7 +327,7 @@ def test_recorder_killed_at_random_points_loses_at_most_the_last_second(ros, tmp
 
     from rocket_sim.io.bag import bag_problem, reindex
     node, executor = ros
-    seed = int(np.random.SeedSequence().entropy % 2**32)
+    seed = 20261220  # kill points drawn once, the same in every run: a failure can be replayed
     rng = np.random.default_rng(seed)
     for run in range(5):
         kill_after = rng.uniform(1.2, 4.0)
@@ -392,10 +400,12 @@ def test_recorder_matches_publishers_qos_and_exits_cleanly_on_sigterm(ros, tmp_p
     assert recorder.returncode == 0 and "Traceback" not in output, output
     messages, store = check_bag(bag)
     assert [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/qos_latched"]] == ["before the recorder started"]
-    # Best effort promises nothing (the first samples go before the recorder has matched the writer):
-    # recorded at all, in order. A reliable-only recorder records none.
+    # Best effort promises nothing of the first samples (they may go before the recorder has matched the
+    # writer); on one machine it loses none after: the last two thirds, published a second or more
+    # after matching, are all there, in order. A reliable-only recorder records none.
     values = [store.deserialize_cdr(raw, t).data for _, raw, t in messages["/qos_sensor"]]
-    assert values and values == sorted(values) and set(values) <= set(map(float, range(SENSOR_SAMPLES)))
+    assert values == sorted(values) and set(values) <= set(map(float, range(SENSOR_SAMPLES)))
+    assert set(map(float, range(SENSOR_SAMPLES // 3, SENSOR_SAMPLES))) <= set(values)
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     offered = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"][0]
                for t in info["topics_with_message_count"]}

@@ -28,11 +28,25 @@ def windy():
     return Atmosphere(0.0, Profile(z, [2.0, 4.0, 7.0, 10.0], [3.0, 5.0, 9.0, 12.0]))
 
 
-def test_paper_rocket_still_air_flight_is_near_table_8(paper):
+def _vacuum_apogee(rocket):
+    """m: the apogee of the same rocket, thrust and mass flown straight up without air (g constant):
+    an upper bound no flight in air can reach."""
+    t = np.linspace(0.0, rocket.burnout_time, 20001)
+    thrust = np.array([rocket.thrust(x)[0][0] for x in t])
+    mass = np.array([rocket.mass_properties(x)[0][0] for x in t])
+    a = thrust / mass - 9.80665
+    v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    return z[-1] + v[-1] ** 2 / (2 * 9.80665)
+
+
+def test_paper_rocket_still_air_flight_as_the_readme_states_it(paper):
+    """The description is an estimate (the paper publishes no masses or coefficients), not fitted to
+    Table 8: the figures are the README's, and the physics bounds them. Drag keeps the apogee well
+    under the vacuum one; still air off a vertical tower brings it down on the pad."""
     s = fly(paper).summary()
-    assert s["apogee_m"] == pytest.approx(3594.0, rel=0.10)
-    assert s["time_to_apogee_s"] == pytest.approx(24.5, rel=0.15)
-    # Still air and a vertical tower: it comes down on the pad.
+    assert s["apogee_m"] == pytest.approx(3904.9, abs=0.5) and s["time_to_apogee_s"] == pytest.approx(25.4, abs=0.05)
+    assert s["apogee_m"] < _vacuum_apogee(paper.rocket)
     assert math.hypot(s["landing_east_m"], s["landing_north_m"]) < 1.0
     assert s["static_margin_cal"] > 1.0
 

@@ -4,10 +4,10 @@ The wind of every flight comes from the weather node's ``sample_wind_profiles`` 
 with a timeout); the rest is the library's runner. Feedback (completed, total, elapsed, ETA) at least
 every 0.5 s; when done ``landing_statistics`` (latched), ``landing_points`` (PoseArray) and
 ``landing_markers`` (MarkerArray: points and ellipses). A goal out of bounds (n above max_flights, an
-unknown parameter, a negative or non-finite sigma) ends at once, aborted, with the reason in its
-result, and the node goes on serving. A cancel stops the threads within a second (each ends the flight it is in) and the goal ends
-CANCELED with the statistics of the flights completed. SIGINT or SIGTERM stop a running goal the same
-way and shut the node down.
+unknown parameter, a negative or non-finite sigma) is rejected when it arrives (the reason in the
+node's log), and the node goes on serving. A cancel stops the threads within a second (each ends the
+flight it is in) and the goal ends CANCELED with the statistics of the flights completed. SIGINT or
+SIGTERM stop a running goal the same way and shut the node down.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
-from rclpy.action import ActionServer, CancelResponse
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rocket_sim_msgs.action import RunMonteCarlo
@@ -37,6 +37,8 @@ from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim.stochastic.sinks import MemorySink
 
 SERVICE_CHUNK = 1000
+STOP_CHECK_S = 0.05
+"""s: how often a wait for the weather service looks whether the goal was cancelled."""
 FEEDBACK_PERIOD_S = 0.5
 
 
@@ -67,9 +69,17 @@ class MonteCarlo(Node):
         self.stopping = threading.Event()
         self._idle = threading.Event()
         self._idle.set()
-        # Reentrant: a cancel request is served while a goal runs.
-        ActionServer(self, RunMonteCarlo, "run_montecarlo", self._execute,
-                     cancel_callback=lambda handle: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
+        # Reentrant: a cancel request and the feedback timer are served while a goal runs.
+        self.group = ReentrantCallbackGroup()
+        ActionServer(self, RunMonteCarlo, "run_montecarlo", self._execute, goal_callback=self._on_goal,
+                     cancel_callback=lambda handle: CancelResponse.ACCEPT, callback_group=self.group)
+
+    def _on_goal(self, goal: RunMonteCarlo.Goal) -> GoalResponse:
+        problem = self.problem(goal)
+        if problem:
+            self.get_logger().warn(f"goal rejected: {problem}")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
 
     def problem(self, goal: RunMonteCarlo.Goal) -> str | None:
         if not 1 <= goal.n <= self.p["max_flights"]:
@@ -92,23 +102,28 @@ class MonteCarlo(Node):
                 raise mc.Cancelled
             request = SampleWindProfiles.Request(count=min(SERVICE_CHUNK, n - first), seed=seed, first_index=first,
                                                  lead_time_h=-1.0)
-            future = self.weather.call_async(request)
-            deadline = time.monotonic() + timeout
-            while not future.done():
-                if stop():
-                    future.cancel()
-                    raise mc.Cancelled
-                if time.monotonic() > deadline:
-                    future.cancel()
-                    raise RuntimeError(f"the weather node did not answer sample_wind_profiles within {timeout:g} s")
-                time.sleep(0.01)
-            response = future.result()
+            response = self._answer(self.weather.call_async(request), timeout, stop)
             if not response.success:
                 raise RuntimeError(f"weather service: {response.message}")
             for k, profile in enumerate(response.profiles):
                 grid = np.array(profile.altitude)
                 winds[first + k] = np.stack([profile.east, profile.north, profile.up], axis=1)
         return grid, winds
+
+    @staticmethod
+    def _answer(future, timeout, stop):
+        """The service's response, woken by the future itself; a cancel is looked at every STOP_CHECK_S."""
+        answered = threading.Event()
+        future.add_done_callback(lambda _: answered.set())
+        deadline = time.monotonic() + timeout
+        while not answered.wait(min(STOP_CHECK_S, max(0.0, deadline - time.monotonic()))):
+            if stop():
+                future.cancel()
+                raise mc.Cancelled
+            if time.monotonic() >= deadline:
+                future.cancel()
+                raise RuntimeError(f"the weather node did not answer sample_wind_profiles within {timeout:g} s")
+        return future.result()
 
     def wait_idle(self, timeout: float) -> None:
         """Wait for a running goal to finish (it stops when the node shuts down)."""
@@ -124,12 +139,6 @@ class MonteCarlo(Node):
     def _run_goal(self, handle):
         goal = handle.request
         result = RunMonteCarlo.Result()
-        problem = self.problem(goal)
-        if problem:
-            self.get_logger().warn(f"goal refused: {problem}")
-            handle.abort()
-            result.success, result.message = False, f"goal refused: {problem}"
-            return result
         started, progress = time.monotonic(), [0, goal.n]
 
         def stop():
@@ -141,13 +150,7 @@ class MonteCarlo(Node):
             eta = elapsed * (total - done) / done if done else math.nan
             handle.publish_feedback(RunMonteCarlo.Feedback(completed=done, total=total, elapsed_s=elapsed, eta_s=eta))
 
-        ticking = threading.Event()
-
-        def tick():
-            while not ticking.wait(FEEDBACK_PERIOD_S):
-                send_feedback()
-
-        threading.Thread(target=tick, daemon=True).start()
+        timer = self.create_timer(FEEDBACK_PERIOD_S, send_feedback, callback_group=self.group)
         try:
             spec = mc.MonteCarloSpec(self.config, goal.n, goal.seed, parse_sigmas(list(goal.sigma), self.uncertainty.sigmas),
                                      None, None, goal.scenario or self.p["scenario"] or None,
@@ -166,7 +169,7 @@ class MonteCarlo(Node):
             result.success, result.message = False, str(exc)
             return result
         finally:
-            ticking.set()
+            self.destroy_timer(timer)
         if run is None or run.summary["cancelled"]:
             summary = run.summary if run else {"n": 0, "n_failed": 0, "n_parachute_failures": 0, "seed": goal.seed,
                                                "scenario": goal.scenario}
