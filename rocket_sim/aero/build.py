@@ -19,6 +19,24 @@ ALPHA_F_LIMIT = math.radians(20.0)
 """Fin angle of attack up to which C_R grows linearly; beyond, the table clamps (a crude stall)."""
 
 
+SLOPE_ALPHA_GRID = np.linspace(0.0, math.pi, 91)
+"""rad: where a description's C_N_alpha is tabulated as C_N (every 2 degrees)."""
+
+
+def normal_force_from_slope(slope: Table) -> Table:
+    """C_N(alpha[, Ma]) = C_N_alpha(Ma) sin(alpha) from a slope (per radian; a constant or a table over
+    Mach): linear at small alpha, zero flying backwards."""
+    if slope.axis_names:
+        return Table({"alpha": SLOPE_ALPHA_GRID, "mach": np.asarray(slope.grids[0])},
+                     np.outer(np.sin(SLOPE_ALPHA_GRID), slope.values))
+    return Table({"alpha": SLOPE_ALPHA_GRID}, slope(None) * np.sin(SLOPE_ALPHA_GRID))
+
+
+def linear_roll_forcing(slope: float) -> Table:
+    """C_R(alpha_f) = slope alpha_f (per radian of fin cant) over -pi/2 to pi/2."""
+    return Table({"alpha_f": [-math.pi / 2, math.pi / 2]}, [-slope * math.pi / 2, slope * math.pi / 2])
+
+
 def main_fin_set(airframe: Airframe) -> FinSet | None:
     """The fin set that dominates the normal force: its plane, roll arm and cant go to the model."""
     if not airframe.fins:

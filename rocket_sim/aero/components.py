@@ -118,6 +118,23 @@ class Shell:
         x = np.linspace(self.position, self.end, SAMPLES)
         return x, self.radius(x)
 
+    def volume(self) -> float:
+        """m^3 inside the surface (a solid body's volume)."""
+        x, r = self.stations()
+        return float(np.trapezoid(math.pi * r * r, x))
+
+    def volume_centroid(self) -> float:
+        """m from the nose tip: the centroid of the volume inside the surface (a solid body's CG)."""
+        x, r = self.stations()
+        return float(np.trapezoid(r * r * x, x) / np.trapezoid(r * r, x))
+
+    def wall_volume(self, thickness: float) -> float:
+        """m^3 of a wall of ``thickness`` m inside the surface: between the profile and the profile moved
+        inwards by the thickness along its normal."""
+        x, r = self.stations()
+        inner = np.clip(r - thickness * np.sqrt(1 + np.gradient(r, x) ** 2), 0.0, None)
+        return float(np.trapezoid(math.pi * (r * r - inner * inner), x))
+
 
 @dataclass(frozen=True)
 class FinSet:

@@ -14,6 +14,9 @@ What the fleet's logs say about this choice is in the README (the descent-rate t
 """
 from __future__ import annotations
 
+STREAMER_C_D = 0.8
+"""A streamer's drag coefficient on its strip area where none is given (OpenRocket computes its own,
+"auto"): a typical value; the importer says so in a warning."""
 C_D_HANGING = 0.82
 """Drag coefficient of the airframe hanging end-on in the flow, on its reference area (Hoerner 3-12)."""
 

@@ -192,6 +192,13 @@ class DryMass:
     i_yy: float = None
 
 
+def jet_damping(mass_flow: np.ndarray, x_nozzle: float, x_cm: np.ndarray) -> np.ndarray:
+    """Jet-damping coefficient c_da = m_dot (x_nozzle - x_cm)^2 (kg m^2/s) of propellant leaving at
+    ``mass_flow`` kg/s through a nozzle ``x_nozzle`` m from the nose tip, the centre of mass at ``x_cm``;
+    a table's rounding that makes the mass rise for a sample is no inflow."""
+    return np.clip(mass_flow, 0.0, None) * (x_nozzle - np.asarray(x_cm)) ** 2
+
+
 def mass_properties(dry: DryMass, motor: Motor | TabulatedMotor | None = None, motor_position: float = 0.0,
                     samples: int = 200) -> ColumnTable:
     """ColumnTable of MASS_COLUMNS against time since ignition for a dry rocket carrying ``motor``
@@ -216,7 +223,7 @@ def mass_properties(dry: DryMass, motor: Motor | TabulatedMotor | None = None, m
         "i_xx": dry.i_xx + transfer,
         "i_yy": i_yy_dry + transfer,
         "i_zz": dry.i_zz + i_motor_roll,
-        "c_da": mdot * (motor_position + motor.length - x_cm) ** 2,
+        "c_da": jet_damping(mdot, motor_position + motor.length, x_cm),
     }
     return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
 

@@ -19,7 +19,7 @@ from rocket_sim.aero import build
 from rocket_sim.aero.components import DEFAULT_ROUGHNESS, Airframe, FinSet, GeometryError, LaunchLug, PointMass, RailButton, Shell
 from rocket_sim.aero.mass import dry_mass
 from rocket_sim.core.constants import GRAVITY_MODELS
-from rocket_sim.core.motor import TABLE_COLUMNS, DryMass, Motor, TabulatedMotor, mass_properties
+from rocket_sim.core.motor import TABLE_COLUMNS, DryMass, Motor, TabulatedMotor, jet_damping, mass_properties
 from rocket_sim.core.rocket import (
     MASS_COLUMNS,
     Aerodynamics,
@@ -51,7 +51,6 @@ COEFFICIENT_AXES = {
     "c_mq": ("mach",),
     "c_lp": ("mach",),
 }
-ALPHA_GRID = np.linspace(0.0, math.pi, 91)
 
 
 def default_rocket_path() -> Path:
@@ -264,10 +263,9 @@ def _mass_table(tab, x_nozzle):
             raise tab.error(name, "contains NaN or infinite values")
         if np.any(col < 0) or (name != "c_da" and np.any(col == 0)):
             raise tab.error(name, "must be positive")
-    if "c_da" not in columns:
-        # Jet damping from the table's own mass flow.
+    if "c_da" not in columns:  # from the table's own mass flow
         mdot = -np.gradient(columns["mass"], t) if t.size > 1 else np.zeros_like(t)
-        columns["c_da"] = np.clip(mdot, 0.0, None) * (x_nozzle - columns["x_cm"]) ** 2
+        columns["c_da"] = jet_damping(mdot, x_nozzle, columns["x_cm"])
     return ColumnTable(t, {name: columns[name] for name in MASS_COLUMNS})
 
 
@@ -337,21 +335,13 @@ def _aerodynamics(sec):
     if sec.has("c_n_alpha"):
         if tables["c_n"] is not None:
             raise sec.error("c_n_alpha", "give either 'c_n' or 'c_n_alpha', not both")
-        slope = _table(sec, "c_n_alpha", ("mach",))
-        # C_N = C_N_alpha(Ma) sin(alpha): linear at small alpha, zero flying backwards.
-        if slope.axis_names:
-            mach = np.asarray(slope.grids[0])
-            tables["c_n"] = Table({"alpha": ALPHA_GRID, "mach": mach},
-                                  np.outer(np.sin(ALPHA_GRID), slope.values))
-        else:
-            tables["c_n"] = Table({"alpha": ALPHA_GRID}, slope(None) * np.sin(ALPHA_GRID))
+        tables["c_n"] = build.normal_force_from_slope(_table(sec, "c_n_alpha", ("mach",)))
     if tables["c_n"] is None:
         raise sec.error("c_n", "required key is missing (or give c_n_alpha, per radian)")
     if sec.has("c_r_alpha_f"):
         if tables["c_r"] is not None:
             raise sec.error("c_r_alpha_f", "give either 'c_r' or 'c_r_alpha_f', not both")
-        slope = sec.number("c_r_alpha_f")
-        tables["c_r"] = Table({"alpha_f": [-math.pi / 2, math.pi / 2]}, [-slope * math.pi / 2, slope * math.pi / 2])
+        tables["c_r"] = build.linear_roll_forcing(sec.number("c_r_alpha_f"))
     n_fin = sec.raw("n_fin_points", 4)
     if not isinstance(n_fin, int) or isinstance(n_fin, bool) or not 1 <= n_fin <= MAX_FIN_POINTS:
         raise sec.error("n_fin_points", f"expected a whole number from 1 to {MAX_FIN_POINTS}, got {n_fin!r}")

@@ -25,6 +25,7 @@ import numpy as np
 import yaml
 
 from rocket_sim.aero.components import Shell
+from rocket_sim.aero.descent import STREAMER_C_D
 from rocket_sim.core.atmosphere import ISA_LAYERS, Atmosphere, Profile, launch_day_isa
 from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.io.errors import InputError, check_input_file
@@ -43,8 +44,6 @@ SHAPES = {"conical": "conical", "ogive": "ogive", "ellipsoid": "elliptical", "po
 FINISHES = {"rough": 500e-6, "unfinished": 150e-6, "normal": 60e-6, "smooth": 20e-6, "polished": 2e-6, "mirror": 0.0}
 """OpenRocket's surface finishes -> their roughness heights (m), as OpenRocket takes them."""
 ELLIPSE_POINTS = 24
-STREAMER_CD = 0.8
-"""A streamer whose C_D OpenRocket computes ("auto"): a typical value, said in a warning."""
 
 
 @dataclass
@@ -279,13 +278,13 @@ class _Importer:
                 raise self.error(comp, "a flipped (tail) cone is not supported yet")
         entry["length"], entry["position"] = part.length, part.x0
         entry["roughness"], notes["roughness"] = self.finish(comp)
-        wall, volume = _wall(fore, aft, part.length, entry.get("shape", "conical"), thickness)
+        surface = Shell("s", part.x0, part.length, fore, aft, entry.get("shape", "conical"))
         if filled:
-            entry["mass"], notes["mass"] = density * volume, f"{material}, solid"
-            entry["x_cm"] = round(_centroid(fore, aft, part, entry.get("shape", "conical")), 6)
+            entry["mass"], notes["mass"] = density * surface.volume(), f"{material}, solid"
+            entry["x_cm"] = round(surface.volume_centroid(), 6)
             notes["x_cm"] = "its volume's centroid"
         else:
-            entry["mass"] = density * wall
+            entry["mass"] = density * surface.wall_volume(thickness)
             notes["mass"] = f"{material}, wall {thickness * 1000:.2f} mm"
         # Shoulders are tubes inside the next body: a point mass at their centre.
         for end, sign in (("aft", 1), ("fore", -1)):
@@ -451,7 +450,7 @@ class _Importer:
             mass, how = density * area, f"{material} strip"
         c_d = self.num(comp, "cd")
         if c_d is None:
-            c_d = STREAMER_CD
+            c_d = STREAMER_C_D
             self.warnings.append(f"{name}: C_D is computed by OpenRocket ('auto'); {c_d} assumed")
         # The chosen flight configuration's deployment, where it sets its own.
         settings = next((d for d in comp.findall("deploymentconfiguration") if d.get("configid") == self.configid), comp)
@@ -483,20 +482,6 @@ class _Importer:
 
 
 _UNITS = {"bulk": "kg/m^3", "surface": "kg/m^2", "line": "kg/m"}
-
-
-def _wall(fore, aft, length, shape, thickness):
-    """(volume of a wall of ``thickness`` inside the surface, m^3; the solid's volume, m^3) of a body of
-    revolution of this project's shapes: the wall between the profile and the profile moved inwards by
-    the thickness along its normal."""
-    x, r = Shell("s", 0.0, length, fore, aft, shape).stations()
-    inner = np.clip(r - thickness * np.sqrt(1 + np.gradient(r, x) ** 2), 0.0, None)
-    return float(np.trapezoid(math.pi * (r * r - inner * inner), x)), float(np.trapezoid(math.pi * r * r, x))
-
-
-def _centroid(fore, aft, part, shape):
-    x, r = Shell("s", part.x0, part.length, fore, aft, shape).stations()
-    return float(np.trapezoid(r * r * x, x) / np.trapezoid(r * r, x))
 
 
 def _scale_subtree(components, first, mass, notes, why):
