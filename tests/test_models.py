@@ -80,6 +80,31 @@ def test_multilinear_table_is_exact_for_linear_functions_and_clamps():
         Table({"mach": [0.0, 0.0]}, [1.0, 2.0])
 
 
+@pytest.mark.parametrize("axes", [("mach",), ("alpha", "mach"), ("re", "alpha", "mach")])
+def test_the_three_interpolations_of_a_table_agree(axes):
+    """Table(point), Table.many and the kernel's table_value on the packed table: one multilinear
+    interpolation, the same values inside, at the nodes and clamped outside (a nonlinear function, so
+    that an interpolation that differed in its weights would show)."""
+    from rocket_sim.core.tables import VARIABLES, Packer, table_value
+    grids = {"re": np.array([1e5, 1e6, 1e7]), "alpha": np.array([0.0, 0.05, 0.1, 0.3, 1.0]),
+             "mach": np.array([0.0, 0.3, 0.8, 1.2, 2.0])}
+    mesh = np.meshgrid(*(grids[a] for a in axes), indexing="ij")
+    table = Table({a: grids[a] for a in axes}, np.sin(sum((k + 1) * m / m.max() for k, m in enumerate(mesh))))
+    packer = Packer()
+    k = packer.table(table)
+    floats, headers = packer.arrays()
+    rng = np.random.default_rng(4)
+    n = 200
+    points = {a: rng.uniform(grids[a][0] - 0.2 * np.ptp(grids[a]), grids[a][-1] + 0.2 * np.ptp(grids[a]), n)
+              for a in axes}
+    points[axes[0]][:len(grids[axes[0]])] = grids[axes[0]]  # the nodes themselves
+    many = table.many(points)
+    for i in range(n):
+        one = {a: points[a][i] for a in axes}
+        kernel = table_value(floats, headers, k, np.array([one.get(v, 0.0) for v in VARIABLES]))
+        assert table(one) == pytest.approx(many[i], abs=1e-12) and kernel == pytest.approx(many[i], abs=1e-12)
+
+
 def test_column_table_slopes():
     table = ColumnTable([0.0, 1.0, 3.0], {"a": [0.0, 2.0, 6.0]})
     assert table(2.0) == ([4.0], [2.0])

@@ -181,7 +181,7 @@ def montecarlo_graph(node, *params):
 
 def test_montecarlo_action_equals_the_command_line(ros, tmp_path):
     node, executor = ros
-    reasons = ("n must be between 1 and max_flights = 100", "c_a")
+    reasons = ("n must be between 1 and max_flights = 100", "sigma of 'c_a' must be finite and not negative")
     with montecarlo_graph(node, "max_flights:=100", "workers:=1") as (client, processes):
         # A goal out of bounds is rejected when it arrives, the reason in the node's log.
         for goal in (RunMonteCarlo.Goal(n=1000, seed=5), RunMonteCarlo.Goal(n=5, seed=5, sigma=["c_a=-1"])):

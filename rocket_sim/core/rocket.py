@@ -9,11 +9,20 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rocket_sim.core.constants import EARTH_ROTATION_RATE
 from rocket_sim.core.tables import ColumnTable, Table
 
 MASS_COLUMNS = ("mass", "x_cm", "i_xx", "i_yy", "i_zz", "c_da")
+
+
+def enu_direction(elevation: ArrayLike, azimuth: ArrayLike) -> np.ndarray:
+    """Unit vector(s) (east, north, up), shape (..., 3), of a direction ``elevation`` rad above the
+    horizontal and ``azimuth`` rad from north towards east: a tower's, an air start's."""
+    elevation, azimuth = np.asarray(elevation, float), np.asarray(azimuth, float)
+    ce = np.cos(elevation)
+    return np.stack([ce * np.sin(azimuth), ce * np.cos(azimuth), np.sin(elevation)], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -177,8 +186,7 @@ class LaunchTower:
         return self.length - (body_length - max(self.buttons))
 
     def direction(self) -> tuple[float, float, float]:
-        ce = math.cos(self.elevation)
-        return (ce * math.sin(self.azimuth), ce * math.cos(self.azimuth), math.sin(self.elevation))
+        return tuple(float(v) for v in enu_direction(self.elevation, self.azimuth))
 
 
 @dataclass(frozen=True)

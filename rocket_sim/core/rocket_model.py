@@ -68,6 +68,20 @@ CHUTE_SLOTS = (CHUTE_MASS, CHUTE_CDA, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG)
 """Slots of the aux array a derivative fills: what outputs and events read. A_R: the rotation matrix, 9."""
 
 
+XI_ORDER = ("c_a", "c_n", "x_cp", "c_r", "mass", "inertia", "thrust")
+"""The noise factors, in the order of their cfg slots XI_CA ... XI_THRUST."""
+
+
+@njit(cache=True)
+def apply_draw(cfg, xi, eta, rail):
+    """A Monte Carlo draw into a cfg row, the one place noise meets the physics: the factors ``xi``
+    (7,) in XI_ORDER, ``eta`` (rad) added to the fins' cant, the tower's unit direction ``rail`` (3,)."""
+    for k in range(xi.size):
+        cfg[XI_CA + k] = xi[k]
+    cfg[ETA] += eta
+    cfg[RAIL_X], cfg[RAIL_Y], cfg[RAIL_Z] = rail[0], rail[1], rail[2]
+
+
 def pack_rocket(config: RocketConfiguration, packer: Packer, site_altitude: float = 0.0,
                 rail: ArrayLike | None = None) -> np.ndarray:
     """cfg array of a RocketConfiguration whose tables go into ``packer``; ``rail`` the tower's unit

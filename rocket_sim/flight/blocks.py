@@ -16,13 +16,12 @@ from rocket_sim.core import quaternion as quat
 from rocket_sim.core.atmosphere import Air
 from rocket_sim.core.constants import R_EARTH
 from rocket_sim.core.parachute_model import ParachuteModel
-from rocket_sim.core.rocket import InitialState, Integration, LaunchTower, RocketConfiguration
+from rocket_sim.core.rocket import InitialState, Integration, LaunchTower, RocketConfiguration, enu_direction
 from rocket_sim.core.rocket_model import (
     CFG_SIZE,
     CHUTE,
     CHUTE_SLOTS,
     DEVICE_CDA,
-    ETA,
     FREE,
     IGNITION,
     MODE,
@@ -31,14 +30,9 @@ from rocket_sim.core.rocket_model import (
     OMEGA_Z,
     R_CENTRE,
     RAIL,
-    XI_CA,
-    XI_CN,
-    XI_CR,
-    XI_INERTIA,
-    XI_MASS,
-    XI_THRUST,
-    XI_XCP,
+    XI_ORDER,
     RocketModel,
+    apply_draw,
     chute_cda,
     kinematics,
     mass_properties,
@@ -50,9 +44,6 @@ from rocket_sim.flight import program as prog
 from rocket_sim.flight.phases import Program
 from rocket_sim.flight.result import Body, FlightEvent, Segment, Solution
 
-XI_SLOTS = {"c_a": XI_CA, "c_n": XI_CN, "x_cp": XI_XCP, "c_r": XI_CR, "mass": XI_MASS, "inertia": XI_INERTIA,
-            "thrust": XI_THRUST}
-"""The noise factors a Monte Carlo draw sets in a configuration's cfg (besides c_d, eta and the tower)."""
 HISTORY_ROWS, LOG_ROWS = 4096, 64
 
 
@@ -80,22 +71,16 @@ class Flight:
         values = values or {}
         elevation = tower.elevation + values.get("tower_elevation", 0.0)
         azimuth = tower.azimuth + values.get("tower_azimuth", 0.0)
-        rail = (np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation))
+        rail = tuple(float(v) for v in enu_direction(elevation, azimuth))
         cfgs = np.zeros((len(configs), CFG_SIZE))
         for k, config in enumerate(configs):
             cfgs[k] = pack_rocket(config, packer, air.site_altitude, rail)
             cfgs[k, [OMEGA_X, OMEGA_Y, OMEGA_Z]] = rotation
             cfgs[k, R_CENTRE] = R_EARTH + air.site_altitude
-            apply_noise(cfgs[k], values)
+            apply_draw(cfgs[k], np.array([values.get(name, 1.0) for name in XI_ORDER]), values.get("eta", 0.0),
+                       np.array(rail))
         floats, headers = packer.arrays()
         return cls(list(configs), cfgs, floats, headers, air, rail, values.get("c_d", 1.0))
-
-
-def apply_noise(cfg: np.ndarray, values: dict[str, float]) -> None:
-    """A draw's factors and offsets into a cfg row (the one place noise meets the physics)."""
-    for name, slot in XI_SLOTS.items():
-        cfg[slot] = values.get(name, 1.0)
-    cfg[ETA] += values.get("eta", 0.0)
 
 
 def pad_state(flight: Flight, cfg_index: int = 0) -> tuple[float, np.ndarray]:
@@ -107,8 +92,7 @@ def pad_state(flight: Flight, cfg_index: int = 0) -> tuple[float, np.ndarray]:
 
 def initial_state(flight: Flight, initial: InitialState, cfg_index: int = 0) -> tuple[float, np.ndarray]:
     """The state of a flight that starts in the air (rocket_sim.core.rocket.InitialState): (t, y)."""
-    ce = np.cos(initial.elevation)
-    axis = (ce * np.sin(initial.azimuth), ce * np.cos(initial.azimuth), np.sin(initial.elevation))
+    axis = enu_direction(initial.elevation, initial.azimuth)
     # The roll axis onto its direction (nose down too, for a drop test), after the roll about it.
     roll = np.array([np.cos(initial.roll / 2), 0.0, 0.0, np.sin(initial.roll / 2)])
     q = quat.multiply(quat.from_two_vectors(np.array([0.0, 0.0, 1.0]), np.array(axis)), roll)

@@ -12,16 +12,13 @@ import numpy as np
 from numba import njit, prange
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.rocket import FlightConfig
+from rocket_sim.core.rocket import FlightConfig, enu_direction
 from rocket_sim.core.rocket_model import (
-    ETA,
     FREE,
     MODE,
     RAIL,
-    RAIL_X,
-    RAIL_Y,
-    RAIL_Z,
-    XI_CA,
+    XI_ORDER,
+    apply_draw,
     kinematics,
     rebase,
     state,
@@ -35,8 +32,6 @@ BODY_FIELDS = ("status", "landing_east_m", "landing_north_m", "flight_time_s", "
                "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
 """One row per flight and body. status: rocket_sim.flight.program's S_* (0 landed; the others say why
 the flight failed)."""
-XI_ORDER = ("c_a", "c_n", "x_cp", "c_r", "mass", "inertia", "thrust")
-"""Columns of the xi array: the factors of the cfg slots XI_CA ... XI_THRUST, in that order."""
 LOG_ROWS = 64
 
 
@@ -83,10 +78,7 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
     for i in prange(n):
         mine = cfgs.copy()
         for c in range(mine.shape[0]):
-            for k in range(xi.shape[1]):
-                mine[c, XI_CA + k] = xi[i, k]
-            mine[c, ETA] += eta[i]
-            mine[c, RAIL_X], mine[c, RAIL_Y], mine[c, RAIL_Z] = rails[i, 0], rails[i, 1], rails[i, 2]
+            apply_draw(mine[c], xi[i], eta[i], rails[i])
         wind = np.empty((wind_z.size, 4))
         wind[:, 0] = wind_z
         wind[:, 1:] = winds[i]
@@ -141,7 +133,7 @@ def run_flights(config: FlightConfig, program: Program, firsts: Sequence[str], f
     tower = config.tower
     elevation = tower.elevation + np.array([v["tower_elevation"] for v in values])
     azimuth = tower.azimuth + np.array([v["tower_azimuth"] for v in values])
-    rails = np.stack([np.cos(elevation) * np.sin(azimuth), np.cos(elevation) * np.cos(azimuth), np.sin(elevation)], 1)
+    rails = enu_direction(elevation, azimuth).reshape(n, 3)
     failed = np.array([d.stage_failed if two_stage else (d.failed, False) for d in draws], dtype=np.bool_).reshape(n, 2)
     out = np.full((n, 2 if two_stage else 1, len(BODY_FIELDS)), np.nan)
     winds = np.ascontiguousarray(winds, dtype=float)
