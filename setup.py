@@ -4,11 +4,14 @@
 data files under share/rocket_sim/; ``pip install`` puts the same console scripts on PATH.
 """
 import os
+import re
 from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "rocket_sim"
+VERSION = re.search(r"<version>([^<]+)</version>", Path(__file__).with_name("package.xml").read_text()).group(1)
+"""The version is package.xml's (ROS reads it there): written once."""
 
 
 def tree(source, target):
@@ -32,7 +35,7 @@ def package_files(folder):
 
 setup(
     name=PACKAGE,
-    version="0.1.0",
+    version=VERSION,
     packages=find_packages(exclude=["tests"]),
     package_data={PACKAGE: package_files("data")},
     data_files=[

@@ -17,7 +17,16 @@ A flight in a few lines (rocket_sim.api)::
     print(result.summary())
     table = rs.columns(result)          # named columns with units; table.to_pandas()
 """
-__version__ = "0.1.0"
+def _version() -> str:
+    """package.xml's version, as the installed distribution records it (setup.py reads it there)."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("rocket_sim")
+    except PackageNotFoundError:  # a source tree on PYTHONPATH, not installed
+        return "unknown (not installed)"
+
+
+__version__ = _version()
 
 
 _NAMES = {"Columns": "rocket_sim.api", "columns": "rocket_sim.api", "fly": "rocket_sim.api",

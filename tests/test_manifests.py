@@ -80,3 +80,13 @@ def test_interface_package_declares_what_its_actions_and_services_need():
     assert list((ROOT / "msg_defs" / "action").glob("*.action")) and "action_msgs" in deps
     assert list((ROOT / "msg_defs" / "srv").glob("*.srv")) and "service_msgs" in deps
     assert {"rosidl_default_generators", "rosidl_default_runtime", "std_msgs", "geometry_msgs"} <= deps
+
+
+def test_the_version_is_written_once_in_package_xml():
+    """setup.py reads package.xml's version, and the installed package reports it."""
+    import re
+
+    import rocket_sim
+    written = re.search(r"<version>([^<]+)</version>", (ROOT / "package.xml").read_text()).group(1)
+    assert rocket_sim.__version__ == written
+    assert all(written not in (ROOT / f).read_text() for f in ("setup.py", "rocket_sim/__init__.py"))
