@@ -20,6 +20,19 @@ def test_ruff_finds_nothing():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
+MYPY_CLEAN = ("rocket_sim/aero", "rocket_sim/cli")
+"""The packages mypy passes (pyproject.toml's settings); a change that breaks one fails here. The
+kernels (core, flight, stochastic), io, analysis and ros are not there yet."""
+
+
+def test_mypy_passes_on_the_packages_that_pass_it():
+    mypy = shutil.which("mypy", path=str(Path(sys.executable).parent)) or shutil.which("mypy")
+    if mypy is None:
+        pytest.skip("mypy is not installed (requirements.txt pins it)")
+    out = subprocess.run([mypy, *MYPY_CLEAN], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
 def _public_functions():
     """(module name, qualified name, def node) of every public function and public method of a public
     class that Python runs; the compiled kernels (numba's njit and overload) take no annotations."""

@@ -83,9 +83,9 @@ class Shell:
     fore_radius: float
     aft_radius: float
     shape: str = "conical"
-    parameter: float = None
+    parameter: float | None = None
     mass: float = 0.0
-    x_cm: float = None
+    x_cm: float | None = None
     roughness: float = DEFAULT_ROUGHNESS
     """Surface roughness height (m): the skin friction's floor at high Reynolds numbers."""
 
@@ -275,7 +275,7 @@ class RailButton:
     height: float
     count: int = 1
     separation: float = 0.0
-    inner_diameter: float = None
+    inner_diameter: float | None = None
     inner_height: float = 0.0
     mass: float = 0.0
 

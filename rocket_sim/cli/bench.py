@@ -277,7 +277,7 @@ def run_ros(real_time: bool = True) -> int:
             lost = {topic: published - counts.get(topic, 0) for topic in telemetry}
             events_lost = 8 - counts.get(absolute(TOPICS["events"]), 0)
             asked = f"{factor:g}x" if factor else "max"
-            worst = max(lost, key=lost.get)
+            worst = max(lost, key=lambda topic: lost[topic])
             print(f"  {mode:<8} asked {asked:>4}, reached {reached:6.1f}x: {sum(lost.values())} of "
                   f"{published * len(telemetry)} telemetry messages lost (worst {worst}: {lost[worst]}), "
                   f"{events_lost} of 8 events lost")

@@ -208,12 +208,16 @@ def montecarlo(args: argparse.Namespace) -> int:
         return _run_all(args, runs, name, inputs, polygon, keep_out, out, stop)
 
 
+class _Stop(threading.Event):
+    """Set by a signal, which it remembers (the exit status is 128 + its number)."""
+    signal: int = 0
+
+
 @contextmanager
-def _interruptible() -> Iterator[threading.Event]:
+def _interruptible() -> Iterator[_Stop]:
     """SIGINT and SIGTERM ask the run to stop (the flights under way finish, the completed ones are
     kept and written as a cancelled run) instead of killing it mid-write."""
-    stop = threading.Event()
-    stop.signal = None
+    stop = _Stop()
 
     def handler(signum, frame):
         stop.signal = signum
