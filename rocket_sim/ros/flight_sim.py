@@ -20,7 +20,7 @@ from std_srvs.srv import Trigger
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.flight import sanity
 from rocket_sim.flight.result import FlightResult
-from rocket_sim.flight.scenarios import SCENARIOS, fly
+from rocket_sim.flight.scenarios import fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
@@ -36,7 +36,17 @@ from rocket_sim.ros.messages import (
     telemetry_streams,
     wait_for_acks,
 )
-from rocket_sim.ros.params import NodeParameterError, declare, integer, nonempty, number, run_node, vector
+from rocket_sim.ros.params import (
+    SHARED,
+    NodeParameterError,
+    declare,
+    integer,
+    nonempty,
+    number,
+    run_node,
+    shared_scenario,
+    vector,
+)
 
 MAX_REAL_TIME_FACTOR = 1000.0
 
@@ -51,15 +61,14 @@ class FlightSim(Node):
     def __init__(self):
         super().__init__(self.NAME)
         p = declare(self, {
-            "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
-            "scenario": ("", "simple, dual_deploy, parachute_failure or two_stage; empty: the description's",
-                         lambda v: None if not v or v in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"),
+            **SHARED,
+            "scenario": shared_scenario("simple, dual_deploy, parachute_failure or two_stage; empty: the "
+                                        "description's"),
             "wind": ("", "profile file used when no weather node answers; empty: still air"),
             "publish_rate": (100.0, f"telemetry rate, Hz (simulation time), at most {MAX_RATE_HZ:g}",
                              number(0.0, MAX_RATE_HZ, above=True)),
             "real_time_factor": (1.0, "simulation seconds per wall second; 0: as fast as possible",
                                  number(0.0, MAX_REAL_TIME_FACTOR)),
-            "frame_id": ("map", "ENU world frame at the launch pad (REP 105)", nonempty),
             "child_frame_id": ("base_link", "rocket body frame", nonempty),
             "imu_frame_id": ("base_link", "frame of the accelerometer and gyro", nonempty),
             "accel_noise": (0.0, "accelerometer white noise standard deviation, m/s^2", number(0.0, 1000.0)),
@@ -88,6 +97,7 @@ class FlightSim(Node):
         self.streams = {key: self.create_publisher(kind, TOPICS[key], qos) for key, kind in TELEMETRY_TYPES.items()}
         self.events = self.create_publisher(FlightEvent, TOPICS["events"], EVENTS_QOS)
         self.forecast = None
+        self._forecast_arrived = threading.Event()
         self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
         self.create_service(Trigger, "~/fly", self._on_fly)
         self._busy = threading.Lock()
@@ -101,12 +111,11 @@ class FlightSim(Node):
 
     def _on_forecast(self, msg):
         self.forecast = msg
+        self._forecast_arrived.set()
 
     def atmosphere(self) -> Atmosphere:
         timeout = self.p["weather_timeout"]
-        deadline = time.monotonic() + timeout
-        while self.forecast is None and time.monotonic() < deadline:
-            time.sleep(0.05)
+        self._forecast_arrived.wait(timeout)
         site = self.config.site
         if self.forecast is not None:
             f = self.forecast

@@ -31,7 +31,7 @@ from rocket_sim.flight.scenarios import SCENARIOS
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.uncertainty import resolve_uncertainty
 from rocket_sim.ros.messages import LATCHED, landing_markers, landing_poses, statistics_message
-from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
+from rocket_sim.ros.params import SHARED, declare, integer, nonempty, number, run_node, shared_scenario
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import SigmaError, parse_sigmas
 from rocket_sim.stochastic.sinks import MemorySink
@@ -48,13 +48,11 @@ class MonteCarlo(Node):
     def __init__(self):
         super().__init__(self.NAME)
         p = declare(self, {
-            "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
-            "scenario": ("", "default scenario of a goal that names none; empty: the description's",
-                         lambda v: None if not v or v in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"),
+            **SHARED,
+            "scenario": shared_scenario("default scenario of a goal that names none; empty: the description's"),
             "max_flights": (20000, "largest n a goal may ask for", integer(1, 10_000_000)),
             "workers": (2, "threads flying the flights", integer(1, 256)),
             "rtol": (mc.MC_TOLERANCE, "integration tolerance of the flights (rtol = atol)", number(1e-12, 0.1)),
-            "frame_id": ("map", "frame of the landing points (ENU at the pad)", nonempty),
             "weather_timeout": (10.0, "seconds to wait for the weather node's service", number(0.0, 600.0)),
             "uncertainty": ("fleet", "parameter means and sigmas: 'fleet' (learned from the shipped fleet), 'paper' "
                                      "(Table 7) or a rocket-sim calibrate file; a goal's sigmas override them", nonempty),

@@ -17,7 +17,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from rocket_sim.flight.blocks import FlightError
-from rocket_sim.flight.scenarios import ScenarioError
+from rocket_sim.flight.scenarios import SCENARIOS, ScenarioError
 from rocket_sim.io.errors import InputError, route_input_warnings
 from rocket_sim.stochastic.sampling import SigmaError
 
@@ -60,6 +60,22 @@ def vector(n: int) -> Callable[[object], str | None]:
             return f"must be {n} finite numbers, got {list(value)}"
         return None
     return check
+
+
+def scenario(value: str) -> str | None:
+    return None if not value or value in SCENARIOS else f"must be one of {', '.join(SCENARIOS)}"
+
+
+SHARED = {
+    "rocket": ("", "rocket description YAML; empty: the embedded demonstration rocket"),
+    "frame_id": ("map", "ENU world frame at the launch pad (REP 105)", nonempty),
+}
+"""The parameters the flight_sim and montecarlo nodes both declare, declared alike."""
+
+
+def shared_scenario(doc: str) -> tuple:
+    """The ``scenario`` parameter (empty or one of the scenarios), with what empty means for the node."""
+    return ("", doc, scenario)
 
 
 def _coerce(pname, default, value):
