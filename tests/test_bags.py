@@ -190,3 +190,33 @@ def test_a_split_file_killed_as_it_opened_is_repaired_as_no_messages(tmp_path, h
     assert (tmp_path / "b" / (files[-1].name + ".orig")).read_bytes() == head
     messages, _ = check_bag(tmp_path / "b")
     assert 0 < len(messages["/x"]) < 200
+
+
+WRITTEN_TYPES = ("sensor_msgs/msg/Imu", "std_msgs/msg/Float64", "geometry_msgs/msg/PoseStamped",
+                 "geometry_msgs/msg/TwistStamped", "nav_msgs/msg/Odometry", "sensor_msgs/msg/FluidPressure",
+                 "sensor_msgs/msg/NavSatFix", "rosgraph_msgs/msg/Clock", "visualization_msgs/msg/MarkerArray",
+                 "geometry_msgs/msg/PoseArray", "rocket_sim_msgs/msg/FlightEvent", "rocket_sim_msgs/msg/WindProfile",
+                 "rocket_sim_msgs/msg/LandingStatistics")
+
+
+@pytest.mark.parametrize("full_type", WRITTEN_TYPES)
+def test_schemas_and_hashes_agree_with_rosbags_type_system(full_type):
+    """The schema written is rosbag2's (the installed .msg texts, comments kept); rosbags, reading it as
+    a reader would, finds every type's fields as its own Jazzy store has them, and the RIHS01 hash
+    rosidl installed is the one rosbags computes."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from rocket_sim.io.bag import message_definition, type_hash
+    store = get_typestore(Stores.ROS2_JAZZY)
+    text = message_definition(full_type)
+    parts = text.split("=" * 80 + "\n")
+    parsed = dict(get_types_from_msg(parts[0], full_type))
+    for part in parts[1:]:
+        name, body = part.split("\n", 1)
+        package, kind = name.removeprefix("MSG: ").split("/")
+        parsed.update(get_types_from_msg(body, f"{package}/msg/{kind}"))
+    if full_type.startswith("rocket_sim_msgs/"):
+        store.register({k: v for k, v in parsed.items() if k.startswith("rocket_sim_msgs/")})
+    for name, (_, fields) in parsed.items():
+        assert [f[0] for f in fields] == [f[0] for f in store.fielddefs[name][1]], name
+    assert type_hash(full_type) == store.hash_rihs01(full_type) != ""

@@ -25,6 +25,7 @@ Nothing in this module depends on ROS: messages arrive serialised, QoS profiles 
 from __future__ import annotations
 
 import atexit
+import functools
 import json
 import os
 import re
@@ -49,8 +50,6 @@ from mcap.writer import CompressionType, Writer
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.files import write_text
 
-PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
-              "int64", "uint64", "string", "wstring"}
 METADATA_VERSION = 9
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 INFINITE = {"sec": 9223372036, "nsec": 854775807}
@@ -96,30 +95,34 @@ def type_hash(full_type: str) -> str:
     return next((h["hash_string"] for h in hashes if h["type_name"] == full_type), "")
 
 
-def _dependencies(package, text):
+@functools.cache
+def _typestore():
+    """rosbags' type store of ROS 2 Jazzy: the parsed field definitions of every type it knows."""
+    from rosbags.typesys import Stores, get_typestore
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _dependencies(full_type):
+    """The message types ``full_type``'s fields use, in field order, from rosbags' parse of its
+    definition (a type rosbags does not ship, as this project's own, parsed from its installed .msg)."""
+    from rosbags.typesys import get_types_from_msg
+    from rosbags.typesys.base import Nodetype
+    store = _typestore()
+    if full_type not in store.fielddefs:
+        store.register(get_types_from_msg(_msg_text(full_type), full_type))
     deps = []
-    for line in text.splitlines():
-        line = line.split("#", 1)[0].strip()
-        if not line or "=" in line.split()[0 if len(line.split()) < 2 else 1]:
-            continue
-        field_type = re.sub(r"\[.*?\]", "", line.split()[0])
-        field_type = re.sub(r"<=\d+$", "", field_type)
-        if field_type in PRIMITIVES:
-            continue
-        if field_type == "Header":
-            deps.append("std_msgs/msg/Header")
-        elif "/" in field_type:
-            pkg, name = field_type.split("/")[0], field_type.split("/")[-1]
-            deps.append(f"{pkg}/msg/{name}")
-        else:
-            deps.append(f"{package}/msg/{field_type}")
+    for _, (kind, args) in store.fielddefs[full_type][1]:
+        if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            kind, args = args[0]
+        if kind == Nodetype.NAME:
+            deps.append(args)
     return deps
 
 
 def message_definition(full_type: str) -> str:
     """The concatenated definition rosbag2 stores as a schema for ``pkg/msg/Type``."""
     text = _msg_text(full_type)
-    parts, seen, stack = [text.rstrip("\n")], {full_type}, list(_dependencies(full_type.split("/")[0], text))
+    parts, seen, stack = [text.rstrip("\n")], {full_type}, _dependencies(full_type)
     while stack:
         dep = stack.pop(0)
         if dep in seen:
@@ -128,7 +131,7 @@ def message_definition(full_type: str) -> str:
         dep_text = _msg_text(dep)
         short = dep.replace("/msg/", "/")
         parts.append("=" * 80 + f"\nMSG: {short}\n" + dep_text.rstrip("\n"))
-        stack.extend(_dependencies(dep.split("/")[0], dep_text))
+        stack.extend(_dependencies(dep))
     return "\n".join(parts) + "\n"
 
 
