@@ -158,6 +158,95 @@ def frame_forces(cfg, y, m, vx, vy, vz):
 
 
 @njit(cache=True)
+def _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux):
+    """3-DOF point mass under its canopy (eqs. 40-41)."""
+    m = cfg[CHUTE_MASS]
+    vx, vy, vz = y[7] / m, y[8] / m, y[9] / m
+    ux, uy, uz = vx - w_e, vy - w_n, vz - w_u
+    # 1/2 rho V^2 C_D A along -V_hat is -1/2 rho |V| C_D A V (the paper's (41) omits the normalisation).
+    k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * chute_cda(cfg, t)
+    cx, cy, cz = frame_forces(cfg, y, m, vx, vy, vz)
+    dy[:] = 0.0
+    dy[0], dy[1], dy[2] = vx, vy, vz
+    dy[7], dy[8], dy[9] = k * ux + cx, k * uy + cy, k * uz - m * g + cz
+    aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
+
+
+@njit(cache=True)
+def _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, point):
+    """The air's velocity at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13): (cx, cy, cz,
+    speed, arm, x_cp), with alpha and Mach left in ``point``."""
+    speed = math.sqrt(ax * ax + ay * ay + az * az)
+    point[1], point[2] = _acos_ratio(az, speed), speed / sound
+    t_xcp = int(cfg[T_XCP])
+    cx, cy, cz, arm, x_cp = ax, ay, az, 0.0, 0.0
+    for _ in range(MAX_ALPHA_ITERATIONS):
+        x_cp = table_value(floats, headers, t_xcp, point) * cfg[XI_XCP]
+        arm = x_cp - x_cm
+        cx, cy, cz = ax - wby * arm, ay + wbx * arm, az
+        speed = math.sqrt(cx * cx + cy * cy + cz * cz)
+        new_alpha = _acos_ratio(cz, speed)
+        converged = abs(new_alpha - point[1]) < ALPHA_TOLERANCE
+        point[1], point[2] = new_alpha, speed / sound
+        if converged or cfg[XCP_ALPHA] == 0.0:
+            break
+    return cx, cy, cz, speed, arm, x_cp
+
+
+@njit(cache=True)
+def _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm):
+    """(mean fin angle of attack rad, mean fin speed m/s) over the fin circle (eqs. 17-23)."""
+    zf = -(cfg[X_F] - x_cm)
+    n_fin = int(cfg[N_FIN])
+    ce, se = math.cos(cfg[ETA]), math.sin(cfg[ETA])
+    alpha_f = v_f = 0.0
+    for i in range(n_fin):
+        th = 2.0 * math.pi * i / n_fin
+        fx, fy = cfg[R_F] * math.cos(th), cfg[R_F] * math.sin(th)
+        nx, ny, nz = -math.sin(th) * ce, math.cos(th) * ce, -se
+        ux = ax + wby * zf - wbz * fy
+        uy = ay + wbz * fx - wbx * zf
+        uz = az + wbx * fy - wby * fx
+        u = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if u > 0:
+            alpha_f -= math.asin(max(-1.0, min(1.0, (ux * nx + uy * ny + uz * nz) / u)))
+            v_f += u
+    return alpha_f / n_fin, v_f / n_fin
+
+
+@njit(cache=True)
+def _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, cx, cy, arm, c_da, wbx, wby, wbz):
+    """(fnx, fny, tx, ty, tz): the normal force (body axes) and the torques of the normal force, pitch
+    damping with jet damping (34), and roll forcing with roll damping (36)."""
+    perp = math.sqrt(cx * cx + cy * cy)
+    fn = qa * table_value(floats, headers, int(cfg[T_CN]), point) * cfg[XI_CN] / perp if perp > 0 else 0.0
+    fnx, fny = -fn * cx, -fn * cy
+    roll = 0.5 * rho * v_f * v_f * cfg[A_RB] * table_value(floats, headers, int(cfg[T_CR]), point) * cfg[XI_CR] * cfg[R_F]
+    # Pitch damping beyond the CP's own rate: 1/2 rho V^2 A d c_mq omega d / (2 V), d^2 = 4 A / pi.
+    damp = c_da - rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CMQ]), point) * cfg[XI_CN]
+    # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
+    # Roll damping beyond the fins': 1/2 rho V^2 A d c_lp p d / (2 V), d^2 = 4 A / pi.
+    roll += rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CLP]), point) * wbz
+    return fnx, fny, arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
+
+
+@njit(cache=True)
+def _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy):
+    """Momentum rate on the tower: the force along it (held by the launcher until it lifts), no turning;
+    returns the force along the rail (N)."""
+    ex, ey, ez = cfg[RAIL_X], cfg[RAIL_Y], cfg[RAIL_Z]
+    along = rail_force = fwx * ex + fwy * ey + fwz * ez
+    v_along = vx * ex + vy * ey + vz * ez
+    if v_along <= 0.0 and along <= 0.0:
+        along = 0.0  # held by the launcher
+    else:
+        along += mdot * v_along
+    dy[7], dy[8], dy[9] = along * ex, along * ey, along * ez
+    dy[3] = dy[4] = dy[5] = dy[6] = dy[10] = dy[11] = dy[12] = 0.0
+    return rail_force
+
+
+@njit(cache=True)
 def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     """dy/dt (13,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
     mode = int(cfg[MODE])
@@ -165,16 +254,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     rho, temperature, _, g, w_e, w_n, w_u = air_at(thermo, wind, x_msl)
     aux[A_G] = g
     if mode == CHUTE:
-        m = cfg[CHUTE_MASS]
-        vx, vy, vz = y[7] / m, y[8] / m, y[9] / m
-        ux, uy, uz = vx - w_e, vy - w_n, vz - w_u
-        # 1/2 rho V^2 C_D A along -V_hat is -1/2 rho |V| C_D A V (the paper's (41) omits the normalisation).
-        k = -0.5 * rho * math.sqrt(ux * ux + uy * uy + uz * uz) * chute_cda(cfg, t)
-        cx, cy, cz = frame_forces(cfg, y, m, vx, vy, vz)
-        dy[:] = 0.0
-        dy[0], dy[1], dy[2] = vx, vy, vz
-        dy[7], dy[8], dy[9] = k * ux + cx, k * uy + cy, k * uz - m * g + cz
-        aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
+        _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux)
         return
     tm = t - cfg[IGNITION]
     mp = mass_properties(cfg, floats, headers, tm)
@@ -193,22 +273,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         wbx, wby, wbz = lbx / ixx, lby / iyy, lbz / izz
     sound = math.sqrt(GAMMA_AIR * R_AIR * temperature)
     point = np.empty(4)  # re, alpha, mach, alpha_f
-
-    # Angle of attack at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13).
-    speed = math.sqrt(ax * ax + ay * ay + az * az)
-    point[1], point[2] = _acos_ratio(az, speed), speed / sound
-    t_xcp = int(cfg[T_XCP])
-    cx, cy, cz, arm, x_cp = ax, ay, az, 0.0, 0.0
-    for _ in range(MAX_ALPHA_ITERATIONS):
-        x_cp = table_value(floats, headers, t_xcp, point) * cfg[XI_XCP]
-        arm = x_cp - x_cm
-        cx, cy, cz = ax - wby * arm, ay + wbx * arm, az
-        speed = math.sqrt(cx * cx + cy * cy + cz * cz)
-        new_alpha = _acos_ratio(cz, speed)
-        converged = abs(new_alpha - point[1]) < ALPHA_TOLERANCE
-        point[1], point[2] = new_alpha, speed / sound
-        if converged or cfg[XCP_ALPHA] == 0.0:
-            break
+    cx, cy, cz, speed, arm, x_cp = _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, point)
     viscosity = MU_0 * (THETA_0 + SUTHERLAND_C) / (temperature + SUTHERLAND_C) * (temperature / THETA_0) ** 1.5
     point[0] = rho * speed * cfg[X_RB] / viscosity
     qa = 0.5 * rho * speed * speed * cfg[A_RB]
@@ -218,41 +283,13 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     if (cfg[CA_COS] if powered else cfg[CA_OFF_COS]) != 0.0 and speed > 0:
         c_a *= cz / speed
     f_axial = thrust - qa * c_a - 0.5 * rho * speed * speed * cfg[DEVICE_CDA]
-
-    # Mean fin angle of attack and fin speed over the fin circle (eqs. 17-23).
-    zf = -(cfg[X_F] - x_cm)
-    n_fin = int(cfg[N_FIN])
-    ce, se = math.cos(cfg[ETA]), math.sin(cfg[ETA])
-    alpha_f = v_f = 0.0
-    for i in range(n_fin):
-        th = 2.0 * math.pi * i / n_fin
-        fx, fy = cfg[R_F] * math.cos(th), cfg[R_F] * math.sin(th)
-        nx, ny, nz = -math.sin(th) * ce, math.cos(th) * ce, -se
-        ux = ax + wby * zf - wbz * fy
-        uy = ay + wbz * fx - wbx * zf
-        uz = az + wbx * fy - wby * fx
-        u = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if u > 0:
-            alpha_f -= math.asin(max(-1.0, min(1.0, (ux * nx + uy * ny + uz * nz) / u)))
-            v_f += u
-    alpha_f /= n_fin
-    v_f /= n_fin
+    alpha_f, v_f = _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm)
     point[3] = alpha_f
-
     if on_rail:
-        fnx = fny = 0.0
-        tx = ty = tz = 0.0
+        fnx = fny = tx = ty = tz = 0.0
     else:
-        perp = math.sqrt(cx * cx + cy * cy)
-        fn = qa * table_value(floats, headers, int(cfg[T_CN]), point) * cfg[XI_CN] / perp if perp > 0 else 0.0
-        fnx, fny = -fn * cx, -fn * cy
-        roll = 0.5 * rho * v_f * v_f * cfg[A_RB] * table_value(floats, headers, int(cfg[T_CR]), point) * cfg[XI_CR] * cfg[R_F]
-        # Pitch damping beyond the CP's own rate: 1/2 rho V^2 A d c_mq omega d / (2 V), d^2 = 4 A / pi.
-        damp = c_da - rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CMQ]), point) * cfg[XI_CN]
-        # r_cp x F_N with r_cp = (0, 0, -arm); thrust damping -C_da m omega (34); roll (36).
-        # Roll damping beyond the fins': 1/2 rho V^2 A d c_lp p d / (2 V), d^2 = 4 A / pi.
-        roll += rho * speed * cfg[A_RB] ** 2 / math.pi * table_value(floats, headers, int(cfg[T_CLP]), point) * wbz
-        tx, ty, tz = arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
+        fnx, fny, tx, ty, tz = _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, cx, cy,
+                                                         arm, c_da, wbx, wby, wbz)
 
     fwx, fwy, fwz = quat.rotate(r, fnx, fny, f_axial)
     fwz -= mass * g
@@ -266,15 +303,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         dy[3], dy[4], dy[5], dy[6] = quat.derivative(s, qx, qy, qz, wx, wy, wz)
         dy[10], dy[11], dy[12] = quat.rotate(r, tx, ty, tz)
     else:
-        ex, ey, ez = cfg[RAIL_X], cfg[RAIL_Y], cfg[RAIL_Z]
-        along = rail_force = fwx * ex + fwy * ey + fwz * ez
-        v_along = vx * ex + vy * ey + vz * ez
-        if v_along <= 0.0 and along <= 0.0:
-            along = 0.0  # held by the launcher
-        else:
-            along += mdot * v_along
-        dy[7], dy[8], dy[9] = along * ex, along * ey, along * ez
-        dy[3] = dy[4] = dy[5] = dy[6] = dy[10] = dy[11] = dy[12] = 0.0
+        rail_force = _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy)
     aux[A_MASS], aux[A_MDOT], aux[A_THRUST], aux[A_ALPHA], aux[A_ALPHA_F] = mass, mdot, thrust, point[1], alpha_f
     aux[A_MACH], aux[A_RE], aux[A_QBAR], aux[A_X_CM], aux[A_X_CP] = point[2], point[0], qa / cfg[A_RB], x_cm, x_cp
     aux[A_FX], aux[A_FY], aux[A_FZ], aux[A_TX], aux[A_TY], aux[A_TZ] = fnx, fny, f_axial, tx, ty, tz
