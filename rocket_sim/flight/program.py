@@ -164,6 +164,78 @@ def open_cda(canopy_cda, xi_cd, body_cda):
     return canopy_cda * xi_cd + body_cda
 
 
+CONTINUE = -1
+"""Of _enter and _after: no outcome yet, the flight goes on."""
+
+
+@njit(cache=True)
+def _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo, wind, dy, aux, log_e, log_p, log_t,
+           log_y, n_log):
+    """Enter phase ``p`` at (t, y): its configuration, the parachute open (and inflating) carried over, a
+    canopy deployed; then the transitions already true on entry. Returns (phase, outcome, n_log,
+    deadline): ``phase`` another one to enter instead, or ``p`` itself to integrate; ``outcome`` an S_*
+    that ends the flight here, else CONTINUE."""
+    opened = chute_cda(cfg, t) if int(cfg[MODE]) == CHUTE else 0.0
+    carried = cfg[SLOTS_CARRIED]
+    cfg[:] = cfgs[pi[p, P_CFG]]
+    cfg[MODE] = pi[p, P_MODE]
+    cfg[SLOTS_CARRIED] = carried
+    cfg[DEVICE_CDA] = pf[p, F_DEVICE_CDA]
+    if pf[p, F_DEPLOY_CDA] > 0 and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
+        return pi[p, P_FAILED_NEXT], CONTINUE, n_log, 0.0
+    if pf[p, F_DEPLOY_CDA] > 0:
+        cfg[CHUTE_MASS] = mass_properties(cfg, floats, headers, t - cfg[IGNITION])[0]
+        cfg[CHUTE_CDA] = open_cda(pf[p, F_DEPLOY_CDA], xi_cd, pf[p, F_BODY_CDA])
+        cfg[CHUTE_CDA0], cfg[CHUTE_T0], cfg[CHUTE_LAG] = opened, t, pf[p, F_INFLATION]
+        n_log = _log(log_e, log_p, log_t, log_y, n_log, DEPLOY, p, t, y)
+    deadline = pf[p, F_ABS_TIME] if np.isfinite(pf[p, F_ABS_TIME]) else t + pf[p, F_WAIT]
+    nxt = pi[p, P_NEXT:]
+    if nxt[ALTITUDE] != NOT_ARMED and y[2] <= pf[p, F_ALTITUDE]:
+        return nxt[ALTITUDE], CONTINUE, n_log, deadline
+    if nxt[DESCENT] != NOT_ARMED and -kinematics(t, y, cfg, floats, headers)[0][2] >= pf[p, F_DESCENT]:
+        return nxt[DESCENT], CONTINUE, n_log, deadline
+    if nxt[TIME] != NOT_ARMED and t >= deadline:
+        if nxt[TIME] == HANDOFF:
+            return p, S_HANDOFF, n_log, deadline
+        return nxt[TIME], CONTINUE, n_log, deadline
+    if nxt[APOGEE] != NOT_ARMED and cfg[MODE] != CHUTE and y[9] <= 0.0 and _not_rising(t, y, cfg, floats, headers,
+                                                                                   thermo, wind, dy, aux):
+        n_log = _log(log_e, log_p, log_t, log_y, n_log, APOGEE, p, t, y)
+        target = pi[p, P_FAILED_NEXT] if failed and pi[p, P_FAILED_NEXT] != NOT_ARMED else nxt[APOGEE]
+        if target < 0:
+            return p, S_EARLY_APOGEE, n_log, deadline
+        return target, CONTINUE, n_log, deadline
+    if nxt[LIFTOFF] != NOT_ARMED:
+        derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
+        if aux[A_RAIL_FORCE] > 0:
+            n_log = _log(log_e, log_p, log_t, log_y, n_log, LIFTOFF, p, t, y)
+            if pf[p, F_TOWER_LENGTH] <= 0:
+                return nxt[LIFTOFF], CONTINUE, n_log, deadline
+    return p, CONTINUE, n_log, deadline
+
+
+@njit(cache=True)
+def _after(status, p, pi, failed):
+    """(next phase, outcome) once phase ``p``'s integration ended with ``status`` (an event, or why it
+    stopped): the phase the event leads to, or the S_* that ends the flight (outcome CONTINUE if none)."""
+    if status == T_END:
+        return p, S_TIME_LIMIT
+    if status == BUDGET:
+        return p, S_STEP_BUDGET
+    if status == UNDERFLOW:
+        return p, S_UNDERFLOW
+    target = pi[p, P_NEXT + status]
+    if status == APOGEE and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
+        target = pi[p, P_FAILED_NEXT]
+    if target == LANDED:
+        return p, S_LANDED
+    if target == HANDOFF:
+        return p, S_HANDOFF
+    if target == FAILED:
+        return p, S_CEILING if status == CEILING else S_EARLY_APOGEE
+    return target, CONTINUE
+
+
 @njit(cache=True)
 def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step,
                 t_max, max_altitude, max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y):
@@ -188,49 +260,14 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     n_hist = n_log = steps = nfev = 0
     h = 0.0
     while True:
-        # Enter phase p, the parachute open (and inflating) carried over.
-        opened = chute_cda(cfg, t) if int(cfg[MODE]) == CHUTE else 0.0
-        carried = cfg[SLOTS_CARRIED]
-        cfg[:] = cfgs[pi[p, P_CFG]]
-        cfg[MODE] = pi[p, P_MODE]
-        cfg[SLOTS_CARRIED] = carried
-        cfg[DEVICE_CDA] = pf[p, F_DEVICE_CDA]
-        if pf[p, F_DEPLOY_CDA] > 0 and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
-            p = pi[p, P_FAILED_NEXT]
+        entered, outcome, n_log, deadline = _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo,
+                                                   wind, dy, aux, log_e, log_p, log_t, log_y, n_log)
+        if outcome != CONTINUE:
+            return outcome, t, y, n_hist, n_log, steps, nfev
+        if entered != p:
+            p = entered
             continue
-        if pf[p, F_DEPLOY_CDA] > 0:
-            cfg[CHUTE_MASS] = mass_properties(cfg, floats, headers, t - cfg[IGNITION])[0]
-            cfg[CHUTE_CDA] = open_cda(pf[p, F_DEPLOY_CDA], xi_cd, pf[p, F_BODY_CDA])
-            cfg[CHUTE_CDA0], cfg[CHUTE_T0], cfg[CHUTE_LAG] = opened, t, pf[p, F_INFLATION]
-            n_log = _log(log_e, log_p, log_t, log_y, n_log, DEPLOY, p, t, y)
-        deadline = pf[p, F_ABS_TIME] if np.isfinite(pf[p, F_ABS_TIME]) else t + pf[p, F_WAIT]
         nxt = pi[p, P_NEXT:]
-        if nxt[ALTITUDE] != NOT_ARMED and y[2] <= pf[p, F_ALTITUDE]:
-            p = nxt[ALTITUDE]
-            continue
-        if nxt[DESCENT] != NOT_ARMED and -kinematics(t, y, cfg, floats, headers)[0][2] >= pf[p, F_DESCENT]:
-            p = nxt[DESCENT]
-            continue
-        if nxt[TIME] != NOT_ARMED and t >= deadline:
-            if nxt[TIME] == HANDOFF:
-                return S_HANDOFF, t, y, n_hist, n_log, steps, nfev
-            p = nxt[TIME]
-            continue
-        if nxt[APOGEE] != NOT_ARMED and cfg[MODE] != CHUTE and y[9] <= 0.0 and _not_rising(t, y, cfg, floats, headers,
-                                                                                       thermo, wind, dy, aux):
-            n_log = _log(log_e, log_p, log_t, log_y, n_log, APOGEE, p, t, y)
-            target = pi[p, P_FAILED_NEXT] if failed and pi[p, P_FAILED_NEXT] != NOT_ARMED else nxt[APOGEE]
-            if target < 0:
-                return S_EARLY_APOGEE, t, y, n_hist, n_log, steps, nfev
-            p = target
-            continue
-        if nxt[LIFTOFF] != NOT_ARMED:
-            derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
-            if aux[A_RAIL_FORCE] > 0:
-                n_log = _log(log_e, log_p, log_t, log_y, n_log, LIFTOFF, p, t, y)
-                if pf[p, F_TOWER_LENGTH] <= 0:
-                    p = nxt[LIFTOFF]
-                    continue
         event_data[E_DEADLINE], event_data[E_ALTITUDE] = deadline, pf[p, F_ALTITUDE]
         event_data[E_DESCENT] = pf[p, F_DESCENT]
         event_data[E_TOWER_LENGTH] = pf[p, F_TOWER_LENGTH]
@@ -252,22 +289,9 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
             hist_p[k] = p
         for k in range(first_log, min(n_log, log_p.size)):
             log_p[k] = p
-        if status == T_END:
-            return S_TIME_LIMIT, t, y, n_hist, n_log, steps, nfev
-        if status == BUDGET:
-            return S_STEP_BUDGET, t, y, n_hist, n_log, steps, nfev
-        if status == UNDERFLOW:
-            return S_UNDERFLOW, t, y, n_hist, n_log, steps, nfev
-        target = nxt[status]
-        if status == APOGEE and failed and pi[p, P_FAILED_NEXT] != NOT_ARMED:
-            target = pi[p, P_FAILED_NEXT]
-        if target == LANDED:
-            return S_LANDED, t, y, n_hist, n_log, steps, nfev
-        if target == HANDOFF:
-            return S_HANDOFF, t, y, n_hist, n_log, steps, nfev
-        if target == FAILED:
-            return S_CEILING if status == CEILING else S_EARLY_APOGEE, t, y, n_hist, n_log, steps, nfev
-        p = target
+        p, outcome = _after(status, p, pi, failed)
+        if outcome != CONTINUE:
+            return outcome, t, y, n_hist, n_log, steps, nfev
 
 
 @njit(cache=True)
