@@ -180,6 +180,60 @@ def locate(model, t, y, f, h, e, g0, work):
 
 
 @njit(cache=True)
+def _accepted_step(model, t, y, f, h, max_step, stop_at, rtol, atol, k, y_new):
+    """Trial steps from (t, y), shrinking until the error is within the tolerances (eq. 4.9's
+    controller): (step taken or -1 on underflow, the factor for the next, the last h tried, evaluations).
+    y_new holds the accepted step's state."""
+    rejected = False
+    nfev = 0
+    while True:
+        step = min(h, max_step, stop_at - t)
+        trial(model, t, y, f, step, k, y_new)
+        nfev += 5
+        err = error_norm(y, y_new, k, step, rtol, atol)
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT))
+        if rejected:
+            factor = min(factor, 1.0)
+        if err <= 1.0:
+            return step, factor, h, nfev
+        if not np.isfinite(err):
+            factor = MIN_FACTOR
+        rejected = True
+        h = step * factor
+        if h < 1e-12 * max(1.0, abs(t)):
+            return -1.0, factor, h, nfev
+
+
+@njit(cache=True)
+def _events_in(model, t_old, y_old, f_old, dt, direction, terminal, g_prev, g_new, work, k, y_new, log_e, log_t,
+               log_y, n_log):
+    """The crossings within the step of length ``dt`` from (t_old, y_old), located and logged in time
+    order, the non-terminal ones passed over: (the terminal event's index or -1, its time after t_old,
+    n_log, evaluations). At a terminal one, y_new holds the state there."""
+    nfev = 0
+    while True:
+        first, first_h = -1, np.inf
+        for e in range(direction.size):
+            if direction[e] == 2 or not _crossed(direction[e], g_prev[e], g_new[e]):
+                continue
+            hh = locate(model, t_old, y_old, f_old, dt, e, g_prev[e], work)
+            nfev += 10
+            if hh < first_h:
+                first, first_h = e, hh
+        if first < 0:
+            return -1, 0.0, n_log, nfev
+        _g_after(model, t_old, y_old, f_old, first_h, first, k, y_new, work[3])
+        if n_log < log_e.size:
+            log_e[n_log], log_t[n_log] = first, t_old + first_h
+            log_y[n_log, :] = y_new
+        n_log += 1
+        if terminal[first]:
+            return first, first_h, n_log, nfev
+        # A non-terminal event: look for later crossings of the others only.
+        g_prev[first] = g_new[first]
+
+
+@njit(cache=True)
 def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, direction, terminal, work, hist_t, hist_y,
               n_hist, log_e, log_t, log_y, n_log):
     """Integrate dy/dt = rhs(model) from (t0, y0) until a terminal event, t_end or max_steps steps.
@@ -194,7 +248,6 @@ def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, directio
     """
     k, y_new, f = work[0], work[1], work[2]
     g_prev, g_new = work[3].copy(), work[4]
-    n_events = direction.size
     y = y0.copy()
     t = t0
     rhs(model, t, y, f)
@@ -207,24 +260,11 @@ def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, directio
     while t < t_end:
         if steps >= max_steps:
             return BUDGET, t, y, h, n_hist, n_log, steps, nfev
-        rejected = False
         stop_at = min(t_end, breakpoint(model, t))
-        while True:
-            step = min(h, max_step, stop_at - t)
-            trial(model, t, y, f, step, k, y_new)
-            nfev += 5
-            err = error_norm(y, y_new, k, step, rtol, atol)
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT))
-            if rejected:
-                factor = min(factor, 1.0)
-            if err <= 1.0:
-                break
-            if not np.isfinite(err):
-                factor = MIN_FACTOR
-            rejected = True
-            h = step * factor
-            if h < 1e-12 * max(1.0, abs(t)):
-                return UNDERFLOW, t, y, h, n_hist, n_log, steps, nfev
+        step, factor, h, evaluations = _accepted_step(model, t, y, f, h, max_step, stop_at, rtol, atol, k, y_new)
+        nfev += evaluations
+        if step < 0.0:
+            return UNDERFLOW, t, y, h, n_hist, n_log, steps, nfev
         t_old = t
         y_old = y.copy()
         f_old = f.copy()
@@ -236,31 +276,12 @@ def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, directio
         h = step * factor
         steps += 1
         events(model, t, y, g_new)
-        # The earliest crossing of the step, terminal or not, in time order.
-        stop = -1
-        while True:
-            first, first_h = -1, np.inf
-            for e in range(n_events):
-                if direction[e] == 2 or not _crossed(direction[e], g_prev[e], g_new[e]):
-                    continue
-                hh = locate(model, t_old, y_old, f_old, t - t_old, e, g_prev[e], work)
-                nfev += 10
-                if hh < first_h:
-                    first, first_h = e, hh
-            if first < 0:
-                break
-            _g_after(model, t_old, y_old, f_old, first_h, first, k, y_new, work[3])
-            if n_log < log_e.size:
-                log_e[n_log], log_t[n_log] = first, t_old + first_h
-                log_y[n_log, :] = y_new
-            n_log += 1
-            if terminal[first]:
-                stop = first
-                t = t_old + first_h
-                y[:] = y_new
-                break
-            # A non-terminal event: look for later crossings of the others only.
-            g_prev[first] = g_new[first]
+        stop, at, n_log, evaluations = _events_in(model, t_old, y_old, f_old, t - t_old, direction, terminal, g_prev,
+                                                 g_new, work, k, y_new, log_e, log_t, log_y, n_log)
+        nfev += evaluations
+        if stop >= 0:
+            t = t_old + at
+            y[:] = y_new
         if n_hist < hist_t.size:
             hist_t[n_hist] = t
             hist_y[n_hist, :] = y
