@@ -27,8 +27,6 @@ from scipy.optimize import brentq, least_squares
 from rocket_sim.aero.descent import hanging_drag_area
 from rocket_sim.analysis.fleet import FleetFlight, _canopy_bands, _history, _logged_rate, descent_rate
 from rocket_sim.flight.scenarios import fly
-from rocket_sim.io.config import load_rocket
-from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.gnss import load_gnss
 from rocket_sim.io.profile import load_atmosphere
 
@@ -58,12 +56,19 @@ def _apogee_point(result):
     return tuple(float(v) for v in result.bodies["rocket"].event("apogee").position)
 
 
+def _logged(flight):
+    log = flight.flight_log()
+    if log is None:
+        raise ValueError(f"fleet flight {flight.name} has no log to calibrate on")
+    return log
+
+
 def calibrate_flight(flight: FleetFlight) -> dict:
     """The factors of one flight: {"flight", "c_a", "c_d": {canopy: xi}, "tower_azimuth",
     "tower_elevation"} (a factor the flight's records cannot give is left out)."""
-    config = load_rocket(flight.rocket)
+    config = flight.config()
     atmosphere = load_atmosphere(config.weather, config.site)
-    log = load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
+    log = _logged(flight)
     t_apogee, apogee = log.apogee()
     row: dict = {"flight": flight.name, "apogee_logged_m": apogee}
 

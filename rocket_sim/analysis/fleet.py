@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocket_sim.core.rocket import LaunchSite
+from rocket_sim.core.rocket import FlightConfig, LaunchSite
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import Section, launch_block, load_rocket
@@ -54,8 +54,20 @@ class FleetFlight:
         """The launch site (with its time) and the weather file: the rocket description's, or the entry's."""
         if self.launch is not None:
             return self.launch
-        config = load_rocket(self.rocket)
+        config = self.config()
         return config.site, config.weather
+
+    def config(self) -> FlightConfig:
+        """The rocket description this flight flew; ValueError for an entry that only measures wind."""
+        if self.rocket is None:
+            raise ValueError(f"fleet flight {self.name} has no rocket description")
+        return load_rocket(self.rocket)
+
+    def flight_log(self) -> FlightLog | None:
+        """Its flight computer's log (its format recognised, or as its entry names it), None without one."""
+        if self.log is None:
+            return None
+        return load_log(self.log["file"], self.log.get("kind"), self.log.get("columns"))
 
 
 def default_fleet_path() -> Path:
@@ -126,13 +138,12 @@ def _history(result):
 
 def compare_flight(flight: FleetFlight) -> dict:
     """Fly one fleet flight nominally and compare it with its log and track (a dict of figures)."""
-    config = load_rocket(flight.rocket)
+    config = flight.config()
     result = fly(config, load_atmosphere(config.weather, config.site))
     t, east, north, up = _history(result)
     liftoff = result.bodies["rocket"].event("liftoff").t
     row: dict = {"flight": flight.name, "apogee_simulated_m": float(up.max())}
-    log = None if flight.log is None else load_log(flight.log["file"], flight.log.get("kind"),
-                                                   flight.log.get("columns"))
+    log = flight.flight_log()
     launch = log.launch_time if log is not None else 0.0
     track = None if flight.gnss is None else load_gnss(flight.gnss)
     t_apogee = None

@@ -34,7 +34,6 @@ from scipy.signal import savgol_filter
 from rocket_sim.analysis.fleet import FleetFlight
 from rocket_sim.core.constants import G0
 from rocket_sim.io.era5 import era5_times, load_era5_profile
-from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.gnss import load_gnss
 from rocket_sim.io.profile import load_forecast
 from rocket_sim.stochastic.wind_model import WindModel, fit
@@ -94,7 +93,7 @@ def measured_wind(flight: FleetFlight) -> tuple[np.ndarray, np.ndarray, np.ndarr
     if flight.gnss is None:
         return None
     track = load_gnss(flight.gnss)
-    log = None if flight.log is None else load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
+    log = flight.flight_log()
     launch = log.launch_time if log is not None else 0.0
     pad_altitude = track.origin(launch)[2]
     fix_time, east, north = track.fresh_enu(launch)

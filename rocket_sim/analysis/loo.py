@@ -25,8 +25,6 @@ from rocket_sim.analysis.calibration import calibrate_fleet
 from rocket_sim.analysis.fleet import FleetFlight, _history
 from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_wind_model, track_pairs
 from rocket_sim.flight.scenarios import fly
-from rocket_sim.io.config import load_rocket
-from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.gnss import load_gnss
 from rocket_sim.io.profile import load_forecast
 from rocket_sim.stochastic import montecarlo as mc
@@ -65,12 +63,14 @@ def _landing_scores(points: np.ndarray, fix: np.ndarray, nominal: np.ndarray) ->
 def predict(flight: FleetFlight, uncertainty: Uncertainty, wind_model: WindModel | None, n: int = N_FLIGHTS,
             seed: int = SEED) -> dict:
     """Flight ``flight`` predicted with ``uncertainty`` and ``wind_model``, scored on its records."""
-    config = mc.with_tolerance(load_rocket(flight.rocket), mc.MC_TOLERANCE)
+    config = mc.with_tolerance(flight.config(), mc.MC_TOLERANCE)
     forecast = load_forecast(config.weather, config.site)
     spec = mc.MonteCarloSpec(config, n, seed, dict(uncertainty.sigmas), forecast, wind_model,
                              means=dict(uncertainty.means))
     outcome = mc.run_chunk(spec, range(n))
-    log = load_log(flight.log["file"], flight.log.get("kind"), flight.log.get("columns"))
+    log = flight.flight_log()
+    if log is None:
+        raise ValueError(f"fleet flight {flight.name} has no log to score the prediction on")
     _, logged = log.apogee()
     apogees = outcome["apogee_m"][np.isfinite(outcome["apogee_m"])]
     p5, p50, p95 = np.percentile(apogees, [5, 50, 95])
