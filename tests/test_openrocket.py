@@ -1,5 +1,6 @@
 """OpenRocket designs: each component type against a hand calculation, and the shipped real designs
 against the simulations OpenRocket stored in them."""
+import json
 import math
 import zipfile
 from pathlib import Path
@@ -366,3 +367,56 @@ def test_a_capped_shoulder_adds_its_disc(tmp_path):
     cap = component(imported, "Nose aft shoulder cap")
     assert cap["mass"] == pytest.approx(GRP * math.pi * 0.024**2 * 0.002)
     assert cap["position"] == pytest.approx(0.2 + 0.05 - 0.001)  # the disc closes the shoulder's end
+
+
+def _fins(placement):
+    return (f'<trapezoidfinset><name>Fins</name>{placement}{_material(GRP)}<fincount>3</fincount>'
+            "<thickness>0.003</thickness><rootchord>0.1</rootchord><tipchord>0.05</tipchord><height>0.06</height>"
+            "</trapezoidfinset>")
+
+
+def test_both_placement_forms_openrocket_has_written_place_a_part_alike(tmp_path):
+    """OpenRocket 15.03 (format 1.6) writes <position type=...>, later releases <axialoffset method=...>."""
+    old = import_ork(write(tmp_path, design(_fins('<position type="bottom">-0.01</position>')), "old.ork"), MOTOR)
+    new = import_ork(write(tmp_path, design(_fins(_offset("bottom", "-0.01"))), "new.ork"), MOTOR)
+    assert component(old, "Fins")["position"] == component(new, "Fins")["position"] == pytest.approx(0.2 + 0.8 - 0.1 - 0.01)
+
+
+def test_a_part_whose_placement_cannot_be_read_is_named_not_put_at_the_top(tmp_path):
+    with pytest.raises(InputError, match=r"'Fins'.*its placement cannot be read: no <axialoffset> nor <position>"):
+        import_ork(write(tmp_path, design(_fins(""))), MOTOR)
+
+
+OLDER = sorted((DESIGNS / "older").glob("*.ork"))
+
+
+@pytest.mark.parametrize("path", OLDER, ids=[p.stem for p in OLDER])
+def test_every_older_openrocket_design_is_flown_or_refused_in_one_line(path):
+    """OpenRocket's own examples as 15.03, 22.02 and 23.09 wrote them: figures, or one line saying what
+    this project cannot read yet (exit 2), never a traceback."""
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(path), "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert "Traceback" not in out.stderr, out.stderr[-3000:]
+    if out.returncode == 0:
+        rows = json.loads(out.stdout)
+        assert {r["figure"] for r in rows} >= {"mass_kg", "x_cm_m", "apogee_m"}
+    else:
+        errors = [line for line in out.stderr.splitlines() if "error" in line]
+        assert out.returncode == 2 and len(errors) == 1 and path.name in errors[0], out.stderr
+
+
+def test_validate_takes_a_motor_for_a_design_whose_simulations_store_none(tmp_path):
+    """OpenRocket 15.03 stored "Propellant mass", not "Motor mass": the motor cannot be rebuilt, and the
+    refusal's advice (--motor) is one validate accepts."""
+    import subprocess
+    import sys
+    design = DESIGNS / "older" / "Roll-stabilized rocket (OpenRocket 15.03).ork"
+    base = [sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(design), "--json"]
+    refused = subprocess.run(base, capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 2 and "give --motor FILE.eng" in refused.stderr
+    flown = subprocess.run([*base, "--motor", str(DESIGNS.parent / "motors" / "Cesaroni_4895L1395-P.eng")],
+                           capture_output=True, text=True, timeout=300)
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    assert {r["figure"] for r in json.loads(flown.stdout)} >= {"mass_kg", "apogee_m"}

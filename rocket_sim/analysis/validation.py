@@ -83,9 +83,9 @@ OPENROCKET_ROWS = (
 """Figures of ``openrocket``: key, label, and OpenRocket's series (first sample) or flightdata name."""
 
 
-def openrocket(path: str | Path, simulation: str | None = None) -> list[dict]:
+def openrocket(path: str | Path, simulation: str | None = None, motor_file: str | Path | None = None) -> list[dict]:
     """This project against OpenRocket on one design: for each stored simulation (or the one named),
-    the same design, motor (rebuilt from that simulation) and launch conditions, flown with this
+    the same design, motor (rebuilt from that simulation, or ``motor_file``, a RASP file) and launch conditions, flown with this
     project's drag estimate and with OpenRocket's own axial drag coefficient. Rows of dicts:
     simulation, figure, openrocket, ours, ours_with_openrocket_drag (apogee and after), and the
     percent differences."""
@@ -95,7 +95,7 @@ def openrocket(path: str | Path, simulation: str | None = None) -> list[dict]:
     for name in names:
         flown = {}
         for drag in ("estimate", "openrocket"):
-            config, imported = load_ork(path, simulation=name, drag=drag)
+            config, imported = load_ork(path, motor_file, simulation=name, drag=drag)
             flown[drag] = (config, imported, fly(config, atmosphere(imported)).summary())
         config, imported, summary = flown["estimate"]
         sim, rocket = imported.simulation, config.rocket

@@ -56,7 +56,7 @@ def _validate(args):
         return _validate_fleet(args)
     if args.openrocket:
         from rocket_sim.analysis.validation import format_openrocket, openrocket
-        rows = openrocket(args.openrocket, args.simulation)
+        rows = openrocket(args.openrocket, args.simulation, args.motor)
         return _report_rows(args, rows, format_openrocket(rows), Path(args.openrocket).stem + ".json")
     from rocket_sim.analysis.validation import ndrt_2020, plot_ndrt
     figures, result, log = ndrt_2020()
@@ -83,6 +83,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--openrocket", metavar="FILE.ork", help="instead: this project against the design's stored "
                                                             "OpenRocket simulations")
     p.add_argument("--simulation", metavar="NAME", help="with --openrocket: only this stored simulation")
+    p.add_argument("--motor", metavar="FILE.eng", help="with --openrocket: the motor's RASP file, for a design whose "
+                                                       "simulations do not store its thrust and mass")
     p.add_argument("--fleet", nargs="?", const=True, metavar="FLEET.yaml",
                    help="instead: every flight of a fleet file (default: the shipped fleet) against its log and "
                         "GNSS track: apogee, descent rate under each canopy, landing miss; then each predicted "

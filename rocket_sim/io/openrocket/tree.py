@@ -99,10 +99,9 @@ class _Importer:
         previous = None
         for comp, (fore, aft) in zip(bodies, radii):
             length = self.num(comp, "length", required=True)
-            offset = comp.find("axialoffset")
-            method = offset.get("method", "after") if offset is not None else "after"
-            shift = _float(offset.text) if offset is not None else 0.0
-            x0 = shift if method == "absolute" else x + (shift or 0.0)
+            # A stage's shells follow each other: "after" the previous unless the file says otherwise.
+            method, shift, _ = self.placement(comp, default="after")
+            x0 = shift if method == "absolute" else x + shift
             part = _Part(comp, x0, length)
             first = len(self.components)
             previous = self.shell(part, fore, aft)
@@ -211,11 +210,21 @@ class _Importer:
             else:
                 raise self.error(comp, "this component type is not supported yet")
 
+    def placement(self, comp, default=None):
+        """(method, offset m, the tag read) of a part's axial placement, in either form OpenRocket has
+        written: ``<axialoffset method=...>`` (22.02 on) or ``<position type=...>`` (15.03's format 1.6
+        and older). A part with neither is an error, unless ``default`` names the method to take."""
+        for tag, attribute in (("axialoffset", "method"), ("position", "type")):
+            element = comp.find(tag)
+            if element is not None:
+                shift = _float(element.text)
+                return element.get(attribute, "top"), (shift or 0.0), f"<{tag} {attribute}={element.get(attribute, 'top')!r}>"
+        if default is None:
+            raise self.error(comp, "its placement cannot be read: no <axialoffset> nor <position>")
+        return default, 0.0, f"following the previous part ({default})"
+
     def place(self, comp, parent, length):
-        offset = comp.find("axialoffset")
-        method = offset.get("method", "top") if offset is not None else "top"
-        shift = _float(offset.text) if offset is not None else 0.0
-        shift = shift or 0.0
+        method, shift, _ = self.placement(comp)
         if method == "absolute":
             return shift
         if method == "middle":
@@ -255,7 +264,7 @@ class _Importer:
         x0 = self.place(comp, parent, length)
         entry.update(position=x0, thickness=thickness, cant_deg=self.num(comp, "cant", 0.0),
                      body_radius=body["aft"])
-        notes["position"] = f"<axialoffset method={comp.find('axialoffset').get('method', 'top')!r}>"
+        notes["position"] = self.placement(comp)[2]
         tab = self.num(comp, "tabheight", 0.0) * self.num(comp, "tablength", 0.0)
         entry["mass"] = density * thickness * (area + tab) * count
         notes["mass"] = f"{material}, {count} x ({area * 1e4:.1f} cm^2 + tab {tab * 1e4:.1f} cm^2) x {thickness * 1000:.2f} mm"
