@@ -407,16 +407,25 @@ def test_every_older_openrocket_design_is_flown_or_refused_in_one_line(path):
         assert out.returncode == 2 and len(errors) == 1 and path.name in errors[0], out.stderr
 
 
-def test_validate_takes_a_motor_for_a_design_whose_simulations_store_none(tmp_path):
-    """OpenRocket 15.03 stored "Propellant mass", not "Motor mass": the motor cannot be rebuilt, and the
-    refusal's advice (--motor) is one validate accepts."""
+def test_a_15_03_motor_is_rebuilt_from_its_propellant_mass_and_the_launch_mass():
+    """OpenRocket 15.03 stored "Propellant mass", not "Motor mass": the case is the launch mass less the
+    parts and the propellant. For the model rocket's Estes A8-3 that gives Estes' own figures: 16.2 g
+    loaded, 3.12 g of propellant, a 13.1 g case."""
+    imported = import_ork(DESIGNS / "older" / "A simple model rocket (OpenRocket 15.03).ork")
+    motor = imported.data["motor"]
+    assert motor["total_mass"] - motor["propellant_mass"] == pytest.approx(0.0131, abs=0.0008)
+    assert motor["propellant_mass"] == pytest.approx(0.00312, abs=0.0003)
+    assert any("stored its propellant, not its total mass" in w for w in imported.warnings)
+
+
+def test_validate_takes_a_motor_file(tmp_path):
     import subprocess
     import sys
     design = DESIGNS / "older" / "Roll-stabilized rocket (OpenRocket 15.03).ork"
-    base = [sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(design), "--json"]
-    refused = subprocess.run(base, capture_output=True, text=True, timeout=300)
-    assert refused.returncode == 2 and "give --motor FILE.eng" in refused.stderr
-    flown = subprocess.run([*base, "--motor", str(DESIGNS.parent / "motors" / "Cesaroni_4895L1395-P.eng")],
+    flown = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(design), "--json",
+                            "--motor", str(DESIGNS.parent / "motors" / "Cesaroni_4895L1395-P.eng")],
                            capture_output=True, text=True, timeout=300)
     assert flown.returncode == 0, flown.stderr[-2000:]
-    assert {r["figure"] for r in json.loads(flown.stdout)} >= {"mass_kg", "apogee_m"}
+    rows = [r for r in json.loads(flown.stdout) if r["figure"] == "mass_kg"]
+    # Another motor than the one OpenRocket flew: the launch mass is that motor's, not OpenRocket's.
+    assert rows and all(abs(r["difference_percent"]) > 1.0 for r in rows)

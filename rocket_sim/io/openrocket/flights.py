@@ -88,6 +88,21 @@ def _stage(path, root, stage, x, configid=None):
     return imp, end
 
 
+def _with_motor_mass(series, imp, designation):
+    """``series`` with "Motor mass" where OpenRocket 15.03 stored only "Propellant mass": the propellant plus
+    the motor's case, the case being the simulation's launch mass less the design's parts and the
+    propellant (said in a warning); the series unchanged where that cannot be done."""
+    if "Motor mass" in series or not {"Propellant mass", "Mass"} <= set(series):
+        return series
+    propellant, total = series["Propellant mass"], series["Mass"]
+    case = float(total[0] - propellant[0] - sum(c["mass"] for c in imp.components))
+    if not (np.isfinite(case) and case >= 0.0):
+        return series
+    imp.warnings.append(f"motor {designation}: OpenRocket 15.03 stored its propellant, not its total mass: the case "
+                        f"({case * 1000:.0f} g) is the simulation's launch mass less the parts and the propellant")
+    return {**series, "Motor mass": propellant + case}
+
+
 def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mass_after=0.0):
     """(motor entry, notes, the motor element) of a stage's motor mount, its position from ``shift``."""
     if not imp.motor_mounts:
@@ -106,10 +121,11 @@ def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mas
     if motor_file is not None:
         notes[("file",)] = f"given for {designation}"
         return {"file": str(Path(motor_file).resolve()), "position": position}, notes, motor_el
-    if chosen is None or not {"Time", "Thrust", "Motor mass"} <= set(chosen.series):
+    series = {} if chosen is None else _with_motor_mass(chosen.series, imp, designation)
+    if not {"Time", "Thrust", "Motor mass"} <= set(series):
         raise InputError(path, "motor", f"OpenRocket stores only the motor's designation ({designation}) and "
                                         "no simulation holds its Thrust and Motor mass: give --motor FILE.eng")
-    entry = _motor_from_series(chosen.series, motor_el, *window, mass_after=mass_after)
+    entry = _motor_from_series(series, motor_el, *window, mass_after=mass_after)
     if entry is None:
         raise InputError(path, "motor", f"the simulation {chosen.name!r} records no thrust: give --motor FILE.eng")
     entry["position"] = position
