@@ -277,6 +277,9 @@ def test_compare_out_plots_an_accelerometer_only_log(tmp_path):
     assert figures["alignment"] == "axial specific force" and "apogee_measured_m" not in figures
     assert figures["max_velocity_measured_mps"] == pytest.approx(figures["max_velocity_simulated_mps"], rel=0.25)
     assert _png_size(tmp_path / "out" / "altitude_and_axial.png") == (440, 880)
+    # Its lateral axes: the weathercocking figure (the paper's Figure 17), in the window compare chose.
+    assert figures["weathercock_window_s"][1] == 2.0
+    assert _png_size(tmp_path / "out" / "lateral_weathercocking.png") == (440, 880)
 
 
 BAD_MAPS = [
