@@ -226,9 +226,11 @@ def test_dual_deploy_against_openrocket_stored_simulations():
     figures = [r for r in rows if r["figure"] != "warnings"]
     assert len({r["simulation"] for r in figures}) == 6
     for row in figures:
-        bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0, "margin_cal": 2.0}.get(row["figure"])
+        bound = {"mass_kg": 1.0, "x_cm_m": 1.0, "x_cp_m": 2.0}.get(row["figure"])
         if bound:
             assert abs(row["difference_percent"]) < bound, row
+        if row["figure"] == "margin_cal":  # 0.05 calibre: the 2 % it was held to, of these 2.7-3.8 cal margins
+            assert abs(row["difference_cal"]) < 0.05, row
         if row["figure"] == "apogee_m":
             assert abs(row["difference_percent_with_openrocket_drag"]) < 1.0, row
             assert abs(row["difference_percent"]) < 1.0, row
@@ -429,3 +431,27 @@ def test_validate_takes_a_motor_file(tmp_path):
     rows = [r for r in json.loads(flown.stdout) if r["figure"] == "mass_kg"]
     # Another motor than the one OpenRocket flew: the launch mass is that motor's, not OpenRocket's.
     assert rows and all(abs(r["difference_percent"]) > 1.0 for r in rows)
+
+
+def test_a_damaged_zip_is_said_to_be_one(tmp_path):
+    cut = tmp_path / "cut.ork"
+    cut.write_bytes((DESIGNS / "Chute release.ork").read_bytes()[:30000])
+    with pytest.raises(InputError, match="cut.ork: the zip is damaged"):
+        read_ork(cut)
+
+
+def test_validate_with_no_flight_data_says_so_and_fails(tmp_path):
+    """Nothing validated is not a success: no '[]' and exit 0."""
+    import subprocess
+    import sys
+    path = write(tmp_path, design())
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(path), "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "no stored simulation holds flight data" in out.stderr and out.stdout == ""
+
+
+def test_a_stability_margin_is_compared_in_calibres_not_percent():
+    """A margin near zero (OpenRocket -0.016 cal, ours +0.035) would print as -321 %."""
+    rows = [r for r in openrocket(DESIGNS / "A simple model rocket.ork") if r["figure"] == "margin_cal"]
+    assert rows and all("difference_percent" not in r for r in rows)
+    assert all(r["difference_cal"] == pytest.approx(r["ours"] - r["openrocket"]) for r in rows)

@@ -15,6 +15,7 @@ from rocket_sim.analysis.compare import log_from_result, max_acceleration
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
+from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.profile import load_atmosphere
@@ -91,6 +92,9 @@ def openrocket(path: str | Path, simulation: str | None = None, motor_file: str 
     percent differences."""
     from rocket_sim.io.openrocket import atmosphere, load_ork, read_ork, simulations
     names = [simulation] if simulation else [s.name for s in simulations(read_ork(path), path) if s.series]
+    if not names:
+        raise InputError(path, "", "no stored simulation holds flight data: nothing to validate against (run "
+                                   "them in OpenRocket and save the design)")
     rows = []
     for name in names:
         flown = {}
@@ -118,7 +122,10 @@ def openrocket(path: str | Path, simulation: str | None = None, motor_file: str 
             if summary_key:
                 row["ours_with_openrocket_drag"] = float(with_drag[summary_key])
             for column in ("ours", "ours_with_openrocket_drag"):
-                if column in row and theirs:
+                if key == "margin_cal" and column in row and theirs is not None:
+                    # A margin near zero has no meaningful ratio: its difference in calibres.
+                    row[column.replace("ours", "difference_cal")] = row[column] - theirs
+                elif column in row and theirs:
                     row[column.replace("ours", "difference_percent")] = 100 * (row[column] / theirs - 1)
             rows.append(row)
         rows.append({"simulation": name, "figure": "warnings", "warnings": imported.warnings})
@@ -137,6 +144,10 @@ def format_openrocket(rows: list[dict]) -> str:
         if "ours_with_openrocket_drag" in row:
             difference = row.get("difference_percent_with_openrocket_drag", float("nan"))
             extra = f" {row['ours_with_openrocket_drag']:13.3f} {difference:7.2f}"
+        if "difference_cal" in row:
+            lines.append(f"  {row['label'] + ' (difference in cal)':<48} {row['openrocket']:11.3f} {row['ours']:11.3f} "
+                         f"{row['difference_cal']:+7.3f}{extra}")
+            continue
         lines.append(f"  {row['label']:<48} {row['openrocket']:11.3f} {row['ours']:11.3f} "
                      f"{row.get('difference_percent', float('nan')):7.2f}{extra}")
     return "\n".join(lines)

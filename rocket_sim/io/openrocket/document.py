@@ -52,6 +52,8 @@ def read_ork(path: str | Path) -> ElementTree.Element:
     path = check_input_file(path, "OpenRocket design")
     try:
         raw = path.read_bytes()
+        if raw.startswith(b"PK\x03\x04") and not zipfile.is_zipfile(io.BytesIO(raw)):
+            raise InputError(path, "", "the zip is damaged (cut short, or its directory lost): not readable")
         if zipfile.is_zipfile(io.BytesIO(raw)):
             with zipfile.ZipFile(io.BytesIO(raw)) as z:
                 names = [n for n in z.namelist() if n.endswith(".ork")]
