@@ -455,3 +455,23 @@ def test_a_stability_margin_is_compared_in_calibres_not_percent():
     rows = [r for r in openrocket(DESIGNS / "A simple model rocket.ork") if r["figure"] == "margin_cal"]
     assert rows and all("difference_percent" not in r for r in rows)
     assert all(r["difference_cal"] == pytest.approx(r["ours"] - r["openrocket"]) for r in rows)
+
+
+def test_a_stored_simulation_cut_short_is_refused_not_flown_to_a_fraction(tmp_path):
+    """Each simulation's series cut to its first 60 datapoints (ending inside the burn): a motor rebuilt
+    from it would fly a fraction of the flight without a word."""
+    from xml.etree import ElementTree
+    with zipfile.ZipFile(DESIGNS / "Chute release.ork") as z:
+        root = ElementTree.fromstring(z.read("rocket.ork"))
+    for branch in root.iter("databranch"):
+        for point in branch.findall("datapoint")[60:]:
+            branch.remove(point)
+    path = write(tmp_path, ElementTree.tostring(root, encoding="unicode"), "cut.ork")
+    with pytest.raises(InputError, match=r"before the motor's burnout at 2\.3 s: the stored simulation is cut short"):
+        import_ork(path)
+
+
+def test_a_motor_class_gives_the_least_impulse_a_rebuilt_motor_may_have():
+    from rocket_sim.io.openrocket.flights import _impulse_class_floor
+    assert [_impulse_class_floor(d) for d in ("A8", "1/2A3", "G40W", "Cesaroni L730", "X100")] == [
+        1.25, 0.625, 80.0, 2560.0, None]

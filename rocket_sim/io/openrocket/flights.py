@@ -4,6 +4,7 @@ curve from their axial drag coefficient, the stages of a two-stage design.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -103,6 +104,31 @@ def _with_motor_mass(series, imp, designation):
     return {**series, "Motor mass": propellant + case}
 
 
+def _impulse_class_floor(designation):
+    """N s: the least total impulse of a designation's class ('L730' -> L: above 2560 N s), or None."""
+    match = re.search(r"(?:^|\s)(1/[248])?([A-O])\d", designation)
+    if match is None:
+        return None
+    fraction = int(match.group(1)[2]) if match.group(1) else 1  # 1/2A: half an A's floor
+    return 1.25 * 2 ** (ord(match.group(2)) - ord("A")) / fraction
+
+
+def _cut_short(chosen, entry, designation, window):
+    """Why a motor rebuilt from ``chosen``'s series cannot be what flew, or None: series that end before
+    the simulation's own burnout event, or less impulse than the designation's class holds."""
+    t_end = float(np.nanmax(chosen.series["Time"]))
+    burnouts = [t for kind, t in chosen.events if kind == "burnout" and window[0] <= t < window[1]]
+    if window == (0.0, math.inf) and burnouts and t_end < burnouts[0] - 1e-6:
+        return (f"its series end at {t_end:g} s, before the motor's burnout at {burnouts[0]:g} s: the stored "
+                "simulation is cut short (run it again in OpenRocket, or give --motor FILE.eng)")
+    floor = _impulse_class_floor(designation)
+    impulse = float(np.trapezoid(entry["thrust"]["values"], entry["thrust"]["t"]))
+    if floor is not None and impulse < 0.9 * floor:
+        return (f"the rebuilt {designation} gives {impulse:.0f} N s, less than its class's {floor:g} N s: the "
+                "stored simulation is cut short (run it again in OpenRocket, or give --motor FILE.eng)")
+    return None
+
+
 def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mass_after=0.0):
     """(motor entry, notes, the motor element) of a stage's motor mount, its position from ``shift``."""
     if not imp.motor_mounts:
@@ -128,6 +154,9 @@ def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mas
     entry = _motor_from_series(series, motor_el, *window, mass_after=mass_after)
     if entry is None:
         raise InputError(path, "motor", f"the simulation {chosen.name!r} records no thrust: give --motor FILE.eng")
+    problem = _cut_short(chosen, entry, designation, window)
+    if problem:
+        raise InputError(path, f"simulation {chosen.name!r}", problem)
     entry["position"] = position
     notes[("thrust",)] = f"{designation}: rebuilt from simulation {chosen.name!r}'s Thrust series (its time steps)"
     notes[("propellant_mass",)] = "its Motor mass series over the burn"
