@@ -80,3 +80,19 @@ def test_importing_the_library_changes_nothing(tmp_path):
                          timeout=120)
     assert out.returncode == 0, out.stderr
     assert not any(home.rglob("*")) and sorted(p.name for p in tmp_path.iterdir()) == ["home", "matplotlib"]
+
+
+@pytest.mark.parametrize("program", ["rocket_sim.cli", "rocket_sim.ros"])
+def test_the_cli_and_the_nodes_choose_the_kernel_cache_before_any_kernel(tmp_path, program):
+    """numba fixes a kernel's cache when it is decorated: the program must choose it first, keyed by the
+    sources (rocket_sim.kernel_cache), or an edited callee could run from a stale cache."""
+    code = (f"import numba, sys, {program}\n"
+            "from rocket_sim.kernel_cache import configure\n"
+            "assert numba.config.CACHE_DIR == configure(), numba.config.CACHE_DIR\n"
+            "import rocket_sim.core.rkf45 as k\n"
+            "assert str(k.integrate._cache._cache_path).startswith(numba.config.CACHE_DIR), k.integrate._cache._cache_path\n")
+    env = {"HOME": str(tmp_path), "PATH": "/usr/bin:/bin", "MPLCONFIGDIR": str(tmp_path / "mpl"),
+           "PYTHONPATH": str(PACKAGE.parent)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr

@@ -6,7 +6,24 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from rocket_sim.cli import bag, bench, calibrate, compare, describe, fly, import_ork, launch, logs, montecarlo, validate, wind
+from rocket_sim import kernel_cache
+
+kernel_cache.configure()  # before the first kernel is imported: the CLI configures the process
+
+from rocket_sim.cli import (  # noqa: E402
+    bag,
+    bench,
+    calibrate,
+    compare,
+    describe,
+    fly,
+    import_ork,
+    launch,
+    logs,
+    montecarlo,
+    validate,
+    wind,
+)
 from rocket_sim.flight.blocks import FlightError  # noqa: E402
 from rocket_sim.flight.scenarios import ScenarioError  # noqa: E402
 from rocket_sim.io.errors import InputError, route_input_warnings  # noqa: E402
