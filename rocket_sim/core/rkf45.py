@@ -179,7 +179,7 @@ def locate(model, t, y, f, h, e, g0, work):
     return b if gb * g0 <= 0 else a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _accepted_step(model, t, y, f, h, max_step, stop_at, rtol, atol, k, y_new):
     """Trial steps from (t, y), shrinking until the error is within the tolerances (eq. 4.9's
     controller): (step taken or -1 on underflow, the factor for the next, the last h tried, evaluations).
@@ -204,7 +204,7 @@ def _accepted_step(model, t, y, f, h, max_step, stop_at, rtol, atol, k, y_new):
             return -1.0, factor, h, nfev
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _events_in(model, t_old, y_old, f_old, dt, direction, terminal, g_prev, g_new, work, k, y_new, log_e, log_t,
                log_y, n_log):
     """The crossings within the step of length ``dt`` from (t_old, y_old), located and logged in time

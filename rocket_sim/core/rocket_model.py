@@ -157,7 +157,7 @@ def frame_forces(cfg, y, m, vx, vy, vz):
     return m * fx, m * fy, m * fz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux):
     """3-DOF point mass under its canopy (eqs. 40-41)."""
     m = cfg[CHUTE_MASS]
@@ -172,7 +172,7 @@ def _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux):
     aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, point):
     """The air's velocity at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13): (cx, cy, cz,
     speed, arm, x_cp), with alpha and Mach left in ``point``."""
@@ -193,7 +193,7 @@ def _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, po
     return cx, cy, cz, speed, arm, x_cp
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm):
     """(mean fin angle of attack rad, mean fin speed m/s) over the fin circle (eqs. 17-23)."""
     zf = -(cfg[X_F] - x_cm)
@@ -214,7 +214,7 @@ def _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm):
     return alpha_f / n_fin, v_f / n_fin
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, cx, cy, arm, c_da, wbx, wby, wbz):
     """(fnx, fny, tx, ty, tz): the normal force (body axes) and the torques of the normal force, pitch
     damping with jet damping (34), and roll forcing with roll damping (36)."""
@@ -230,7 +230,7 @@ def _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, 
     return fnx, fny, arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy):
     """Momentum rate on the tower: the force along it (held by the launcher until it lifts), no turning;
     returns the force along the rail (N)."""

@@ -168,7 +168,7 @@ CONTINUE = -1
 """Of _enter and _after: no outcome yet, the flight goes on."""
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo, wind, dy, aux, log_e, log_p, log_t,
            log_y, n_log):
     """Enter phase ``p`` at (t, y): its configuration, the parachute open (and inflating) carried over, a
@@ -214,7 +214,7 @@ def _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo, w
     return p, CONTINUE, n_log, deadline
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
 def _after(status, p, pi, failed):
     """(next phase, outcome) once phase ``p``'s integration ended with ``status`` (an event, or why it
     stopped): the phase the event leads to, or the S_* that ends the flight (outcome CONTINUE if none)."""
