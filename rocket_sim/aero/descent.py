@@ -9,7 +9,7 @@ friction over the length included). A section swinging or lying across the flow 
 about 1.2 times its side area broadside, ibid. p. 3-9); that is not assumed here, and a description
 gives a measured value as a parachute's ``body_cda``.
 
-What the fleet's logs say about this choice is in the README (the descent-rate table of
+What the fleet's logs say about this choice is in docs/validation.md (the descent-rate table of
 ``rocket-sim validate --fleet``).
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """``rocket-sim bench``: wall times of single flights, Monte Carlo throughput, compile and start-up
 times, and (``--ros``) the ROS graph's bag figures.
 
-Figures, not assertions: the README quotes what this prints on the project's machine.
+Figures, not assertions: docs/performance.md quotes what this prints on the project's machine.
 """
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ scale's mean is exp of the mean of the flights' log factors and its sigma their 
 deviation of the values. The mean is the bias of the published inputs, the sigma their flight-to-
 flight spread. The spread is the Monte Carlo noise; the bias is reported beside it and by default
 not applied: left out in turn (rocket-sim validate --fleet), the fleet's mean apogee factor moved
-the one flight with an apogee above its log further from it (README). ``apply_bias`` centres the
+the one flight with an apogee above its log further from it (docs/validation.md). ``apply_bias`` centres the
 draws on each mean the flights determine (two standard errors from neutral).
 """
 from __future__ import annotations
