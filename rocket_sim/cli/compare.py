@@ -105,16 +105,17 @@ def compare_cmd(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise InputError(args.log, "", f"cannot compare: {exc}") from None
     figures = {k: (v.item() if hasattr(v, "item") else v) for k, v in figures.items()}
+    report = markdown_report(figures, Path(args.log).name, Path(args.sim).name)
     if args.out:
         out = Path(args.out)
         output_directory(out)
         write_text(out / "comparison.json", json.dumps(figures, indent=2))
-        write_text(out / "comparison.md", markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+        write_text(out / "comparison.md", report)
         from rocket_sim.io.plots import plot_comparison
         plot_comparison(measured, simulated, figures, out)
     for warning in measured.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    print(json.dumps(figures) if args.json else markdown_report(figures, Path(args.log).name, Path(args.sim).name))
+    print(json.dumps(figures) if args.json else report)
     return 0
 
 

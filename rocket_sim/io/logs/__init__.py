@@ -6,7 +6,7 @@ from pathlib import Path
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.columns import RDAS, _read_csv, load_column_map, load_mapped
 from rocket_sim.io.logs.flight_log import FlightLog, detect_launch
-from rocket_sim.io.logs.formats import FORMATS, NAMES, Identified, Table, by_name, identify_table
+from rocket_sim.io.logs.formats import FORMATS, NAMES, Identified, Table, identify_table
 
 KINDS = (*NAMES, "rdas")
 """What ``kind`` may name: the recognised formats, and R-DAS (its columns vary by unit: a starting map)."""
@@ -16,7 +16,7 @@ def identify(path: str | Path, kind: str | None = None) -> Identified:
     """What log ``path`` is (``kind`` to insist on one), with the column map that reads it."""
     path = Path(path)
     header, rows = _read_csv(path)
-    return identify_table(Table(path, header, rows)) if kind is None else by_name(Table(path, header, rows), kind)
+    return identify_table(Table(path, header, rows), kind)
 
 
 def load_log(path: str | Path, kind: str | None = None, columns: str | Path | None = None) -> FlightLog:
@@ -34,7 +34,7 @@ def load_log(path: str | Path, kind: str | None = None, columns: str | Path | No
         return log
     header, rows = _read_csv(path)
     table = Table(path, header, rows)
-    found = identify_table(table) if kind is None else by_name(table, kind)
+    found = identify_table(table, kind)
     if found.format == "gnss":
         raise InputError(path, "", "a GNSS track, not a flight computer's log: give it with --gnss")
     log = load_mapped(path, found.column_map, table=(header, rows))

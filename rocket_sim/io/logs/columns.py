@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rocket_sim.core.atmosphere import pressure_altitude
 from rocket_sim.io.errors import InputError, read_input, read_yaml
 from rocket_sim.io.logs.flight_log import G0, FlightLog
 
@@ -141,7 +142,7 @@ def load_mapped(path: str | Path, column_map: Mapping, base: Path | None = None,
 MAX_SPEED = 2000.0
 """m/s: faster than any amateur rocket climbs or falls; an altitude sample that would need more is a
 glitch of the sensor or the file."""
-MAX_ACCELERATION = 100.0 * 9.80665
+MAX_ACCELERATION = 100.0 * G0
 """m/s^2: more than any amateur motor gives; a velocity sample that would need more is a glitch."""
 LIMITS = {"altitude": (MAX_SPEED, 20.0), "pressure": (MAX_SPEED, 20.0), "velocity": (MAX_ACCELERATION, 5.0)}
 """Channel -> (the fastest it can change per s, its noise): what _jumps allows."""
@@ -184,7 +185,6 @@ def _clean(path, t, values, name, warnings, repeated=None):
                         f"t = {t[k]:g} s, after {before[k]:g} s)")
         t, values = t[~back], values[~back]
     if name in LIMITS and t.size:
-        from rocket_sim.core.atmosphere import pressure_altitude
         jump = _jumps(t, pressure_altitude(values) if name == "pressure" else values, *LIMITS[name])
         if jump.any():
             where = ", ".join(f"{v:g}" for v in t[jump][:3]) + (" ..." if jump.sum() > 3 else "")

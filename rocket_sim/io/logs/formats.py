@@ -27,9 +27,6 @@ class Table:
     header: list[str]
     rows: list[list[str]]
 
-    def key(self, name: str) -> str:
-        return _key(name)
-
     def find(self, *names: str) -> str | None:
         """The header name whose key (lower case, no spaces, _ or -) is one of ``names``' keys."""
         keys = {_key(h): h for h in reversed(self.header)}
@@ -80,12 +77,12 @@ def _channel(column: str, unit: str, time: str | None = None, **extra) -> dict:
     return spec
 
 
-def gravity_convention(table: Table, accel: str, altitude: str | None, scale: float) -> tuple[dict, str, bool]:
-    """(offset and sign for the map, a note, whether the data showed it) of a single acceleration column (m/s^2 after ``scale``):
+def gravity_convention(table: Table, accel: str, altitude: str | None) -> tuple[dict, str, bool]:
+    """(offset and sign for the map, a note, whether the data showed it) of a single acceleration column (m/s^2):
     what it reads on the pad (the samples before the altitude first passes 10 m) or, without them,
     around the apogee tells whether it is the specific force (+g at rest, 0 in free fall), the same
     with its axis reversed, or the acceleration with gravity taken out (0 at rest, -g in free fall)."""
-    a = table.values(accel) * scale
+    a = table.values(accel)
     z = table.values(altitude) if altitude is not None else None
     rest = None
     if z is not None and np.isfinite(z).any():
@@ -154,7 +151,7 @@ def _filtered(name: str, title: str) -> Callable[[Table], Identified]:
             notes.append(f"'{velocity}' m/s: the unit's own velocity")
         accel = t.find("filteredAcceleration", "filtered_acceleration", "acceleration")
         if accel is not None:
-            extra, note, seen = gravity_convention(t, accel, altitude, 1.0)
+            extra, note, seen = gravity_convention(t, accel, altitude)
             cmap["accel"] = {"unit": "m/s^2", "z": _channel(accel, "m/s^2", **extra)}
             notes += [note, _vertical_accel_note(accel)]
             assumed += [] if seen else [note]
@@ -295,7 +292,10 @@ FORMATS = (
 NAMES = tuple(f.name for f in FORMATS)
 
 
-def identify_table(table: Table) -> Identified:
+def identify_table(table: Table, kind: str | None = None) -> Identified:
+    """What ``table`` is: the first format that matches it, or the format named ``kind`` (checked)."""
+    if kind is not None:
+        return by_name(table, kind)
     for fmt in FORMATS:
         if fmt.matches(table):
             return fmt.build(table)
