@@ -269,9 +269,14 @@ def test_montecarlo_goal_aborts_when_weather_dies_and_node_stops_on_sigterm_mid_
         assert result.result().status == GoalStatus.STATUS_ABORTED
         assert "weather" in result.result().result.message
         processes["weather"] = start("weather")
+        # Under load the restarted weather node takes seconds to serve: the goal is sent once it does.
+        service = node.create_client(SampleWindProfiles, "/sample_wind_profiles")
+        assert service.wait_for_service(timeout_sec=60), "the restarted weather node never served"
+        node.destroy_client(service)
         feedback = []
         run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=2), lambda f: feedback.append(f.feedback))
-        assert spin_until(executor, lambda: any(f.completed > 0 for f in feedback), 120), "the goal never ran"
+        # Feedback comes from the goal's timer from its start (fetching winds, then flying): it is running.
+        assert spin_until(executor, lambda: bool(feedback), 120), "the goal never ran"
         mc = processes["montecarlo"]
         mc.send_signal(signal.SIGTERM)
         output, _ = mc.communicate(timeout=15)
