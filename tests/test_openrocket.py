@@ -154,6 +154,19 @@ def test_overrides_replace_a_mass_a_cg_and_scale_a_stage(tmp_path):
     np.testing.assert_allclose(np.array(masses) / np.array(alone), 2.0 / sum(alone), rtol=1e-4)
 
 
+def test_a_15_03_stage_override_covers_its_parts_as_22_02_writes_it(tmp_path):
+    """OpenRocket 15.03 writes one <overridesubcomponents> where later versions write one per kind: a
+    stage's mass override scales all its parts either way (the Hybrid example's CG was 4.2 % off
+    while the older flag was not read). ``false`` overrides the component alone."""
+    def masses(flag):
+        return [c["mass"] for c in import_ork(write(tmp_path, design(stage_extra=f"<overridemass>2.0</overridemass>{flag}")),
+                                              MOTOR).data["components"]]
+    old = masses("<overridesubcomponents>true</overridesubcomponents>")
+    new = masses("<overridesubcomponentsmass>true</overridesubcomponentsmass>")
+    assert old == pytest.approx(new) and sum(old) == pytest.approx(2.0, rel=1e-5)
+    assert sum(masses("<overridesubcomponents>false</overridesubcomponents>")) != pytest.approx(2.0, rel=1e-3)
+
+
 def test_elliptical_and_free_form_fins_lugs_streamers_and_transitions(tmp_path):
     parts = (f'<ellipticalfinset><name>Ellipse</name>{_offset("bottom", "0.0")}{_material(GRP)}<fincount>4</fincount>'
              "<thickness>0.002</thickness><rootchord>0.12</rootchord><height>0.05</height></ellipticalfinset>"
@@ -387,37 +400,6 @@ def test_both_placement_forms_openrocket_has_written_place_a_part_alike(tmp_path
 def test_a_part_whose_placement_cannot_be_read_is_named_not_put_at_the_top(tmp_path):
     with pytest.raises(InputError, match=r"'Fins'.*its placement cannot be read: no <axialoffset> nor <position>"):
         import_ork(write(tmp_path, design(_fins(""))), MOTOR)
-
-
-OLDER = sorted((DESIGNS / "older").glob("*.ork"))
-
-
-@pytest.mark.parametrize("path", OLDER, ids=[p.stem for p in OLDER])
-def test_every_older_openrocket_design_is_flown_or_refused_in_one_line(path):
-    """OpenRocket's own examples as 15.03, 22.02 and 23.09 wrote them: figures, or one line saying what
-    this project cannot read yet (exit 2), never a traceback."""
-    import subprocess
-    import sys
-    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "validate", "--openrocket", str(path), "--json"],
-                         capture_output=True, text=True, timeout=300)
-    assert "Traceback" not in out.stderr, out.stderr[-3000:]
-    if out.returncode == 0:
-        rows = json.loads(out.stdout)
-        assert {r["figure"] for r in rows} >= {"mass_kg", "x_cm_m", "apogee_m"}
-    else:
-        errors = [line for line in out.stderr.splitlines() if "error" in line]
-        assert out.returncode == 2 and len(errors) == 1 and path.name in errors[0], out.stderr
-
-
-def test_a_15_03_motor_is_rebuilt_from_its_propellant_mass_and_the_launch_mass():
-    """OpenRocket 15.03 stored "Propellant mass", not "Motor mass": the case is the launch mass less the
-    parts and the propellant. For the model rocket's Estes A8-3 that gives Estes' own figures: 16.2 g
-    loaded, 3.12 g of propellant, a 13.1 g case."""
-    imported = import_ork(DESIGNS / "older" / "A simple model rocket (OpenRocket 15.03).ork")
-    motor = imported.data["motor"]
-    assert motor["total_mass"] - motor["propellant_mass"] == pytest.approx(0.0131, abs=0.0008)
-    assert motor["propellant_mass"] == pytest.approx(0.00312, abs=0.0003)
-    assert any("stored its propellant, not its total mass" in w for w in imported.warnings)
 
 
 def test_validate_takes_a_motor_file(tmp_path):

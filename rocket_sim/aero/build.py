@@ -41,7 +41,7 @@ def main_fin_set(airframe: Airframe) -> FinSet | None:
     """The fin set that dominates the normal force: its plane, roll arm and cant go to the model."""
     if not airframe.fins:
         return None
-    return max(airframe.fins, key=lambda f: single_fin_slope(f, airframe.reference_area, 0.0) * f.count)
+    return max(airframe.fins, key=lambda f: float(single_fin_slope(f, airframe.reference_area, 0.0)) * f.count)
 
 
 def geometry(airframe: Airframe, x_accel: float = 0.0) -> Geometry:

@@ -6,18 +6,21 @@ rise of the axial acceleration) is aligned with the simulation's lift-off.
 """
 from __future__ import annotations
 
+import math
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from rocket_sim.analysis.compare import log_from_result, max_acceleration
+from rocket_sim.core.rocket import RocketConfiguration
 from rocket_sim.flight.result import OUTPUT_COLUMNS, FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.config import load_rocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs import load_log
 from rocket_sim.io.logs.flight_log import FlightLog
+from rocket_sim.io.openrocket.document import StoredSimulation
 from rocket_sim.io.profile import load_atmosphere
 
 PUBLISHED = {"measured_apogee_m": 1316.8, "rocketpy_apogee_m": 1296.8}
@@ -128,8 +131,89 @@ def openrocket(path: str | Path, simulation: str | None = None, motor_file: str 
                 elif column in row and theirs:
                     row[column.replace("ours", "difference_percent")] = 100 * (row[column] / theirs - 1)
             rows.append(row)
+        along = cp_along_flight(rocket, sim, config.stages.upper if config.stages else None)
+        rows.append({"simulation": name, "figure": "cp_along_flight", "samples": int(along["time_s"].size),
+                     "max_mach": float(along["mach"].max()) if along["mach"].size else None,
+                     "roll_dependent": along["roll_dependent"],
+                     "max_difference_percent_length": along["max_difference_percent_length"],
+                     "c_n_ratio_median": _median_or_none(along.get("c_n_ratio"))})
         rows.append({"simulation": name, "figure": "warnings", "warnings": imported.warnings})
     return rows
+
+
+CP_ALPHA_LIMIT = math.radians(20.0)
+"""Angle of attack up to which stored CPs are checked: above it OpenRocket clamps its fins' normal
+force at their stall and this project's fins go on (sin alpha): two models, not one to check."""
+
+
+def _stretches(rocket, upper, sim, t):
+    """(body, from, to) of the checked stretches: the rocket from the rod's clearance to the apogee or
+    the first stage separation, then (with ``upper``) the upper stage, whose series they then are, to its
+    apogee."""
+    first = {kind: time for kind, time in reversed(sim.events)}
+    apogee, separation = first.get("apogee", t[-1]), first.get("stageseparation", math.inf)
+    stretches = [(rocket, first.get("launchrod", 0.0), min(apogee, separation))]
+    if upper is not None and separation < apogee:
+        # The sample at the separation itself is still the complete rocket's.
+        stretches.append((upper, np.nextafter(separation, math.inf), apogee))
+    return stretches
+
+
+def cp_along_flight(rocket: RocketConfiguration, sim: StoredSimulation,
+                    upper: RocketConfiguration | None = None) -> dict:
+    """This project's CP (and C_N where stored) at every sample of OpenRocket's stored simulation from
+    the launch rod's clearance to the apogee where the angle of attack is below CP_ALPHA_LIMIT: the
+    ``rocket``'s up to a stage separation, ``upper``'s after it (the series are the upper stage's).
+    Returns the samples' times, Mach numbers, angles (rad), OpenRocket's and this project's CP (m),
+    the largest difference as a percentage of the body's length (of the means along the flight where
+    a set of one or two fins makes OpenRocket's CP depend on the roll angle, ``roll_dependent``), and
+    C_N ratios (this project's over OpenRocket's, where it exceeds 0.1)."""
+    series = sim.series
+    t = np.asarray(series["Time"], float)
+    cp, alpha, mach = (np.asarray(series.get(k, np.full(t.shape, np.nan)), float)
+                       for k in ("CP location", "Angle of attack", "Mach number"))
+    valid = np.isfinite(cp) & np.isfinite(mach) & (np.abs(alpha) <= CP_ALPHA_LIMIT)
+    picks, ours, c_n, lengths, fins = [], [], [], [], []
+    for body, begin, end in _stretches(rocket, upper, sim, t):
+        pick = np.flatnonzero(valid & (t >= begin) & (t < end))
+        points = [{"alpha": abs(alpha[k]), "mach": mach[k]} for k in pick]
+        picks.append(pick)
+        ours += [float(body.aero.x_cp(p)) for p in points]
+        c_n += [float(body.aero.c_n(p)) for p in points]
+        lengths += [body.geometry.x_rb] * pick.size
+        fins += list(body.airframe.fins) if body.airframe is not None else []
+    use, ours, c_n, lengths = np.concatenate(picks), np.array(ours), np.array(c_n), np.array(lengths)
+    # OpenRocket turns a set of one or two fins with the roll angle (C_N_alpha sin^2 of the angle between
+    # the fins and the cross flow), which its series do not store; this project's normal force is
+    # the roll average (N/2 fins' worth). There the means along the flight are compared.
+    roll_dependent = any(f.count < 3 for f in fins)
+    out = {"time_s": t[use], "mach": mach[use], "alpha_rad": np.abs(alpha[use]), "openrocket_cp_m": cp[use],
+           "cp_m": ours, "roll_dependent": roll_dependent, "max_difference_percent_length": float("nan")}
+    if use.size:
+        relative = (ours - cp[use]) / lengths
+        out["max_difference_percent_length"] = float(100 * (abs(relative.mean()) if roll_dependent
+                                                            else np.abs(relative).max()))
+    if "Normal force coefficient" in series:
+        theirs = np.asarray(series["Normal force coefficient"], float)[use]
+        big = np.abs(theirs) > 0.1  # stored to three decimals
+        out["c_n_ratio"] = c_n[big] / theirs[big]
+    return out
+
+
+def _median_or_none(values):
+    return float(np.median(values)) if values is not None and len(values) else None
+
+
+def _format_cp_along(row: dict) -> str:
+    if not row["samples"]:
+        return "  CP along the flight: no stored sample below 20 degrees of attack before apogee"
+    which = "difference of the means (a set of 1-2 fins: OpenRocket's CP turns with the roll)" if row["roll_dependent"] \
+        else "largest difference"
+    text = (f"  CP along the flight, {row['samples']} samples to Mach {row['max_mach']:.2f}: {which} "
+            f"{row['max_difference_percent_length']:.2f} % of the length")
+    if row["c_n_ratio_median"] is not None:
+        text += f"; C_N median ratio {row['c_n_ratio_median']:.3f}"
+    return text
 
 
 def format_openrocket(rows: list[dict]) -> str:
@@ -137,6 +221,9 @@ def format_openrocket(rows: list[dict]) -> str:
     for row in rows:
         if row["figure"] == "warnings":
             lines += [f"  note: {w}" for w in row["warnings"]]
+            continue
+        if row["figure"] == "cp_along_flight":
+            lines.append(_format_cp_along(row))
             continue
         if row["figure"] == "mass_kg":
             lines.append(f"simulation {row['simulation']!r}")

@@ -195,7 +195,6 @@ def check(status: int, body: Body, y: np.ndarray, integration: Integration, sour
         prog.S_STEP_BUDGET: f"took {integration.max_steps} integration steps (max_steps) at altitude {y[2]:.1f} m "
                             f"without landing",
         prog.S_UNDERFLOW: "integration failed (step size underflow)",
-        prog.S_EARLY_APOGEE: "reached apogee before the separation time",
     }
     raise FlightError(f"{source}: {body.name}: {reasons[status]}")
 

@@ -189,7 +189,9 @@ class _Body:
         opening = None if until else self.opening_on_the_way_up(descent)
         stops = sorted(stops + ([opening] if opening else []), key=lambda stop: stop[1])
         stops = [s for s in stops if until is None or s[1] < until[1]] + ([(*until, HANDOFF)] if until else [])
-        apogee = FAILED if until else descent[0][0].key
+        # A stage may separate after the apogee (a recovery separation: OpenRocket's TARC designs part at
+        # the ejection charge): the complete rocket falls on to it.
+        apogee = self.falling_to(until) if until else descent[0][0].key
         failed_next = None if until else self.key("ballistic")
         climb, since = [], -math.inf
         for k, (event, t_stop, target) in enumerate(stops):
@@ -209,6 +211,12 @@ class _Body:
                 phase.events[TIME] = climb[k + 1].key
             self.program.add(phase)
         return climb[0].key
+
+    def falling_to(self, until):
+        """Adds the complete rocket's fall from its apogee to the staging ``until`` (or the ground)."""
+        event, t_stop = until
+        return self.program.add(Phase("coast", FREE, self.cfg, {TIME: HANDOFF, GROUND: LANDED, **self.ceiling},
+                                      abs_time=t_stop, time_event=event, key=self.key("falling")))
 
     def start(self, first, tower_length, on_pad):
         """Adds the tower or the pad before the climb's ``first`` phase, if the body starts on one; returns

@@ -54,8 +54,8 @@ TERMINAL = np.array([False, True, True, True, True, True, True, True])
 SLOTS_CARRIED = np.array(CHUTE_SLOTS, dtype=np.int64)
 NOT_ARMED, LANDED, FAILED, HANDOFF = -100, -1, -2, -3
 """Where an event leads besides a phase: not armed; the body is down; the flight has failed (left the
-models, or reached apogee before its staging); the body hands over to its stages."""
-(S_LANDED, S_CEILING, S_TIME_LIMIT, S_STEP_BUDGET, S_UNDERFLOW, S_HANDOFF, S_EARLY_APOGEE) = range(7)
+models: the atmosphere ends); the body hands over to its stages."""
+(S_LANDED, S_CEILING, S_TIME_LIMIT, S_STEP_BUDGET, S_UNDERFLOW, S_HANDOFF) = range(6)
 STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_size_underflow", "handoff",
                 "apogee_before_separation")
 """How a program ends."""
@@ -202,8 +202,6 @@ def _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo, w
                                                                                    thermo, wind, dy, aux):
         n_log = _log(log_e, log_p, log_t, log_y, n_log, APOGEE, p, t, y)
         target = pi[p, P_FAILED_NEXT] if failed and pi[p, P_FAILED_NEXT] != NOT_ARMED else nxt[APOGEE]
-        if target < 0:
-            return p, S_EARLY_APOGEE, n_log, deadline
         return target, CONTINUE, n_log, deadline
     if nxt[LIFTOFF] != NOT_ARMED:
         derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
@@ -232,7 +230,7 @@ def _after(status, p, pi, failed):
     if target == HANDOFF:
         return p, S_HANDOFF
     if target == FAILED:
-        return p, S_CEILING if status == CEILING else S_EARLY_APOGEE
+        return p, S_CEILING  # only the ceiling leads to FAILED
     return target, CONTINUE
 
 

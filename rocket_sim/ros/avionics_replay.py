@@ -48,8 +48,10 @@ class AvionicsReplay(Node):
 
     def replay(self) -> bool:
         wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + 10.0
-        while wanted and self.streams["/imu/data"].get_subscription_count() < wanted and time.monotonic() < deadline:
-            time.sleep(0.02)
+        # Polled, as rclpy's own wait_for_node polls: it offers no wait on graph changes (ros2/rclpy#929).
+        while (wanted and self.streams["/imu/data"].get_subscription_count() < wanted
+               and time.monotonic() < deadline and not self.stopping.wait(0.02)):
+            pass
         messages = self.messages
         rate, start, t0 = self.p["rate_factor"], time.monotonic(), messages[0][0]
         for t, topic, msg in messages:
@@ -57,8 +59,8 @@ class AvionicsReplay(Node):
                 return True
             if rate > 0:
                 delay = start + (t - t0) / rate - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+                if delay > 0 and self.stopping.wait(delay):
+                    return True
             self.clock.publish(Clock(clock=stamp(t)))
             self.streams[topic].publish(msg)
         self.get_logger().info(f"replayed {len(messages)} messages of {self.log.source}")

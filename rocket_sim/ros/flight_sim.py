@@ -154,8 +154,9 @@ class FlightSim(Node):
         wanted, deadline = self.p["wait_for_subscribers"], time.monotonic() + SUBSCRIBER_TIMEOUT_S
         topics = [pub.topic_name for pub in [*self.streams.values(), self.events]]
         missing = topics
-        while wanted and missing and time.monotonic() < deadline:
-            time.sleep(0.02)
+        # rclpy offers no wait on graph changes (ros2/rclpy#929; its own wait_for_node polls too): poll,
+        # ending at once on a stop.
+        while wanted and missing and time.monotonic() < deadline and not self.stopping.wait(0.02):
             missing = [t for t in topics if self._reliable_subscribers(t) < wanted]
         if wanted and missing:
             self.get_logger().warn(f"publishing although {', '.join(missing)} had fewer than {wanted} reliable "
@@ -184,8 +185,8 @@ class FlightSim(Node):
                 return
             if rtf > 0:
                 delay = start_wall + (t - t0) / rtf - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+                if delay > 0 and self.stopping.wait(delay):
+                    return
                 now = time.monotonic()
                 if last is not None:
                     self.jitter.append(now - last - 1.0 / (p["publish_rate"] * rtf))

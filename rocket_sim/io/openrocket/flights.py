@@ -11,7 +11,7 @@ import numpy as np
 
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.openrocket.document import StoredSimulation, _float
-from rocket_sim.io.openrocket.tree import _buttons_on, _ejection, _Importer, _parachutes, _put, _scale_subtree
+from rocket_sim.io.openrocket.tree import _buttons_on, _ejection, _Importer, _parachutes, _put, _scale_subtree, covers_parts
 from rocket_sim.io.openrocket.weather import _launch_air
 
 
@@ -82,21 +82,22 @@ def _stage(path, root, stage, x, configid=None):
     if end <= x:
         raise InputError(path, f"<stage> {stage.findtext('name', '')!r}", "the stage has no body")
     mass = imp.num(stage, "overridemass")
-    if mass is not None and stage.findtext("overridesubcomponentsmass") == "true":
+    if mass is not None and covers_parts(stage, "mass"):
         _scale_subtree(imp.components, 0, mass, imp.notes, f"the stage's <overridemass> {mass:g} kg")
     for c in imp.components:
         c["mass"] = round(c["mass"], 9)
     return imp, end
 
 
-def _with_motor_mass(series, imp, designation):
+def _with_motor_mass(series, imp, designation, aboard=None):
     """``series`` with "Motor mass" where OpenRocket 15.03 stored only "Propellant mass": the propellant plus
-    the motor's case, the case being the simulation's launch mass less the design's parts and the
-    propellant (said in a warning); the series unchanged where that cannot be done."""
+    the motor's case, the case being the simulation's launch mass less the parts ``aboard`` (the
+    design's, by default) and the propellant (said in a warning); the series unchanged where that
+    cannot be done."""
     if "Motor mass" in series or not {"Propellant mass", "Mass"} <= set(series):
         return series
     propellant, total = series["Propellant mass"], series["Mass"]
-    case = float(total[0] - propellant[0] - sum(c["mass"] for c in imp.components))
+    case = float(total[0] - propellant[0] - sum(c["mass"] for c in (imp.components if aboard is None else aboard)))
     if not (np.isfinite(case) and case >= 0.0):
         return series
     imp.warnings.append(f"motor {designation}: OpenRocket 15.03 stored its propellant, not its total mass: the case "
@@ -129,8 +130,9 @@ def _cut_short(chosen, entry, designation, window):
     return None
 
 
-def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mass_after=0.0):
-    """(motor entry, notes, the motor element) of a stage's motor mount, its position from ``shift``."""
+def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mass_after=0.0, aboard=None):
+    """(motor entry, notes, the motor element) of a stage's motor mount, its position from ``shift``;
+    ``aboard``: the parts the stored launch mass holds besides the motors (a stack's: both stages')."""
     if not imp.motor_mounts:
         raise InputError(path, "<innertube>", "no motor mount in the stage")
     mount_el, mount = imp.motor_mounts[0]
@@ -147,7 +149,7 @@ def _motor(path, imp, chosen, motor_file, shift=0.0, window=(0.0, math.inf), mas
     if motor_file is not None:
         notes[("file",)] = f"given for {designation}"
         return {"file": str(Path(motor_file).resolve()), "position": position}, notes, motor_el
-    series = {} if chosen is None else _with_motor_mass(chosen.series, imp, designation)
+    series = {} if chosen is None else _with_motor_mass(chosen.series, imp, designation, aboard)
     if not {"Time", "Thrust", "Motor mass"} <= set(series):
         raise InputError(path, "motor", f"OpenRocket stores only the motor's designation ({designation}) and "
                                         "no simulation holds its Thrust and Motor mass: give --motor FILE.eng")
@@ -168,16 +170,33 @@ def _drag(path, chosen, drag, window=(0.0, math.inf), series=None):
     if drag != "openrocket":
         return {"estimate": True}, {("estimate",): "this project's drag estimate from the components"}
     on, off = drag_curves(chosen, start=window[0], stop=window[1], series=series) if chosen else (None, None)
+    whose = "powered (Mach bins of 0.01)"
+    if on is None and off is None and chosen is not None and (window[0] > 0 or series is not None):
+        # A stage parted after the apogee has no climb of its own to take a curve from: the stack's.
+        on, off = drag_curves(chosen)
+        whose = "the complete rocket's climb (the stages parted after the apogee)"
     if on is None and off is None:
         raise InputError(path, "--drag", "no stored simulation holds OpenRocket's Axial drag coefficient")
     return ({"c_d": on or off, "c_d_power_off": off or on},
-            {("c_d",): f"OpenRocket's Axial drag coefficient in {chosen.name!r}, powered (Mach bins of 0.01)",
+            {("c_d",): f"OpenRocket's Axial drag coefficient in {chosen.name!r}, {whose}",
              ("c_d_power_off",): "the same, coasting"})
 
 
+def _deployment(path, chute, motor_el, separation, warnings):
+    """A device's trigger with the ejection charge's delay and the stage separation's time resolved."""
+    if chute["deploy"] == "ejection":
+        return _ejection(chute, motor_el, warnings)
+    if chute["deploy"] == "lowerstageseparation":
+        if separation is None:
+            raise InputError(path, chute["name"], "opens at the lower stage's separation, and there is none")
+        return {"time": round(separation, 6)}
+    return chute["deploy"]
+
+
 def _configuration(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, math.inf), mass_after=0.0,
-                   series=None, prefix=()):
-    """One configuration of the description (components, motor, drag, recovery) and its notes."""
+                   series=None, prefix=(), unpowered=False, aboard=None, separation=None):
+    """One configuration of the description (components, motor unless ``unpowered``, drag, recovery)
+    and its notes; ``separation``: the stage separation's time (s), for a device opened by it."""
     notes = {}
     components = [dict(c) for c in imp.components]
     for c in components:
@@ -188,14 +207,14 @@ def _configuration(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, 
     components += [extra for c in list(components) if c["type"] == "rail_button"
                    for extra in [_buttons_on(c, end, imp.warnings)] if extra]
     _put(notes, prefix, {k: v for k, v in imp.notes.items()})
-    motor, motor_notes, motor_el = _motor(path, imp, chosen, motor_file, shift, window, mass_after)
+    motor, motor_notes, motor_el = (None, {}, None) if unpowered else _motor(path, imp, chosen, motor_file, shift,
+                                                                               window, mass_after, aboard)
     _put(notes, prefix + ("motor",), motor_notes)
     drag_entry, drag_notes = _drag(path, chosen, drag, window, series)
     _put(notes, prefix + ("drag",), drag_notes)
     recovery_notes = {}
-    chutes = [{**c, "deploy": _ejection(c, motor_el, imp.warnings)} if c["deploy"] == "ejection" else c
-              for c in imp.chutes]
-    data = {"components": components, "motor": motor, "drag": drag_entry,
+    chutes = [{**c, "deploy": _deployment(path, c, motor_el, separation, imp.warnings)} for c in imp.chutes]
+    data = {"components": components, **({"motor": motor} if motor else {}), "drag": drag_entry,
             "recovery": {"parachutes": _parachutes(chutes, recovery_notes)}}
     _put(notes, prefix, recovery_notes)
     return data, notes, motor_el
@@ -225,27 +244,41 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
     booster_imp, _ = _stage(path, root, stages[1], x_sep, chosen.configid)
     events = dict(reversed(chosen.events))  # the first of each kind
     ignitions = sorted(t for kind, t in chosen.events if kind == "ignition")
-    if "stageseparation" not in events or len(ignitions) < 2:
+    # A dart: an upper stage with no motor, coasting from the separation.
+    dart = not any(mount.findall("motormount/motor") for mount, _ in upper_imp.motor_mounts)
+    if "stageseparation" not in events or (len(ignitions) < 2 and not dart):
         raise InputError(path, f"simulation {chosen.name!r}", "records no stage separation and second ignition")
-    t_sep, t_ign = events["stageseparation"], ignitions[1]
-    after = chosen.series["Motor mass"][np.searchsorted(chosen.series["Time"], t_sep, side="right")]
+    t_sep = events["stageseparation"]
+    t_ign = t_sep if dart else ignitions[1]
+    if dart:
+        after = 0.0  # no motor aboard the upper stage
+    elif "Motor mass" in chosen.series:
+        after = chosen.series["Motor mass"][np.searchsorted(chosen.series["Time"], t_sep, side="right")]
+    else:
+        raise InputError(path, f"simulation {chosen.name!r}", "stores no Motor mass (OpenRocket 15.03 stored the "
+                                                              "propellant's only): the upper stage's motor cannot be told "
+                                                              "from the booster's")
+    both = upper_imp.components + booster_imp.components
     upper, upper_notes, upper_motor = _configuration(upper_imp, path, chosen, None, drag, window=(t_ign, math.inf),
-                                                     prefix=("stages", "upper"))
+                                                     prefix=("stages", "upper"), unpowered=dart, separation=t_sep)
     booster, booster_notes, booster_motor = _configuration(booster_imp, path, chosen, None, drag, shift=x_sep,
                                                            window=(0.0, t_sep), mass_after=float(after),
-                                                           series=chosen.branches[1][1], prefix=("stages", "booster"))
+                                                           series=chosen.branches[1][1], prefix=("stages", "booster"),
+                                                           aboard=both, separation=t_sep)
     notes = {**upper_notes, **booster_notes}
     # The stack: both stages' components, the booster's motor, the upper motor as a mass aboard.
     stack = [dict(c) for c in upper_imp.components + booster_imp.components]
-    um = upper["motor"]
-    stack.append({"type": "mass", "name": f"upper stage motor {um['name']}", "mass": um["total_mass"],
-                  "position": round(um["position"] + um["length"] / 2, 6)})
     for k, _ in enumerate(upper_imp.components):
         for key in ("mass", "position", "length"):
             if ("stages", "upper", "components", k, key) in notes:
                 notes[("components", k, key)] = notes[("stages", "upper", "components", k, key)]
-    notes[("components", len(stack) - 1, "mass")] = "the upper stage's motor, loaded, until it ignites"
-    stack_motor, motor_notes, _ = _motor(path, booster_imp, chosen, None, window=(0.0, t_sep), mass_after=float(after))
+    if not dart:
+        um = upper["motor"]
+        stack.append({"type": "mass", "name": f"upper stage motor {um['name']}", "mass": um["total_mass"],
+                      "position": round(um["position"] + um["length"] / 2, 6)})
+        notes[("components", len(stack) - 1, "mass")] = "the upper stage's motor, loaded, until it ignites"
+    stack_motor, motor_notes, _ = _motor(path, booster_imp, chosen, None, window=(0.0, t_sep), mass_after=float(after),
+                                         aboard=both)
     _put(notes, ("motor",), motor_notes)
     stack_drag, drag_notes = _drag(path, chosen, drag, (0.0, t_sep))
     _put(notes, ("drag",), drag_notes)
@@ -254,7 +287,10 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
             "stages": {"separation_time": round(t_sep, 6), "upper_ignition_delay": round(max(t_ign - t_sep, 0.0), 6),
                        "upper": upper, "booster": booster}}
     notes[("stages", "separation_time")] = f"simulation {chosen.name!r}: its stageseparation event"
-    notes[("stages", "upper_ignition_delay")] = "its second ignition event, after the separation"
+    notes[("stages", "upper_ignition_delay")] = ("its second ignition event, after the separation" if not dart else
+                                                 "none: the upper stage has no motor (a dart)")
+    if dart:
+        upper_imp.warnings.append(f"{upper['name']}: no motor of its own: it flies on unpowered from the separation")
     booster_imp.warnings.append(f"booster: flown from the separation with its own components, the positions "
                                 f"from its fore end ({x_sep:g} m from the nose tip)")
     return data, notes, upper_imp.warnings + booster_imp.warnings

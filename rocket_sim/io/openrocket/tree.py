@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -113,7 +114,7 @@ class _Importer:
     def assembly(self, comp, first):
         """A component whose <overridemass> covers its parts too: components[first:] scaled to it."""
         mass = self.num(comp, "overridemass")
-        if mass is not None and comp.findtext("overridesubcomponentsmass") == "true":
+        if mass is not None and covers_parts(comp, "mass"):
             _scale_subtree(self.components, first, mass, self.notes,
                            f"<overridemass> {mass:g} kg of {comp.findtext('name', comp.tag)} and its parts")
 
@@ -357,17 +358,18 @@ class _Importer:
         delay = self.num(settings, "deploydelay", 0.0)
         if event == "altitude":
             trigger = {"altitude": self.num(settings, "deployaltitude", required=True)}
-        elif event in ("apogee", "ejection"):
-            trigger = event  # the ejection charge's delay is the chosen motor's: resolved with it
+        elif event in ("apogee", "ejection", "lowerstageseparation"):
+            trigger = event  # the ejection charge's delay, the separation's time: resolved with the motor, the stages
         elif event == "never":
             return mass, how
         else:
-            raise self.error(comp, f"deploy event {event!r} is not supported yet (apogee, altitude, ejection)")
+            raise self.error(comp, f"deploy event {event!r} is not supported yet (apogee, altitude, ejection, "
+                                   "lowerstageseparation)")
         self.chutes.append({"name": name, "c_d": c_d, "area": area, "deploy": trigger, "delay": delay, "event": event})
         return mass, how
 
     def apply_overrides(self, comp, entry, notes, part):
-        if comp.findtext("overridesubcomponentsmass") == "true":
+        if covers_parts(comp, "mass"):
             return  # it covers the parts as well: applied once they are in (assembly)
         mass = self.num(comp, "overridemass")
         if mass is not None:
@@ -375,9 +377,17 @@ class _Importer:
         cg = self.num(comp, "overridecg")
         if cg is not None and entry["type"] in ("launch_lug", "rail_button"):
             self.warnings.append(f"{entry['name']}: its CG override is not used (the part's own centre is)")
-        elif cg is not None and comp.findtext("overridesubcomponentscg") != "true":
+        elif cg is not None and not covers_parts(comp, "cg"):
             key = "x_cm" if entry["type"] != "mass" else "position"
             entry[key], notes[key] = part.x0 + cg, "<overridecg> from its fore end"
+
+
+def covers_parts(comp: ElementTree.Element, kind: str) -> bool:
+    """Whether a component's ``kind`` ("mass", "cg") override covers its parts as well: OpenRocket
+    from 22.02 writes <overridesubcomponentsmass> and <overridesubcomponentscg>, 15.03 one
+    <overridesubcomponents> for both."""
+    flag = comp.findtext(f"overridesubcomponents{kind}")
+    return (flag if flag is not None else comp.findtext("overridesubcomponents")) == "true"
 
 
 _UNITS = {"bulk": "kg/m^3", "surface": "kg/m^2", "line": "kg/m"}
