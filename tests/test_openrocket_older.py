@@ -2,8 +2,10 @@
 its stored simulations or refused in one line; the forms only older files use (15.03's propellant
 mass); the flights they hold that newer examples do not (a dart, a payload parting after apogee)."""
 import json
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rocket_sim.analysis.validation import openrocket
@@ -70,3 +72,19 @@ def test_a_15_03_motor_is_rebuilt_from_its_propellant_mass_and_the_launch_mass()
     assert motor["total_mass"] - motor["propellant_mass"] == pytest.approx(0.0131, abs=0.0008)
     assert motor["propellant_mass"] == pytest.approx(0.00312, abs=0.0003)
     assert any("stored its propellant, not its total mass" in w for w in imported.warnings)
+
+
+def test_conditions_a_file_leaves_out_are_openrockets_defaults_and_said():
+    """15.03 wrote no <winddirection>: OpenRocket flies such a file with the wind from the east (its
+    PinkNoiseWindModel's pi/2), so its stored Hybrid flight lands west of the pad, as this project's
+    does now (before: from the north, drifting south); the defaults taken are said."""
+    path = DESIGNS / "older" / "Hybrid rocket with dual parachute deployment (OpenRocket 15.03).ork"
+    config, imported = load_ork(path, None, simulation="Simulation 1")
+    assert imported.wind == (2.0, 90.0)
+    assert any("leaves out winddirection 1.5708: OpenRocket's defaults taken" in w for w in imported.warnings)
+    series = imported.simulation.series
+    lat, lon = np.radians(series["Latitude"]), np.radians(series["Longitude"])
+    theirs = math.degrees(math.atan2((lon[-1] - lon[0]) * math.cos(lat[0]), lat[-1] - lat[0]))
+    summary = fly(config, atmosphere(imported)).summary()
+    ours = math.degrees(math.atan2(summary["landing_east_m"], summary["landing_north_m"]))
+    assert abs((ours - theirs + 180) % 360 - 180) < 10, (ours, theirs)

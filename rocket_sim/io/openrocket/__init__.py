@@ -51,8 +51,12 @@ def import_ork(path: str | Path, motor_file: str | Path | None = None, simulatio
     data["launch"] = {}
     if chosen:
         try:
-            data["launch"] = _launch(chosen, notes)
-            _flown_in(chosen, imported)
+            taken = []
+            data["launch"] = _launch(chosen, notes, taken)
+            _flown_in(chosen, imported, taken)
+            if taken:
+                imported.warnings.append(f"simulation {chosen.name!r} leaves out {', '.join(dict.fromkeys(taken))}: "
+                                         "OpenRocket's defaults taken")
         except ValueError as exc:
             raise InputError(path, f"simulation {chosen.name!r} <conditions>", f"not a number ({exc})") from None
     return imported

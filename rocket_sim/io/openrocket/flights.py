@@ -12,7 +12,7 @@ import numpy as np
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.openrocket.document import StoredSimulation, _float
 from rocket_sim.io.openrocket.tree import _buttons_on, _ejection, _Importer, _parachutes, _put, _scale_subtree, covers_parts
-from rocket_sim.io.openrocket.weather import _launch_air
+from rocket_sim.io.openrocket.weather import _launch_air, condition
 
 
 def _motor_from_series(series, motor_el, start=0.0, stop=math.inf, mass_after=0.0):
@@ -220,12 +220,12 @@ def _configuration(imp, path, chosen, motor_file, drag, shift=0.0, window=(0.0, 
     return data, notes, motor_el
 
 
-def _flown_in(sim, imported):
+def _flown_in(sim, imported, taken):
     """The weather ``sim`` flew in, onto ``imported``: its average wind, its launch temperature and
-    pressure, and warnings for what of it is not modelled."""
+    pressure, and warnings for what of it is not modelled; OpenRocket's defaults taken go to ``taken``."""
     c = sim.conditions
-    speed = _float(c.get("windaverage")) or 0.0
-    imported.wind = (speed, math.degrees(_float(c.get("winddirection")) or 0.0))
+    speed = condition(sim, "windaverage", taken)
+    imported.wind = (speed, math.degrees(condition(sim, "winddirection", taken)))
     if c.get("windmodeltype", "Average").lower() != "average" and speed:
         imported.warnings.append(f"simulation {sim.name!r}: OpenRocket's {c['windmodeltype']} wind model; flown in "
                                  f"its average wind, {speed:g} m/s")

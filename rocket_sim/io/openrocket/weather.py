@@ -56,16 +56,33 @@ def atmosphere(imported: Imported) -> Atmosphere:
     return Atmosphere(imported.data["launch"].get("site", {}).get("altitude", 0.0), weather_profile(imported)[0])
 
 
-def _launch(sim, notes):
+OPENROCKET_DEFAULTS = {"launchrodlength": 1.0, "launchrodangle": 0.0, "launchroddirection": 90.0,
+                       "winddirection": math.pi / 2, "windaverage": 0.0, "launchaltitude": 0.0,
+                       "launchlatitude": 28.61, "launchlongitude": -80.60}
+"""What OpenRocket flies a simulation with when its file leaves a condition out (its SimulationOptions,
+PinkNoiseWindModel and ApplicationPreferences): a 1 m vertical rod, aimed at azimuth 90 degrees, the
+wind from the east (pi/2 rad), its default site at Cape Canaveral. The file's units: the rod's angle and
+direction in degrees, the wind's direction in radians."""
+
+
+def condition(sim, key: str, taken: list[str]) -> float:
+    """A stored simulation's condition ``key`` as a number, OpenRocket's default (noted in ``taken``)
+    where the file has none."""
+    value = _float(sim.conditions.get(key))
+    if value is None:
+        taken.append(f"{key} {OPENROCKET_DEFAULTS[key]:g}")
+        return OPENROCKET_DEFAULTS[key]
+    return value
+
+
+def _launch(sim, notes, taken):
     c = sim.conditions
-    rod = _float(c.get("launchrodlength")) or 0.0
-    angle = _float(c.get("launchrodangle")) or 0.0
-    direction = _float(c.get("launchroddirection")) or 0.0
+    rod, angle = condition(sim, "launchrodlength", taken), condition(sim, "launchrodangle", taken)
+    direction = condition(sim, "launchroddirection", taken)
     if c.get("launchintowind") == "true" and angle > 0:
-        direction = math.degrees(_float(c.get("winddirection")) or 0.0)
+        direction = math.degrees(condition(sim, "winddirection", taken))
     tower = {"length": rod, "elevation_deg": round(90.0 - angle, 6), "azimuth_deg": round(direction % 360, 6)}
-    site = {"latitude": _float(c.get("launchlatitude")) or 0.0, "longitude": _float(c.get("launchlongitude")) or 0.0,
-            "altitude": _float(c.get("launchaltitude")) or 0.0}
+    site = {key: condition(sim, f"launch{key}", taken) for key in ("latitude", "longitude", "altitude")}
     for key, tag in (("length", "launchrodlength"), ("elevation_deg", "90 - launchrodangle"),
                      ("azimuth_deg", "launchroddirection")):
         notes[("launch", "tower", key)] = f"simulation {sim.name!r}: <{tag}>"
