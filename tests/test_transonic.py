@@ -18,7 +18,7 @@ from rocket_sim.aero.barrowman import (
     single_fin_slope,
 )
 from rocket_sim.aero.components import Airframe, FinSet, Shell
-from rocket_sim.analysis.validation import cp_along_flight
+from rocket_sim.analysis.validation import cp_along_flight, openrocket
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.openrocket import load_ork, read_ork, simulations
 
@@ -129,3 +129,15 @@ def test_every_stored_cp_sample_within_2_percent_of_the_length(path, name):
     assert along["max_difference_percent_length"] < max(2.0, 100 * 0.01 / shortest), along
     if "c_n_ratio" in along and not along["roll_dependent"]:
         assert abs(np.median(along["c_n_ratio"]) - 1) < 0.02
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path, name", [(DESIGNS / "Dual parachute deployment.ork", "Simulation 3"),
+                                        (DESIGNS / "older" / "Dual parachute deployment (OpenRocket 22.02).ork",
+                                         "Simulation 1")])
+def test_the_supersonic_flights_apogee_and_top_speed_within_2_percent(path, name):
+    """The two stored flights through Mach 1 (to Mach 1.15 and 1.19), with this project's own drag
+    and normal force: apogee and maximum velocity within 2 % of OpenRocket's."""
+    rows = {r["figure"]: r for r in openrocket(path, name) if "difference_percent" in r}
+    for figure in ("apogee_m", "max_speed_mps"):
+        assert abs(rows[figure]["difference_percent"]) < 2.0, rows[figure]
