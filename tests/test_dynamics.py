@@ -17,7 +17,7 @@ from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.motor import DryMass, Motor, mass_properties
 from rocket_sim.core.parachute_model import ParachuteModel
 from rocket_sim.core.rocket import FlightConfig, Integration, LaunchTower
-from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.core.rocket_model import RocketModel, attitude
 from rocket_sim.flight.scenarios import fly
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -82,7 +82,7 @@ def test_torque_free_tumbling_conserves_energy_and_follows_euler_equations():
     sol = integrate(model, 0.0, y0, 60.0, rtol=1e-12, atol=1e-12, max_step=0.05)  # no projection: |Q| drift shows
 
     def body_rates(y):
-        r = np.array(quat.rotation_matrix(*y[3:7])).reshape(3, 3)
+        r = np.array(quat.rotation_matrix(*attitude(y))).reshape(3, 3)
         return (r.T @ y[10:13]) / inertia
 
     def energy(y):
@@ -211,7 +211,7 @@ def test_the_forces_do_not_depend_on_the_quaternion_norm():
     scaled[3:7] *= 1.002
     unit, trial = model.forces(0.0, y), model.forces(0.0, scaled)
     assert unit.alpha > 0.01
-    not_q = np.r_[0:3, 7:13]
+    not_q = np.r_[0:3, 7:14]
     np.testing.assert_allclose(trial.dydt[not_q], unit.dydt[not_q], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(trial.aux, unit.aux, rtol=1e-12, atol=1e-15)
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.rocket import FlightConfig
+from rocket_sim.core.rocket_model import STATE_SIZE
 from rocket_sim.core.tables import Table
 from rocket_sim.flight.blocks import Flight, pad_state
 from rocket_sim.flight.program import run_program
@@ -54,14 +55,30 @@ def _kernel_flight(config, atmosphere, scenario=None):
     first = program.index(firsts["rocket"])
     t0, y0 = pad_state(flight)
     integ = config.integration
-    none = (np.zeros(0), np.zeros((0, 13)), np.zeros(0, dtype=np.int64))
-    logs = (np.zeros(64, dtype=np.int64), np.zeros(64, dtype=np.int64), np.zeros(64), np.zeros((64, 13)))
+    none = (np.zeros(0), np.zeros((0, STATE_SIZE)), np.zeros(0, dtype=np.int64))
+    logs = (np.zeros(64, dtype=np.int64), np.zeros(64, dtype=np.int64), np.zeros(64), np.zeros((64, STATE_SIZE)))
 
     def kernel():
         return run_program(pi, pf, first, t0, y0, flight.cfgs, flight.floats, flight.headers, flight.air.thermo,
                            flight.air.wind, name == "parachute_failure", 1.0, integ.rtol, integ.atol, integ.max_step,
                            integ.max_time, integ.max_altitude, integ.max_steps, *none, *logs)
     return kernel
+
+
+def _cant_steps(config, atmosphere, repeats):
+    """Steps a flight in the embedded forecast with the fins canted as the Monte Carlo's Table 7 noise
+    cants them (sigma 0.5 deg), at three tolerances: what the rolling attitude costs."""
+    print("  fin cant: steps at rtol 1e-4 / 1e-5 / 1e-6, kernel ms at 1e-5")
+    for degrees in (0.0, 0.5, 1.0):
+        rocket = replace(config.rocket, geometry=replace(config.rocket.geometry, eta=math.radians(degrees)))
+        steps, ms = [], None
+        for rtol in (1e-4, 1e-5, 1e-6):
+            canted = replace(config, rocket=rocket, integration=replace(config.integration, rtol=rtol, atol=rtol))
+            kernel = _kernel_flight(canted, atmosphere)
+            times, out = _time(kernel, repeats)
+            steps.append(out[5])
+            ms = statistics.median(times) * 1e3 if rtol == 1e-5 else ms
+        print(f"    {degrees:.1f} deg: {' / '.join(str(k) for k in steps)} steps, {ms:.2f} ms")
 
 
 def table_driven_case() -> tuple[FlightConfig, Atmosphere]:
@@ -115,6 +132,7 @@ def run(repeats: int = 20) -> int:
               f"{steps} steps, {nfev} derivative evaluations, {nfev / statistics.median(times) / 1e6:.2f} M/s); "
               f"fly() with its record {statistics.median(full) * 1e3:.1f} ms, and its time histories and summary "
               f"{statistics.median(outputs) * 1e3:.0f} ms")
+    _cant_steps(config, forecast, repeats)
     table, atmosphere = table_driven_case()
     kernel = _kernel_flight(table, atmosphere, "parachute_failure")
     kernel()

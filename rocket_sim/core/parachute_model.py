@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike
 
 from rocket_sim.core.atmosphere import Air
 from rocket_sim.core.constants import gravity as paper_gravity
-from rocket_sim.core.rocket_model import CFG_SIZE, CHUTE, CHUTE_CDA, CHUTE_MASS, MODE, SITE, derivative
+from rocket_sim.core.rocket_model import CFG_SIZE, CHUTE, CHUTE_CDA, CHUTE_MASS, MODE, SITE, STATE_SIZE, derivative
 
 
 class ParachuteModel:
@@ -43,7 +43,7 @@ class ParachuteModel:
         return np.r_[position, self.mass * np.asarray(velocity, float)]
 
     def __call__(self, t, y):
-        full, dy = np.zeros(13), np.zeros(13)
+        full, dy = np.zeros(STATE_SIZE), np.zeros(STATE_SIZE)
         full[0:3], full[3], full[7:10] = y[0:3], 1.0, y[3:6]
         derivative(float(t), full, self.cfg, *self._none, self.air.thermo, self.air.wind, dy, np.zeros(64))
         return np.r_[dy[0:3], dy[7:10]]

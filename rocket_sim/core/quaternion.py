@@ -41,6 +41,21 @@ def rotate_inverse(r, x, y, z):
 
 
 @njit(cache=True)
+def rolled(r, c, s):
+    """R Rz(phi) (c = cos phi, s = sin phi): the frame of R turned by phi about its own z axis."""
+    return (c * r[0] + s * r[1], c * r[1] - s * r[0], r[2],
+            c * r[3] + s * r[4], c * r[4] - s * r[3], r[5],
+            c * r[6] + s * r[7], c * r[7] - s * r[6], r[8])
+
+
+@njit(cache=True)
+def with_roll(q, phi):
+    """The quaternion q [s, v] turned by phi (rad) about its own z axis: q (cos phi/2, 0, 0, sin phi/2)."""
+    c, s = np.cos(0.5 * phi), np.sin(0.5 * phi)
+    return np.array([q[0] * c - q[3] * s, q[1] * c + q[2] * s, q[2] * c - q[1] * s, q[3] * c + q[0] * s])
+
+
+@njit(cache=True)
 def derivative(s, vx, vy, vz, wx, wy, wz):
     """Quaternion rate for a world-frame angular velocity omega, eqs. (7)-(9).
 

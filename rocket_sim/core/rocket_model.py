@@ -23,9 +23,14 @@ Body frame: x yaw, y pitch, z roll axis (nose forwards).
 
 The derivative is compiled (numba) and reads the rocket from flat arrays: ``cfg`` (the scalars named
 by the constants below), the tables packed by rocket_sim.core.tables.Packer and the Air. One state
-layout serves every mode: y = [X (3), Q (4), P (3), L (3)]; under a parachute (Section 3.2, three
-degrees of freedom) Q and L are carried unchanged. The same function flies one rocket and every
-flight of a Monte Carlo run, whose noise is the cfg's XI_* factors and offsets.
+layout serves every mode: y = [X (3), Q (4), P (3), L (3), phi]; under a parachute (Section 3.2, three
+degrees of freedom) Q, L and phi are carried unchanged. Q is not the body's attitude but that of a
+frame that turns with the rocket and does not roll with it (the body's angular velocity less its roll
+rate), phi the body's roll angle from that frame: the body is Q turned by phi about the roll axis
+(``attitude``). Integrating Q itself, the error control resolves a quaternion turning at the roll
+rate (30-120 rad/s) and the roll sets the step; phi grows smoothly. Forces and outputs are the
+body's. The same function flies one rocket and every flight of a Monte Carlo run, whose noise is the
+cfg's XI_* factors and offsets.
 """
 from __future__ import annotations
 
@@ -43,7 +48,8 @@ from rocket_sim.core.constants import gravity as paper_gravity
 from rocket_sim.core.rocket import RocketConfiguration
 from rocket_sim.core.tables import Packer, column_bracket, column_value, table_value
 
-X, Q, P, L = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
+X, Q, P, L, ROLL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13), 13
+STATE_SIZE = 14
 ALPHA_TOLERANCE = 1e-6
 """Convergence of the X_cp(alpha) iteration, rad."""
 MAX_ALPHA_ITERATIONS = 8
@@ -242,13 +248,13 @@ def _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy):
     else:
         along += mdot * v_along
     dy[7], dy[8], dy[9] = along * ex, along * ey, along * ez
-    dy[3] = dy[4] = dy[5] = dy[6] = dy[10] = dy[11] = dy[12] = 0.0
+    dy[3] = dy[4] = dy[5] = dy[6] = dy[10] = dy[11] = dy[12] = dy[ROLL] = 0.0
     return rail_force
 
 
 @njit(cache=True)
 def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
-    """dy/dt (13,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
+    """dy/dt (STATE_SIZE,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
     mode = int(cfg[MODE])
     x_msl = y[2] + cfg[SITE]
     rho, temperature, _, g, w_e, w_n, w_u = air_at(thermo, wind, x_msl)
@@ -262,7 +268,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     mdot = mp[6]
     thrust = thrust_at(cfg, floats, headers, tm)
     s, qx, qy, qz = y[3], y[4], y[5], y[6]
-    r = quat.rotation_matrix(s, qx, qy, qz)
+    r = quat.rolled(quat.rotation_matrix(s, qx, qy, qz), math.cos(y[ROLL]), math.sin(y[ROLL]))
     vx, vy, vz = y[7] / mass, y[8] / mass, y[9] / mass
     ax, ay, az = quat.rotate_inverse(r, vx - w_e, vy - w_n, vz - w_u)
     on_rail = mode == RAIL
@@ -299,9 +305,10 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     dy[0], dy[1], dy[2] = vx, vy, vz
     if not on_rail:
         dy[7], dy[8], dy[9] = fwx + mdot * vx, fwy + mdot * vy, fwz + mdot * vz
-        wx, wy, wz = quat.rotate(r, wbx, wby, wbz)
+        wx, wy, wz = quat.rotate(r, wbx, wby, 0.0)  # the non-rolling frame's: the body's less its roll
         dy[3], dy[4], dy[5], dy[6] = quat.derivative(s, qx, qy, qz, wx, wy, wz)
         dy[10], dy[11], dy[12] = quat.rotate(r, tx, ty, tz)
+        dy[ROLL] = wbz
     else:
         rail_force = _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy)
     aux[A_MASS], aux[A_MDOT], aux[A_THRUST], aux[A_ALPHA], aux[A_ALPHA_F] = mass, mdot, thrust, point[1], alpha_f
@@ -344,8 +351,9 @@ def accelerometer(y, cfg, aux, dy):
 
 @njit(cache=True)
 def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
-    """State from position (m), orientation, velocity (m/s) and world angular velocity (rad/s)."""
-    y = np.empty(13)
+    """State from position (m), orientation, velocity (m/s) and world angular velocity (rad/s); the
+    non-rolling frame starts as the body (roll angle 0)."""
+    y = np.empty(STATE_SIZE)
     if int(cfg[MODE]) == CHUTE:
         mass, ixx, iyy, izz = cfg[CHUTE_MASS], 0.0, 0.0, 0.0
     else:
@@ -358,7 +366,20 @@ def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
         y[k], y[7 + k], y[10 + k] = position[k], mass * velocity[k], angular[k]
     for k in range(4):
         y[3 + k] = quaternion[k]
+    y[ROLL] = 0.0
     return y
+
+
+@njit(cache=True)
+def attitude(y):
+    """The body's attitude quaternion (4,) of a state: its non-rolling frame turned by its roll angle."""
+    return quat.with_roll(y[3:7], y[ROLL])
+
+
+@njit(cache=True)
+def body_rotation(y):
+    """The body-to-world rotation (row-major 9-tuple) of a state."""
+    return quat.rolled(quat.rotation_matrix(y[3], y[4], y[5], y[6]), math.cos(y[ROLL]), math.sin(y[ROLL]))
 
 
 FORCE_SCALARS = {"mass": A_MASS, "mass_rate": A_MDOT, "thrust": A_THRUST, "alpha": A_ALPHA, "alpha_f": A_ALPHA_F,
@@ -435,13 +456,13 @@ class RocketModel:
         return y
 
     def forces(self, t: float, y: np.ndarray) -> Forces:
-        dy, aux = np.zeros(13), np.zeros(64)
+        dy, aux = np.zeros(STATE_SIZE), np.zeros(64)
         derivative(float(t), np.asarray(y, float), self.cfg, self.floats, self.headers, self.air.thermo, self.air.wind,
                    dy, aux)
         return Forces(dy, aux, int(self.cfg[MODE]) == RAIL)
 
     def __call__(self, t, y):
-        """dy/dt at (t, y); y is (13,) [X, Q, P, L]."""
+        """dy/dt at (t, y); y is (STATE_SIZE,) [X, Q, P, L, phi]."""
         return self.forces(t, y).dydt
 
     def accelerometer(self, t: float, y: np.ndarray, forces: Forces | None = None) -> np.ndarray:
@@ -457,7 +478,7 @@ def kinematics(t, y, cfg, floats, headers):
         m = cfg[CHUTE_MASS]
         return np.array([y[7] / m, y[8] / m, y[9] / m]), np.zeros(3)
     mp = mass_properties(cfg, floats, headers, t - cfg[IGNITION])
-    r = quat.rotation_matrix(y[3], y[4], y[5], y[6])
+    r = body_rotation(y)
     lb = quat.rotate_inverse(r, y[10], y[11], y[12])
     if int(cfg[MODE]) == RAIL:
         w = (0.0, 0.0, 0.0)
@@ -471,4 +492,4 @@ def rebase(t, y, cfg_from, cfg_to, floats, headers):
     """The state of the same motion under another configuration (a stage after separation): the same
     position, attitude, velocity and angular velocity, with that configuration's mass and inertia."""
     v, w = kinematics(t, y, cfg_from, floats, headers)
-    return state(t, y[0:3].copy(), y[3:7].copy(), v, w, cfg_to, floats, headers)
+    return state(t, y[0:3].copy(), attitude(y), v, w, cfg_to, floats, headers)

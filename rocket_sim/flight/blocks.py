@@ -30,6 +30,7 @@ from rocket_sim.core.rocket_model import (
     OMEGA_Z,
     R_CENTRE,
     RAIL,
+    STATE_SIZE,
     XI_ORDER,
     RocketModel,
     apply_draw,
@@ -113,9 +114,9 @@ def run_body(body: Body, program: Program, first: str, flight: Flight, integrati
     first = program.index(first)
     rows, logs = HISTORY_ROWS, LOG_ROWS
     while True:
-        hist_t, hist_y, hist_p = np.zeros(rows), np.zeros((rows, 13)), np.zeros(rows, dtype=np.int64)
+        hist_t, hist_y, hist_p = np.zeros(rows), np.zeros((rows, STATE_SIZE)), np.zeros(rows, dtype=np.int64)
         log_e, log_p, log_t, log_y = (np.zeros(logs, dtype=np.int64), np.zeros(logs, dtype=np.int64), np.zeros(logs),
-                                      np.zeros((logs, 13)))
+                                      np.zeros((logs, STATE_SIZE)))
         status, t, y, n_hist, n_log, steps, nfev = prog.run_program(
             pi, pf, first, t0, np.asarray(y0, float),
             flight.cfgs, flight.floats, flight.headers, flight.air.thermo, flight.air.wind, failed, flight.xi_cd,

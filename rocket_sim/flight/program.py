@@ -37,6 +37,7 @@ from rocket_sim.core.rocket_model import (
     RAIL_X,
     RAIL_Y,
     RAIL_Z,
+    STATE_SIZE,
     T_THRUST,
     chute_cda,
     derivative,
@@ -137,7 +138,7 @@ def flight_events(model, t, y, g):
     cfg, event_data = model.cfg, model.event_data
     g[LIFTOFF] = 0.0
     if int(cfg[MODE]) == RAIL:
-        dy = np.empty(13)
+        dy = np.empty(STATE_SIZE)
         derivative(t, y, cfg, model.floats, model.headers, model.thermo, model.wind, dy, model.aux)
         g[LIFTOFF] = model.aux[A_RAIL_FORCE]
     g[TOWER_CLEAR] = y[0] * cfg[RAIL_X] + y[1] * cfg[RAIL_Y] + y[2] * cfg[RAIL_Z] - event_data[E_TOWER_LENGTH]
@@ -248,11 +249,11 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     t, y = t0, y0.copy()
     cfg = cfgs[pi[p, P_CFG]].copy()
     aux = np.zeros(64)
-    dy = np.zeros(13)
+    dy = np.zeros(STATE_SIZE)
     event_data = np.zeros(ED_SIZE)
     event_data[E_MAX_ALTITUDE] = max_altitude
     model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data)
-    work = work_arrays(13, N_EVENTS)
+    work = work_arrays(STATE_SIZE, N_EVENTS)
     direction = np.empty(N_EVENTS, dtype=np.int64)
     terminal = TERMINAL.copy()
     n_hist = n_log = steps = nfev = 0

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
-from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.core.rocket_model import RocketModel, attitude
 
 OUTPUT_COLUMNS = (
     "t", "x", "y", "z", "vx", "vy", "vz", "qs", "qx", "qy", "qz", "wx", "wy", "wz",
@@ -58,7 +58,7 @@ class Segment:
             for k, (t, y) in enumerate(zip(sol.t, sol.y)):
                 f = model.forces(t, y)
                 rows[k, 4:7] = f.velocity
-                rows[k, 7:11] = y[3:7]
+                rows[k, 7:11] = attitude(y)
                 rows[k, 11:14] = f.omega_body
                 rows[k, 14] = f.alpha
                 rows[k, 15] = f.mach

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.rocket_model import RocketModel
+from rocket_sim.core.rocket_model import RocketModel, attitude
 from rocket_sim.flight.result import FlightResult
 
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -65,7 +65,7 @@ def _segment_samples(segment, times, body):
             y = model.normalise(y)
             f = model.forces(t, y)
             accel = np.array(model.accelerometer(t, y, f))
-            yield Sample(t, body, segment.phase, y[0:3].copy(), np.array(f.velocity), y[3:7].copy(),
+            yield Sample(t, body, segment.phase, y[0:3].copy(), np.array(f.velocity), attitude(y),
                          np.array(f.omega_body), accel, pressure)
         else:
             d = np.asarray(model(t, y))

@@ -17,6 +17,7 @@ from rocket_sim.core.rocket_model import (
     FREE,
     MODE,
     RAIL,
+    STATE_SIZE,
     XI_ORDER,
     apply_draw,
     kinematics,
@@ -52,9 +53,9 @@ def _outcome(out, status, t, y, log_e, log_t, log_y, n_log, cfg, floats, headers
 @njit(cache=True)
 def _fly_body(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step, t_max,
               max_altitude, max_steps, out):
-    no_t, no_y, no_p = np.zeros(0), np.zeros((0, 13)), np.zeros(0, dtype=np.int64)
+    no_t, no_y, no_p = np.zeros(0), np.zeros((0, STATE_SIZE)), np.zeros(0, dtype=np.int64)
     log_e, log_p = np.zeros(LOG_ROWS, dtype=np.int64), np.zeros(LOG_ROWS, dtype=np.int64)
-    log_t, log_y = np.zeros(LOG_ROWS), np.zeros((LOG_ROWS, 13))
+    log_t, log_y = np.zeros(LOG_ROWS), np.zeros((LOG_ROWS, STATE_SIZE))
     status, t, y, _, n_log, steps, _ = prog.run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind,
                                                         failed, xi_cd, rtol, atol, max_step, t_max, max_altitude,
                                                         max_steps, no_t, no_y, no_p, log_e, log_p, log_t, log_y)
