@@ -197,6 +197,42 @@ def run_montecarlo(n: int = 1000, workers: int = 2, tolerance: float | None = No
     return 0
 
 
+REFERENCE_TOLERANCE = 1e-10
+
+
+def run_accuracy(n: int = 1000, tolerance: float | None = None) -> int:
+    """Every flight of an n-flight Monte Carlo run at ``tolerance`` against the same flight (the same
+    draws) at rtol = atol = 1e-10: what a range safety officer reads (issue #26's bounds: every
+    landing within 5 m, every apogee within 1 m, the ellipse's axes within 1 %)."""
+    from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
+    from rocket_sim.stochastic import montecarlo as mc
+    from rocket_sim.stochastic.sampling import parse_sigmas
+
+    tolerance = tolerance or mc.MC_TOLERANCE
+    config = load_rocket(default_rocket_path())
+    forecast = load_forecast(default_forecast_path(), config.site)
+    wind = load_wind_model(default_wind_model_path())
+    print(_machine())
+    runs = {}
+    for tol in (tolerance, REFERENCE_TOLERANCE):
+        spec = mc.MonteCarloSpec(mc.with_tolerance(config, tol), n, 1, parse_sigmas([]), forecast, wind)
+        walls, runs[tol] = _time(lambda s=spec: mc.run_chunk(s, range(n)), 1)
+        print(f"  rtol {tol:g}: {n} flights in {walls[0]:.1f} s, {runs[tol]['steps'].mean():.0f} steps a flight")
+    a, b = runs[tolerance], runs[REFERENCE_TOLERANCE]
+    both = (a["status"] == 0) & (b["status"] == 0)
+    miss = np.hypot(a["landing_east_m"] - b["landing_east_m"], a["landing_north_m"] - b["landing_north_m"])[both]
+    apogee = np.abs(a["apogee_m"] - b["apogee_m"])[both]
+
+    def axes(run):
+        return np.sqrt(np.linalg.eigvalsh(np.cov(run["landing_east_m"][both], run["landing_north_m"][both])))
+    ratio = axes(a) / axes(b) - 1
+    print(f"rtol {tolerance:g} against {REFERENCE_TOLERANCE:g}, {both.sum()} flights landed in both: landing "
+          f"{np.median(miss):.3f} m median, {miss.max():.3f} m at most (bound 5); apogee {np.median(apogee):.4f} m "
+          f"median, {apogee.max():.4f} m at most (bound 1); ellipse axes {100 * ratio[0]:+.3f} %, "
+          f"{100 * ratio[1]:+.3f} % (bound 1 %)")
+    return 0
+
+
 RK_STABILITY = 2.83
 """The imaginary-axis extent of the stability region of a fourth-order Runge-Kutta method (2 sqrt 2;
 Fehlberg's fourth-order solution propagates)."""
@@ -317,6 +353,8 @@ def run_ros(real_time: bool = True) -> int:
 def _bench(args):
     if args.compile:
         return compile_kernels()
+    if args.accuracy:
+        return run_accuracy(args.accuracy, args.rtol)
     if args.montecarlo:
         return run_montecarlo(args.montecarlo, args.workers, args.rtol)
     if args.ros:
@@ -332,6 +370,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                                                        "and as fast as possible, flight_sim jitter (6 min)")
     p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
     p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
+    p.add_argument("--accuracy", type=int, metavar="N", help="instead: N Monte Carlo flights at --rtol against the "
+                                                               "same flights at rtol 1e-10 (landing, apogee, ellipse)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)

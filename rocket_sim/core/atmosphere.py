@@ -217,13 +217,18 @@ class Air:
     speed_of_sound = Atmosphere.speed_of_sound
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _row(table, z):
     n = table.shape[0]
     if n == 1 or z <= table[0, 0]:
         return 0, 0.0
     if z >= table[n - 1, 0]:
         return n - 2, 1.0
+    # The standard grid is uniform (20 m) unless a profile adds heights: there the row is found at
+    # once, elsewhere by bisection (the same row either way).
+    lo = min(int((z - table[0, 0]) / (table[n - 1, 0] - table[0, 0]) * (n - 1)), n - 2)
+    if table[lo, 0] <= z < table[lo + 1, 0]:
+        return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
     lo, hi = 0, n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -234,14 +239,14 @@ def _row(table, z):
     return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _column(table, i, w, c):
     if table.shape[0] == 1:
         return table[0, c]
     return table[i, c] + w * (table[i + 1, c] - table[i, c])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def air_at(thermo, wind, z):
     """(density, temperature, pressure, gravity, wind east, north, up) at z m above mean sea level."""
     i, w = _row(thermo, z)

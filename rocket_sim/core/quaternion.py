@@ -9,7 +9,7 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rotation_matrix(s, vx, vy, vz):
     """Rotation matrix of the quaternion normalised, Q / |Q|, eq. (2), as a row-major 9-tuple.
 
@@ -28,19 +28,19 @@ def rotation_matrix(s, vx, vy, vz):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rotate(r, x, y, z):
     """R (x, y, z): body to world."""
     return (r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z, r[6] * x + r[7] * y + r[8] * z)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rotate_inverse(r, x, y, z):
     """R^T (x, y, z): world to body."""
     return (r[0] * x + r[3] * y + r[6] * z, r[1] * x + r[4] * y + r[7] * z, r[2] * x + r[5] * y + r[8] * z)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rolled(r, c, s):
     """R Rz(phi) (c = cos phi, s = sin phi): the frame of R turned by phi about its own z axis."""
     return (c * r[0] + s * r[1], c * r[1] - s * r[0], r[2],
@@ -48,14 +48,14 @@ def rolled(r, c, s):
             c * r[6] + s * r[7], c * r[7] - s * r[6], r[8])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def with_roll(q, phi):
     """The quaternion q [s, v] turned by phi (rad) about its own z axis: q (cos phi/2, 0, 0, sin phi/2)."""
     c, s = np.cos(0.5 * phi), np.sin(0.5 * phi)
     return np.array([q[0] * c - q[3] * s, q[1] * c + q[2] * s, q[2] * c - q[1] * s, q[3] * c + q[0] * s])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def derivative(s, vx, vy, vz, wx, wy, wz):
     """Quaternion rate for a world-frame angular velocity omega, eqs. (7)-(9).
 
@@ -91,7 +91,7 @@ def from_two_vectors(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def from_vertical(bx, by, bz):
     """The unit quaternion of the shortest rotation taking the vertical (0, 0, 1) onto the unit vector b
     (not straight down): a rocket on a tower pointing along b."""

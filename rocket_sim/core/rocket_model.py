@@ -59,32 +59,36 @@ RAIL, FREE, CHUTE = 0, 1, 2
 (IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN, MODE, RAIL_X, RAIL_Y, RAIL_Z, SITE, CA_COS, CA_OFF_COS,
  XCP_ALPHA, T_CA, T_CN, T_XCP, T_CR, T_CA_OFF, T_THRUST, T_MASS, XI_CA, XI_CN, XI_XCP, XI_CR, XI_MASS, XI_INERTIA,
  XI_THRUST, CHUTE_MASS, CHUTE_CDA, T_CMQ, OMEGA_X, OMEGA_Y, OMEGA_Z, R_CENTRE, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG,
- DEVICE_CDA, T_CLP, CFG_SIZE) = range(43)
+ DEVICE_CDA, T_CLP, ETA_COS, ETA_SIN, FIN_STEP_COS, FIN_STEP_SIN, CFG_SIZE) = range(47)
 """Slots of a cfg array. T_*: table numbers (T_CA_OFF -1: none). XI_*: noise factors (1 nominal).
 OMEGA_*: the Earth's rotation in the pad's ENU frame (rad/s; zero: an inertial frame), R_CENTRE the
 pad's distance from the Earth's centre (m). CHUTE_*: the open parachute, its C_D A growing from
 CHUTE_CDA0 (the one before) to CHUTE_CDA over CHUTE_LAG s from CHUTE_T0 (its inflation). DEVICE_CDA:
-the drag area (m^2) of the drag devices open (air brakes), along the axis."""
+the drag area (m^2) of the drag devices open (air brakes), along the axis. ETA_COS, ETA_SIN: the cant's
+cosine and sine, FIN_STEP_*: of the angle between fin points (2 pi / N_FIN), computed once, not at every
+derivative."""
 CHUTE_SLOTS = (CHUTE_MASS, CHUTE_CDA, CHUTE_CDA0, CHUTE_T0, CHUTE_LAG)
 """What a parachute phase carries into the next: the canopy open and inflating."""
 
 (A_MASS, A_MDOT, A_THRUST, A_ALPHA, A_ALPHA_F, A_MACH, A_RE, A_QBAR, A_X_CM, A_X_CP, A_FX, A_FY, A_FZ, A_TX, A_TY,
  A_TZ, A_WX, A_WY, A_WZ, A_IXX, A_IYY, A_IZZ, A_DIXX, A_DIYY, A_DIZZ, A_VX, A_VY, A_VZ, A_RAIL_FORCE, A_G, A_R,
- AUX_SIZE) = (*range(30), 30, 39)
-"""Slots of the aux array a derivative fills: what outputs and events read. A_R: the rotation matrix, 9."""
+ A_POINT, AUX_SIZE) = (*range(30), 30, 39, 43)
+"""Slots of the aux array a derivative fills: what outputs and events read. A_R: the rotation matrix, 9;
+A_POINT: the tables' point (4: Reynolds number, alpha, Mach, alpha_f), scratch."""
 
 
 XI_ORDER = ("c_a", "c_n", "x_cp", "c_r", "mass", "inertia", "thrust")
 """The noise factors, in the order of their cfg slots XI_CA ... XI_THRUST."""
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply_draw(cfg, xi, eta, rail):
     """A Monte Carlo draw into a cfg row, the one place noise meets the physics: the factors ``xi``
     (7,) in XI_ORDER, ``eta`` (rad) added to the fins' cant, the tower's unit direction ``rail`` (3,)."""
     for k in range(xi.size):
         cfg[XI_CA + k] = xi[k]
     cfg[ETA] += eta
+    cfg[ETA_COS], cfg[ETA_SIN] = math.cos(cfg[ETA]), math.sin(cfg[ETA])
     cfg[RAIL_X], cfg[RAIL_Y], cfg[RAIL_Z] = rail[0], rail[1], rail[2]
 
 
@@ -96,6 +100,9 @@ def pack_rocket(config: RocketConfiguration, packer: Packer, site_altitude: floa
     cfg = np.zeros(CFG_SIZE)
     cfg[[IGNITION, X_RB, A_RB, X_F, R_F, ETA, X_ACCEL, N_FIN]] = (config.ignition_time, geo.x_rb, geo.a_rb, geo.x_f,
                                                                   geo.r_f, geo.eta, geo.x_accel, aero.n_fin_points)
+    cfg[[ETA_COS, ETA_SIN]] = math.cos(geo.eta), math.sin(geo.eta)
+    step = 2.0 * math.pi / max(aero.n_fin_points, 1)
+    cfg[[FIN_STEP_COS, FIN_STEP_SIN]] = math.cos(step), math.sin(step)
     cfg[MODE] = FREE if rail is None else RAIL
     cfg[[RAIL_X, RAIL_Y, RAIL_Z]] = (0.0, 0.0, 1.0) if rail is None else rail
     cfg[SITE] = site_altitude
@@ -110,21 +117,24 @@ def pack_rocket(config: RocketConfiguration, packer: Packer, site_altitude: floa
     return cfg
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mass_properties(cfg, floats, headers, tm):
-    """(mass, x_cm, i_xx, i_yy, i_zz, c_da) and their rates at motor time tm, with the noise factors."""
+    """(mass, x_cm, i_xx, i_yy, i_zz, c_da) and their rates at motor time tm, with the noise factors: a
+    12-tuple (a tuple, not an array: no allocation at every derivative)."""
     k = int(cfg[T_MASS])
     i, w, inside = column_bracket(floats, headers, k, tm)
-    out = np.empty(12)
-    scale = (cfg[XI_MASS], 1.0, cfg[XI_MASS] * cfg[XI_INERTIA], cfg[XI_MASS] * cfg[XI_INERTIA],
-             cfg[XI_MASS] * cfg[XI_INERTIA], cfg[XI_MASS])
-    for c in range(6):
-        v, d = column_value(floats, headers, k, i, w, inside, c)
-        out[c], out[6 + c] = v * scale[c], d * scale[c]
-    return out
+    mass, inertia = cfg[XI_MASS], cfg[XI_MASS] * cfg[XI_INERTIA]
+    m, dm = column_value(floats, headers, k, i, w, inside, 0)
+    x, dx = column_value(floats, headers, k, i, w, inside, 1)
+    ixx, dixx = column_value(floats, headers, k, i, w, inside, 2)
+    iyy, diyy = column_value(floats, headers, k, i, w, inside, 3)
+    izz, dizz = column_value(floats, headers, k, i, w, inside, 4)
+    c_da, dc_da = column_value(floats, headers, k, i, w, inside, 5)
+    return (m * mass, x, ixx * inertia, iyy * inertia, izz * inertia, c_da * mass,
+            dm * mass, dx, dixx * inertia, diyy * inertia, dizz * inertia, dc_da * mass)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def thrust_at(cfg, floats, headers, tm):
     if tm < 0.0:
         return 0.0
@@ -133,12 +143,12 @@ def thrust_at(cfg, floats, headers, tm):
     return column_value(floats, headers, k, i, w, inside, 0)[0] * cfg[XI_THRUST]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _acos_ratio(a, b):
     return math.acos(max(-1.0, min(1.0, a / b))) if b > 0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chute_cda(cfg, t):
     """C_D A (m^2) of the open parachute at time t: linear from the previous one's over its inflation."""
     if cfg[CHUTE_LAG] > 0.0 and t < cfg[CHUTE_T0] + cfg[CHUTE_LAG]:
@@ -147,7 +157,7 @@ def chute_cda(cfg, t):
     return cfg[CHUTE_CDA]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def frame_forces(cfg, y, m, vx, vy, vz):
     """Coriolis and centrifugal forces (N, ENU) on mass m at y's position moving at v: zero unless the
     pad's frame turns with the Earth."""
@@ -163,7 +173,7 @@ def frame_forces(cfg, y, m, vx, vy, vz):
     return m * fx, m * fy, m * fz
 
 
-@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
+@njit(cache=True, inline="always", error_model="numpy")  # a part of its caller, split for reading: no call in the loop
 def _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux):
     """3-DOF point mass under its canopy (eqs. 40-41)."""
     m = cfg[CHUTE_MASS]
@@ -178,7 +188,7 @@ def _descent(t, y, cfg, rho, g, w_e, w_n, w_u, dy, aux):
     aux[A_MASS], aux[A_VX], aux[A_VY], aux[A_VZ] = m, vx, vy, vz
 
 
-@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
+@njit(cache=True, inline="always", error_model="numpy")  # a part of its caller, split for reading: no call in the loop
 def _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, point):
     """The air's velocity at the centre of pressure, iterating X_cp(alpha) (eqs. 10-13): (cx, cy, cz,
     speed, arm, x_cp), with alpha and Mach left in ``point``."""
@@ -199,17 +209,18 @@ def _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, po
     return cx, cy, cz, speed, arm, x_cp
 
 
-@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
+@njit(cache=True, inline="always", error_model="numpy")  # a part of its caller, split for reading: no call in the loop
 def _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm):
     """(mean fin angle of attack rad, mean fin speed m/s) over the fin circle (eqs. 17-23)."""
     zf = -(cfg[X_F] - x_cm)
     n_fin = int(cfg[N_FIN])
-    ce, se = math.cos(cfg[ETA]), math.sin(cfg[ETA])
+    ce, se = cfg[ETA_COS], cfg[ETA_SIN]
     alpha_f = v_f = 0.0
-    for i in range(n_fin):
-        th = 2.0 * math.pi * i / n_fin
-        fx, fy = cfg[R_F] * math.cos(th), cfg[R_F] * math.sin(th)
-        nx, ny, nz = -math.sin(th) * ce, math.cos(th) * ce, -se
+    c, s = 1.0, 0.0  # cos and sin of the fin point's angle, turned by the step from one to the next
+    for _ in range(n_fin):
+        fx, fy = cfg[R_F] * c, cfg[R_F] * s
+        nx, ny, nz = -s * ce, c * ce, -se
+        c, s = c * cfg[FIN_STEP_COS] - s * cfg[FIN_STEP_SIN], s * cfg[FIN_STEP_COS] + c * cfg[FIN_STEP_SIN]
         ux = ax + wby * zf - wbz * fy
         uy = ay + wbz * fx - wbx * zf
         uz = az + wbx * fy - wby * fx
@@ -220,7 +231,7 @@ def _fin_flow(cfg, ax, ay, az, wbx, wby, wbz, x_cm):
     return alpha_f / n_fin, v_f / n_fin
 
 
-@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
+@njit(cache=True, inline="always", error_model="numpy")  # a part of its caller, split for reading: no call in the loop
 def _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, cx, cy, arm, c_da, wbx, wby, wbz):
     """(fnx, fny, tx, ty, tz): the normal force (body axes) and the torques of the normal force, pitch
     damping with jet damping (34), and roll forcing with roll damping (36)."""
@@ -236,7 +247,7 @@ def _normal_force_and_moments(cfg, floats, headers, point, rho, qa, speed, v_f, 
     return fnx, fny, arm * fny - damp * wbx, -arm * fnx - damp * wby, roll
 
 
-@njit(cache=True, inline="always")  # a part of its caller, split for reading: no call in the loop
+@njit(cache=True, inline="always", error_model="numpy")  # a part of its caller, split for reading: no call in the loop
 def _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy):
     """Momentum rate on the tower: the force along it (held by the launcher until it lifts), no turning;
     returns the force along the rail (N)."""
@@ -252,7 +263,7 @@ def _along_the_rail(cfg, fwx, fwy, fwz, vx, vy, vz, mdot, dy):
     return rail_force
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     """dy/dt (STATE_SIZE,) of the state y at time t (s) into ``dy``, and the forces and kinematics into ``aux``."""
     mode = int(cfg[MODE])
@@ -278,7 +289,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         lbx, lby, lbz = quat.rotate_inverse(r, y[10], y[11], y[12])
         wbx, wby, wbz = lbx / ixx, lby / iyy, lbz / izz
     sound = math.sqrt(GAMMA_AIR * R_AIR * temperature)
-    point = np.empty(4)  # re, alpha, mach, alpha_f
+    point = aux[A_POINT:A_POINT + 4]  # re, alpha, mach, alpha_f: a view, no allocation
     cx, cy, cz, speed, arm, x_cp = _angle_of_attack(cfg, floats, headers, ax, ay, az, wbx, wby, x_cm, sound, point)
     viscosity = MU_0 * (THETA_0 + SUTHERLAND_C) / (temperature + SUTHERLAND_C) * (temperature / THETA_0) ** 1.5
     point[0] = rho * speed * cfg[X_RB] / viscosity
@@ -321,7 +332,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
         aux[A_R + k] = r[k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accelerometer(y, cfg, aux, dy):
     """Specific force (m/s^2, body axes) at the accelerometer, from a derivative's dy and aux: what an
     IMU there measures. Non-gravitational acceleration of the centre of mass (the launcher's reaction
@@ -349,7 +360,7 @@ def accelerometer(y, cfg, aux, dy):
             sz + wz * w_dot_r - (wx * wx + wy * wy + wz * wz) * rz)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
     """State from position (m), orientation, velocity (m/s) and world angular velocity (rad/s); the
     non-rolling frame starts as the body (roll angle 0)."""
@@ -370,13 +381,13 @@ def state(t, position, quaternion, velocity, omega, cfg, floats, headers):
     return y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def attitude(y):
     """The body's attitude quaternion (4,) of a state: its non-rolling frame turned by its roll angle."""
     return quat.with_roll(y[3:7], y[ROLL])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def body_rotation(y):
     """The body-to-world rotation (row-major 9-tuple) of a state."""
     return quat.rolled(quat.rotation_matrix(y[3], y[4], y[5], y[6]), math.cos(y[ROLL]), math.sin(y[ROLL]))
@@ -471,7 +482,7 @@ class RocketModel:
         return accelerometer(np.asarray(y, float), self.cfg, f.aux, f.dydt)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kinematics(t, y, cfg, floats, headers):
     """(velocity (3,) m/s, world angular velocity (3,) rad/s) of a state under configuration cfg."""
     if int(cfg[MODE]) == CHUTE:
@@ -487,7 +498,7 @@ def kinematics(t, y, cfg, floats, headers):
     return np.array([y[7] / mp[0], y[8] / mp[0], y[9] / mp[0]]), np.array([w[0], w[1], w[2]])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rebase(t, y, cfg_from, cfg_to, floats, headers):
     """The state of the same motion under another configuration (a stage after separation): the same
     position, attitude, velocity and angular velocity, with that configuration's mass and inertia."""

@@ -213,7 +213,7 @@ class Packer:
         return np.array(self.floats, dtype=float), np.array(self.headers, dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bracket(floats, grid, n, x):
     """(i, w) with value = (1 - w) v[i] + w v[i + 1] on the increasing grid at floats[grid:grid + n],
     clamped at its ends (w = 0 below, i = n - 2 and w = 1 above)."""
@@ -231,7 +231,7 @@ def bracket(floats, grid, n, x):
     return lo, (x - floats[grid + lo]) / (floats[grid + lo + 1] - floats[grid + lo])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def table_value(floats, headers, k, point):
     """Multilinear value of Table k at ``point`` (coordinates in the order of VARIABLES)."""
     h = k * HEADER
@@ -257,7 +257,7 @@ def table_value(floats, headers, k, point):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def column_bracket(floats, headers, k, x):
     """(i, w, inside) of column table k at x: below the axis row 0, above it the last row, and there
     the slopes are zero (inside False)."""
@@ -271,7 +271,7 @@ def column_bracket(floats, headers, k, x):
     return min(i, n - 2), w, True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def column_value(floats, headers, k, i, w, inside, c):
     """(value, slope) of column c of column table k at a bracket from column_bracket."""
     h = k * HEADER

@@ -16,7 +16,6 @@ from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import numpy as np
-from scipy.io import netcdf_file
 
 from rocket_sim.core.atmosphere import Profile
 from rocket_sim.core.constants import G0
@@ -74,6 +73,8 @@ def _variables(path):
         magic = fh.read(4)
     try:
         if magic.startswith(b"CDF"):
+            from scipy.io import netcdf_file  # here: scipy.io costs 0.1 s to import, and most flights read no ERA5
+
             with netcdf_file(path, "r", mmap=False) as nc:
                 out = {}
                 for name, var in nc.variables.items():

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from rocket_sim.core.atmosphere import ISA_LAYERS, Atmosphere, Profile, launch_day_isa
-from rocket_sim.io.openrocket.document import Imported, _float
+from rocket_sim.io.openrocket.document import Imported, StoredSimulation, _float
 
 
 def _launch_air(sim, warnings):
@@ -65,7 +65,7 @@ wind from the east (pi/2 rad), its default site at Cape Canaveral. The file's un
 direction in degrees, the wind's direction in radians."""
 
 
-def condition(sim, key: str, taken: list[str]) -> float:
+def condition(sim: StoredSimulation, key: str, taken: list[str]) -> float:
     """A stored simulation's condition ``key`` as a number, OpenRocket's default (noted in ``taken``)
     where the file has none."""
     value = _float(sim.conditions.get(key))
