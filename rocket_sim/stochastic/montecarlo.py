@@ -196,6 +196,11 @@ def _results(spec, chunks, workers, scheduler, should_stop=None, progress=None):
             raise SchedulerError(f"{scheduler}: no Dask scheduler answered within {SCHEDULER_TIMEOUT_S:g} s "
                                  f"({type(exc).__name__})") from None
         with client:
+            # A worker is a process of its own: its kernels' cache is this version's, chosen before the
+            # tasks import them (numba's default, beside the sources, can hold code compiled before an
+            # edit of a callee).
+            from rocket_sim import kernel_cache
+            client.run(kernel_cache.configure)
             futures = client.map(run_chunk, [spec] * len(chunks), chunks, pure=False)
             for future in futures:
                 yield future.result()
