@@ -65,6 +65,35 @@ def _kernel_flight(config, atmosphere, scenario=None):
     return kernel
 
 
+def _derivative_ns(config, atmosphere, evaluations=200_000):
+    """Nanoseconds a derivative evaluation takes on one thread, in a compiled loop, at the middle of
+    the ascent's first free-flight segment (the median of 5 loops)."""
+    from numba import njit
+
+    from rocket_sim.core.rocket_model import FREE, MODE, derivative
+
+    @njit
+    def loop(n, t, y, cfg, floats, headers, thermo, wind):
+        dy, aux, total = np.zeros(y.size), np.zeros(64), 0.0
+        for _ in range(n):
+            y[0] += 1e-9  # a new state each time: nothing hoisted out of the loop
+            derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux)
+            total += dy[9]
+        return total
+
+    segment = next(s for s in fly(config, atmosphere).bodies["rocket"].segments if s.phase in ("powered", "coast"))
+    k = segment.solution.t.size // 2
+    program, configs, _ = scenario_program(config, "simple")
+    flight = Flight.pack(configs, atmosphere.air(), config.tower)
+    cfg = flight.cfgs[0].copy()
+    cfg[MODE] = FREE
+    args = (float(segment.solution.t[k]), segment.solution.y[k].copy(), cfg, flight.floats, flight.headers,
+            flight.air.thermo, flight.air.wind)
+    loop(10, *args)
+    times, _ = _time(lambda: loop(evaluations, *args), 5)
+    return statistics.median(times) / evaluations * 1e9
+
+
 def _cant_steps(config, atmosphere, repeats):
     """Steps a flight in the embedded forecast with the fins canted as the Monte Carlo's Table 7 noise
     cants them (sigma 0.5 deg), at three tolerances: what the rolling attitude costs."""
@@ -132,6 +161,8 @@ def run(repeats: int = 20) -> int:
               f"{steps} steps, {nfev} derivative evaluations, {nfev / statistics.median(times) / 1e6:.2f} M/s); "
               f"fly() with its record {statistics.median(full) * 1e3:.1f} ms, and its time histories and summary "
               f"{statistics.median(outputs) * 1e3:.0f} ms")
+    print(f"  one derivative evaluation (mid-ascent, embedded forecast, one thread): "
+          f"{_derivative_ns(config, forecast):.0f} ns")
     _cant_steps(config, forecast, repeats)
     table, atmosphere = table_driven_case()
     kernel = _kernel_flight(table, atmosphere, "parachute_failure")
