@@ -57,8 +57,7 @@ NOT_ARMED, LANDED, FAILED, HANDOFF = -100, -1, -2, -3
 """Where an event leads besides a phase: not armed; the body is down; the flight has failed (left the
 models: the atmosphere ends); the body hands over to its stages."""
 (S_LANDED, S_CEILING, S_TIME_LIMIT, S_STEP_BUDGET, S_UNDERFLOW, S_HANDOFF) = range(6)
-STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_size_underflow", "handoff",
-                "apogee_before_separation")
+STATUS_NAMES = ("landed", "altitude_limit", "time_limit", "step_budget", "step_size_underflow", "handoff")
 """How a program ends."""
 P_MODE, P_CFG, P_FAILED_NEXT, P_NEXT = 0, 1, 2, 3
 PI_SIZE = P_NEXT + N_EVENTS

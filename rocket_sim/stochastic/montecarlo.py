@@ -31,8 +31,8 @@ from rocket_sim.stochastic.statistics import ADDED, LandingAccumulator, mahalano
 OUTCOME_FIELDS = ("index", "status", "failed", "landing_east_m", "landing_north_m", "flight_time_s", "apogee_m",
                   "apogee_east_m", "apogee_north_m", "time_to_apogee_s", "tower_clear_speed_mps", "steps")
 """One row per flight (the upper stage's in a two-stage run). status: 0 landed, else why it failed
-(STATUS_NAMES: the altitude limit, the time limit, the step budget, a step size underflow, apogee
-before separation); failed: the parachutes failed to deploy."""
+(STATUS_NAMES: the altitude limit, the time limit, the step budget, a step size underflow); failed:
+the parachutes failed to deploy."""
 BOOSTER_FIELDS = ("booster_status", "booster_failed", "booster_landing_east_m", "booster_landing_north_m",
                   "booster_flight_time_s", "booster_apogee_m")
 """A two-stage run's booster, beside its upper stage."""
