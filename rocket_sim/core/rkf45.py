@@ -71,8 +71,10 @@ T_END, BUDGET, UNDERFLOW = -1, -2, -3
 
 @njit(cache=True)
 def work_arrays(m, n_events):
-    """Scratch arrays of one integration of an m-component state (each thread its own)."""
-    return np.zeros((6, m)), np.zeros(m), np.zeros(m), np.zeros(n_events), np.zeros(n_events)
+    """Scratch arrays of one integration of an m-component state (each thread its own): the stages,
+    the trial state, the derivative, two of event values, the step's start state and derivative."""
+    return (np.zeros((6, m)), np.zeros(m), np.zeros(m), np.zeros(n_events), np.zeros(n_events), np.zeros(m),
+            np.zeros(m))
 
 
 @njit(cache=True)
@@ -246,7 +248,7 @@ def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, directio
     Returns (status, t, y, next step size, n_hist, n_log, steps taken, derivative evaluations):
     status is the terminal event's index or T_END, BUDGET, UNDERFLOW; y is a new array.
     """
-    k, y_new, f = work[0], work[1], work[2]
+    k, y_new, f, y_old, f_old = work[0], work[1], work[2], work[5], work[6]
     g_prev, g_new = work[3].copy(), work[4]
     y = y0.copy()
     t = t0
@@ -266,8 +268,8 @@ def integrate(model, t0, y0, t_end, h, rtol, atol, max_step, max_steps, directio
         if step < 0.0:
             return UNDERFLOW, t, y, h, n_hist, n_log, steps, nfev
         t_old = t
-        y_old = y.copy()
-        f_old = f.copy()
+        y_old[:] = y  # into scratch: no allocation in the step loop
+        f_old[:] = f
         t = t + step if step < stop_at - t else stop_at
         project(model, y_new)
         y[:] = y_new

@@ -66,7 +66,8 @@ PI_SIZE = P_NEXT + N_EVENTS
 E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = range(6)
 
 
-FlightModel = namedtuple("FlightModel", ["cfg", "floats", "headers", "thermo", "wind", "aux", "event_data"])
+FlightModel = namedtuple("FlightModel", ["cfg", "floats", "headers", "thermo", "wind", "aux", "event_data", "dy"])
+"""What the integrator's rhs, events and breakpoints read; ``dy``: scratch for the events' own derivative."""
 """What the integrator integrates in a phase: the configuration in its mode (cfg), its tables, the air,
 scratch for the derivative's outputs, and the armed events' parameters (E_* slots)."""
 
@@ -137,8 +138,7 @@ def flight_events(model, t, y, g):
     cfg, event_data = model.cfg, model.event_data
     g[LIFTOFF] = 0.0
     if int(cfg[MODE]) == RAIL:
-        dy = np.empty(STATE_SIZE)
-        derivative(t, y, cfg, model.floats, model.headers, model.thermo, model.wind, dy, model.aux)
+        derivative(t, y, cfg, model.floats, model.headers, model.thermo, model.wind, model.dy, model.aux)
         g[LIFTOFF] = model.aux[A_RAIL_FORCE]
     g[TOWER_CLEAR] = y[0] * cfg[RAIL_X] + y[1] * cfg[RAIL_Y] + y[2] * cfg[RAIL_Z] - event_data[E_TOWER_LENGTH]
     g[TIME] = t - event_data[E_DEADLINE]
@@ -251,7 +251,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     dy = np.zeros(STATE_SIZE)
     event_data = np.zeros(ED_SIZE)
     event_data[E_MAX_ALTITUDE] = max_altitude
-    model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data)
+    model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data, np.zeros(STATE_SIZE))
     work = work_arrays(STATE_SIZE, N_EVENTS)
     direction = np.empty(N_EVENTS, dtype=np.int64)
     terminal = TERMINAL.copy()
