@@ -20,9 +20,9 @@ def test_ruff_finds_nothing():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
-MYPY_CLEAN = ("rocket_sim/aero", "rocket_sim/cli")
+MYPY_CLEAN = ("rocket_sim/aero", "rocket_sim/analysis", "rocket_sim/cli")
 """The packages mypy passes (pyproject.toml's settings); a change that breaks one fails here. The
-kernels (core, flight, stochastic), io, analysis and ros are not there yet."""
+kernels (core, flight, stochastic), io and ros are not there yet."""
 
 
 def test_mypy_passes_on_the_packages_that_pass_it():

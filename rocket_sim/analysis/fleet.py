@@ -119,7 +119,9 @@ def descent_rate(t: np.ndarray, z: np.ndarray, top: float, bottom: float, after:
 def _canopy_bands(result: FlightResult) -> list[tuple[str, float, float]]:
     """(name, top, bottom) altitude bands (m above the pad) under each canopy the simulation opened."""
     body = result.bodies["rocket"]
-    opened = [ev for ev in body.events if ev.name in {c.name for c in result.config.rocket.recovery.parachutes}]
+    config = result.config
+    assert isinstance(config, FlightConfig)  # a flight flown from a description
+    opened = [ev for ev in body.events if ev.name in {c.name for c in config.rocket.recovery.parachutes}]
     bands = []
     for k, ev in enumerate(opened):
         below = opened[k + 1].position[2] if k + 1 < len(opened) else 0.0

@@ -33,6 +33,7 @@ from scipy.signal import savgol_filter
 
 from rocket_sim.analysis.fleet import FleetFlight
 from rocket_sim.core.constants import G0
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.era5 import era5_times, load_era5_profile
 from rocket_sim.io.logs.gnss import load_gnss
 from rocket_sim.io.profile import load_forecast
@@ -137,6 +138,7 @@ def track_pairs(flights: Sequence[FleetFlight]) -> list[TrackPair]:
             continue
         heights, wind, rates = measured
         profile = load_forecast(weather, site)
+        assert profile is not None  # weather is a file here
         z = heights + site.altitude
         forecast = np.stack([np.interp(z, profile.altitude, c) for c in (profile.wind_east, profile.wind_north)], axis=1)
         pairs.append(TrackPair(flight.name, heights, wind, forecast, rates))
@@ -146,7 +148,7 @@ def track_pairs(flights: Sequence[FleetFlight]) -> list[TrackPair]:
 def hourly_profiles(flights: Sequence[FleetFlight]) -> list[tuple[str, float, dict]]:
     """(path, site altitude m, {time: Profile}) of every distinct ERA5 file the flights use, read at the
     first such flight's site."""
-    files = {}
+    files: dict[str, LaunchSite] = {}
     for flight in flights:
         site, weather = flight.site_and_weather()
         if weather is not None and str(weather).endswith(".nc"):

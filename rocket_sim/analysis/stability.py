@@ -17,7 +17,7 @@ def stability(rocket: RocketConfiguration, mach: float = 0.3, samples: int = 5) 
     """Rows (flight time s, mass kg, x_cm m, x_cp m, static margin calibres) over the burn at ``mach``."""
     burn = rocket.burnout_time - rocket.ignition_time
     x_cp = rocket.aero.x_cp({"alpha": 0.0, "mach": mach})
-    rows = []
+    rows: list[tuple[float, ...]] = []
     for t in np.linspace(0.0, max(burn, 0.0), samples if burn > 0 else 1):
         (mass, x_cm, *_), _ = rocket.mass_properties(t)
         rows.append((float(t), mass, x_cm, x_cp, (x_cp - x_cm) / rocket.geometry.diameter))
@@ -27,7 +27,7 @@ def stability(rocket: RocketConfiguration, mach: float = 0.3, samples: int = 5) 
 def coefficients(rocket: RocketConfiguration) -> list[tuple[float, ...]]:
     """Rows (Mach, C_N_alpha per rad, x_cp m, C_A power on, C_A power off, c_mq about the CP)."""
     aero = rocket.aero
-    rows = []
+    rows: list[tuple[float, ...]] = []
     for mach in MACH_POINTS:
         point = {"alpha": ALPHA_SMALL, "mach": mach, "re": 1e7}
         c_n_alpha = aero.c_n(point) / np.sin(ALPHA_SMALL)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -119,7 +120,8 @@ def openrocket(path: str | Path, simulation: str | None = None, motor_file: str 
         for key, label, source in OPENROCKET_ROWS:
             theirs = float(series[source][0 if key in ("mass_kg", "x_cm_m") else k]) if source in series \
                 else sim.summary.get(source)
-            row = {"simulation": name, "figure": key, "label": label, "openrocket": theirs, "ours": float(ours[key])}
+            row: dict[str, Any] = {"simulation": name, "figure": key, "label": label, "openrocket": theirs,
+                                   "ours": float(ours[key])}
             summary_key = {"apogee_m": "apogee_m", "time_to_apogee_s": "time_to_apogee_s",
                            "rod_speed_mps": "tower_clear_speed_mps", "max_speed_mps": "max_speed_mps"}.get(key)
             if summary_key:
@@ -182,21 +184,22 @@ def cp_along_flight(rocket: RocketConfiguration, sim: StoredSimulation,
         c_n += [float(body.aero.c_n(p)) for p in points]
         lengths += [body.geometry.x_rb] * pick.size
         fins += list(body.airframe.fins) if body.airframe is not None else []
-    use, ours, c_n, lengths = np.concatenate(picks), np.array(ours), np.array(c_n), np.array(lengths)
+    use = np.concatenate(picks)
+    ours_m, c_n_ours, lengths_m = np.array(ours), np.array(c_n), np.array(lengths)
     # OpenRocket turns a set of one or two fins with the roll angle (C_N_alpha sin^2 of the angle between
     # the fins and the cross flow), which its series do not store; this project's normal force is
     # the roll average (N/2 fins' worth). There the means along the flight are compared.
     roll_dependent = any(f.count < 3 for f in fins)
     out = {"time_s": t[use], "mach": mach[use], "alpha_rad": np.abs(alpha[use]), "openrocket_cp_m": cp[use],
-           "cp_m": ours, "roll_dependent": roll_dependent, "max_difference_percent_length": float("nan")}
+           "cp_m": ours_m, "roll_dependent": roll_dependent, "max_difference_percent_length": float("nan")}
     if use.size:
-        relative = (ours - cp[use]) / lengths
+        relative = (ours_m - cp[use]) / lengths_m
         out["max_difference_percent_length"] = float(100 * (abs(relative.mean()) if roll_dependent
                                                             else np.abs(relative).max()))
     if "Normal force coefficient" in series:
         theirs = np.asarray(series["Normal force coefficient"], float)[use]
         big = np.abs(theirs) > 0.1  # stored to three decimals
-        out["c_n_ratio"] = c_n[big] / theirs[big]
+        out["c_n_ratio"] = c_n_ours[big] / theirs[big]
     return out
 
 

@@ -34,7 +34,7 @@ class FlightLog:
     velocity_time: np.ndarray = None
     velocity: np.ndarray = None
     """m/s along the flight path, as the unit reports it (or the simulation's speed)."""
-    landing: tuple = None
+    landing: tuple[float, float] | None = None
     """(east, north) m from the pad where the body came down, when known (GPS, recovery, simulation)."""
     ground_track: tuple = None
     """(t, east, north): (n,) arrays, the horizontal path in m from the pad on this log's clock (a GNSS
