@@ -240,6 +240,10 @@ def table_value(floats, headers, k, point):
     if ndim == 0:
         return floats[values]
     i0, w0 = bracket(floats, headers[h + 7], headers[h + 4], point[headers[h + 1]])
+    if ndim == 1:  # most tables: the corner loop's two terms, the same bits without the loop
+        s0 = headers[h + 5] * headers[h + 6]
+        lo = floats[values + i0 * s0]
+        return (1.0 - w0) * lo if w0 == 0.0 else (1.0 - w0) * lo + w0 * floats[values + (i0 + 1) * s0]
     i1, w1, i2, w2 = 0, 0.0, 0, 0.0
     if ndim > 1:
         i1, w1 = bracket(floats, headers[h + 8], headers[h + 5], point[headers[h + 2]])
