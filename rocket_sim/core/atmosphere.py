@@ -226,9 +226,11 @@ def _row(table, z):
         return n - 2, 1.0
     # The standard grid is uniform (20 m) unless a profile adds heights: there the row is found at
     # once, elsewhere by bisection (the same row either way).
-    lo = min(int((z - table[0, 0]) / (table[n - 1, 0] - table[0, 0]) * (n - 1)), n - 2)
-    if table[lo, 0] <= z < table[lo + 1, 0]:
-        return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
+    u = (z - table[0, 0]) / (table[n - 1, 0] - table[0, 0]) * (n - 1)
+    if 0.0 <= u < n - 1:  # False for NaN, which the bisection below takes to the first row
+        lo = int(u)
+        if table[lo, 0] <= z < table[lo + 1, 0]:
+            return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
     lo, hi = 0, n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2

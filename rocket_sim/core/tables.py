@@ -221,6 +221,12 @@ def bracket(floats, grid, n, x):
         return 0, 0.0
     if x >= floats[grid + n - 1]:
         return n - 2, 1.0
+    # A uniform grid (C_N over alpha every 2 degrees) has the segment at once; others are bisected.
+    u = (x - floats[grid]) / (floats[grid + n - 1] - floats[grid]) * (n - 1)
+    if 0.0 <= u < n - 1:  # False for NaN, which the bisection below takes to the first segment
+        lo = int(u)
+        if floats[grid + lo] <= x < floats[grid + lo + 1]:
+            return lo, (x - floats[grid + lo]) / (floats[grid + lo + 1] - floats[grid + lo])
     lo, hi = 0, n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
