@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rocket_sim.aero.components import Airframe, FinSet, Shell
+from rocket_sim.core.constants import GAMMA_AIR
 
 BODY_LIFT_K = 1.1
 SUBSONIC_LIMIT = 0.9
@@ -41,9 +42,8 @@ FIN_STALL = math.radians(20.0)
 CP_SUBSONIC_LIMIT = 0.5
 CP_SUPERSONIC_START = 2.0
 FIN_FIN_INTERFERENCE = {5: 0.948, 6: 0.913, 7: 0.854, 8: 0.810}
-"""Normal force of N fins against N/2 single fins (OpenRocket's table from Hoerner's 6- and 8-fin
-data; 0.75 beyond 8)."""
-GAMMA = 1.4
+"""Normal force of N fins against N/2 single fins (OpenRocket's technical documentation: 6 and 8 fins
+1.37 and 1.62 times 4, 5 and 7 between; 0.75 beyond 8)."""
 
 
 def shell_normal_force(shell: Shell, a_ref: float) -> tuple[float, float, float, float]:
@@ -76,8 +76,8 @@ def busemann(mach: float) -> tuple[float, float, float]:
     """(K_1, K_2, K_3) of the third-order supersonic pressure coefficient of a flat plate, Ma > 1."""
     b2 = mach**2 - 1
     beta = math.sqrt(b2)
-    k2 = ((GAMMA + 1) * mach**4 - 4 * b2) / (4 * b2**2)
-    k3 = ((GAMMA + 1) * mach**8 + (2 * GAMMA**2 - 7 * GAMMA - 5) * mach**6 + 10 * (GAMMA + 1) * mach**4 + 8) / (
+    k2 = ((GAMMA_AIR + 1) * mach**4 - 4 * b2) / (4 * b2**2)
+    k3 = ((GAMMA_AIR + 1) * mach**8 + (2 * GAMMA_AIR**2 - 7 * GAMMA_AIR - 5) * mach**6 + 10 * (GAMMA_AIR + 1) * mach**4 + 8) / (
         6 * beta**7)
     return 2 / beta, k2, k3
 

@@ -150,8 +150,8 @@ force at their stall and this project's fins go on (sin alpha): two models, not 
 
 def _stretches(rocket, upper, sim, t):
     """(body, from, to) of the checked stretches: the rocket from the rod's clearance to the apogee or
-    the first stage separation, then (with ``upper``) the upper stage, whose series they then are, to its
-    apogee."""
+    the first stage separation; then (given ``upper``) the upper stage to the apogee, the series being
+    its own after the separation."""
     first = {kind: time for kind, time in reversed(sim.events)}
     apogee, separation = first.get("apogee", t[-1]), first.get("stageseparation", math.inf)
     stretches = [(rocket, first.get("launchrod", 0.0), min(apogee, separation))]
