@@ -66,9 +66,10 @@ def _aspect(fins):
 
 def _subsonic(fins, a_ref, mach):
     """One fin's subsonic C_N_alpha and its derivative with respect to Mach."""
-    k = _aspect(fins) / (2 * math.cos(fins.planform[3]))
+    aspect = _aspect(fins)
+    k = aspect / (2 * math.cos(fins.planform[3]))
     root = math.sqrt(1 + (1 - mach**2) * k**2)
-    scale = 2 * math.pi * _aspect(fins) / 2 * fins.area / a_ref
+    scale = math.pi * aspect * fins.area / a_ref
     return scale / (1 + root), scale * mach * k**2 / (root * (1 + root) ** 2)
 
 

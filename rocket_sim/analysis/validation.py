@@ -209,7 +209,8 @@ def _median_or_none(values):
 
 def _format_cp_along(row: dict) -> str:
     if not row["samples"]:
-        return "  CP along the flight: no stored sample below 20 degrees of attack before apogee"
+        return (f"  CP along the flight: no stored sample below {math.degrees(CP_ALPHA_LIMIT):g} degrees of attack "
+                "before apogee")
     which = "difference of the means (a set of 1-2 fins: OpenRocket's CP turns with the roll)" if row["roll_dependent"] \
         else "largest difference"
     text = (f"  CP along the flight, {row['samples']} samples to Mach {row['max_mach']:.2f}: {which} "

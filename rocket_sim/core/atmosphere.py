@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 
 from rocket_sim.core.constants import G0, GAMMA_AIR, R_AIR
 from rocket_sim.core.constants import gravity as paper_gravity
-from rocket_sim.core.tables import ColumnTable
+from rocket_sim.core.tables import ColumnTable, bracket
 
 _STANDARD_GRID = np.arange(-1000.0, 86000.0 + 1.0, 20.0)
 """Altitudes (m MSL) at which the standard atmosphere is tabulated; linear interpolation on this
@@ -219,26 +219,9 @@ class Air:
 
 @njit(cache=True, error_model="numpy")
 def _row(table, z):
-    n = table.shape[0]
-    if n == 1 or z <= table[0, 0]:
-        return 0, 0.0
-    if z >= table[n - 1, 0]:
-        return n - 2, 1.0
-    # The standard grid is uniform (20 m) unless a profile adds heights: there the row is found at
-    # once, elsewhere by bisection (the same row either way).
-    u = (z - table[0, 0]) / (table[n - 1, 0] - table[0, 0]) * (n - 1)
-    if 0.0 <= u < n - 1:  # False for NaN, which the bisection below takes to the first row
-        lo = int(u)
-        if table[lo, 0] <= z < table[lo + 1, 0]:
-            return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if table[mid, 0] <= z:
-            lo = mid
-        else:
-            hi = mid
-    return lo, (z - table[lo, 0]) / (table[lo + 1, 0] - table[lo, 0])
+    """(row, weight) of height z (m) in the table's first column: the tables' bracket (a uniform grid,
+    as the standard 20 m one, found at once; others bisected)."""
+    return bracket(table[:, 0], 0, table.shape[0], z)
 
 
 @njit(cache=True, error_model="numpy")

@@ -279,7 +279,7 @@ def derivative(t, y, cfg, floats, headers, thermo, wind, dy, aux):
     mdot = mp[6]
     thrust = thrust_at(cfg, floats, headers, tm)
     s, qx, qy, qz = y[3], y[4], y[5], y[6]
-    r = quat.rolled(quat.rotation_matrix(s, qx, qy, qz), math.cos(y[ROLL]), math.sin(y[ROLL]))
+    r = body_rotation(y)
     vx, vy, vz = y[7] / mass, y[8] / mass, y[9] / mass
     ax, ay, az = quat.rotate_inverse(r, vx - w_e, vy - w_n, vz - w_u)
     on_rail = mode == RAIL
@@ -387,7 +387,7 @@ def attitude(y):
     return quat.with_roll(y[3:7], y[ROLL])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def body_rotation(y):
     """The body-to-world rotation (row-major 9-tuple) of a state."""
     return quat.rolled(quat.rotation_matrix(y[3], y[4], y[5], y[6]), math.cos(y[ROLL]), math.sin(y[ROLL]))

@@ -67,9 +67,9 @@ E_DEADLINE, E_ALTITUDE, E_TOWER_LENGTH, E_MAX_ALTITUDE, E_DESCENT, ED_SIZE = ran
 
 
 FlightModel = namedtuple("FlightModel", ["cfg", "floats", "headers", "thermo", "wind", "aux", "event_data", "dy"])
-"""What the integrator's rhs, events and breakpoints read; ``dy``: scratch for the events' own derivative."""
 """What the integrator integrates in a phase: the configuration in its mode (cfg), its tables, the air,
-scratch for the derivative's outputs, and the armed events' parameters (E_* slots)."""
+scratch for the derivative's outputs, the armed events' parameters (E_* slots), and scratch for a
+derivative the events take themselves (on the tower)."""
 
 
 def _is_flight(model):
@@ -251,7 +251,7 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     dy = np.zeros(STATE_SIZE)
     event_data = np.zeros(ED_SIZE)
     event_data[E_MAX_ALTITUDE] = max_altitude
-    model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data, np.zeros(STATE_SIZE))
+    model = FlightModel(cfg, floats, headers, thermo, wind, aux, event_data, dy)
     work = work_arrays(STATE_SIZE, N_EVENTS)
     direction = np.empty(N_EVENTS, dtype=np.int64)
     terminal = TERMINAL.copy()

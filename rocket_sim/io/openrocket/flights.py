@@ -267,7 +267,7 @@ def _two_stage(path, root, stages, chosen, motor_file, drag, name):
                                                            aboard=both, separation=t_sep)
     notes = {**upper_notes, **booster_notes}
     # The stack: both stages' components, the booster's motor, the upper motor as a mass aboard.
-    stack = [dict(c) for c in upper_imp.components + booster_imp.components]
+    stack = [dict(c) for c in both]
     for k, _ in enumerate(upper_imp.components):
         for key in ("mass", "position", "length"):
             if ("stages", "upper", "components", k, key) in notes:
