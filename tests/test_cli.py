@@ -103,3 +103,28 @@ def test_validate_fleet_predicts_each_flight_from_the_others(tmp_path):
     assert {name for name, row in loo.items() if "landing_d2" in row} == {"juno3", "halcyon", "astra", "hedy_2025"}
     assert report["summary"]["flights"] == 7 and report["summary"]["landings"] == 4
     assert (tmp_path / "o" / "leave_one_out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--accuracy", "1"], "argument --accuracy: must be from 2 to 1000000, got 1"),
+    (["--accuracy", "10", "--rtol", "0"], "argument --rtol: must be from 1e-12 to 0.1, got 0"),
+    (["--montecarlo", "0"], "argument --montecarlo: must be from 1 to 10000000, got 0"),
+    (["--workers", "x"], "argument --workers: expected an integer, got 'x'"),
+])
+def test_bench_refuses_bad_figures_in_one_line(argv, message):
+    out = run("bench", *argv)
+    errors = [line for line in out.stderr.splitlines() if "error" in line]
+    assert out.returncode == 2 and errors == [f"rocket-sim bench: error: {message}"], out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_a_command_imports_what_it_runs_and_help_lists_every_command():
+    """`fly` does not import the benchmarks, the Monte Carlo or the plots (start-up); --help lists all."""
+    code = ("import sys; from rocket_sim.cli import build_parser, _modules; build_parser(_modules(['fly'])); "
+            "print(sorted(m for m in ('rocket_sim.cli.bench', 'rocket_sim.cli.montecarlo', 'rocket_sim.stochastic."
+            "montecarlo', 'matplotlib') if m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
+    listed = run("--help").stdout
+    for command in ("fly", "demo", "launch", "describe", "validate", "import", "montecarlo", "wind", "calibrate",
+                    "compare", "logs", "log2bag", "bag", "bench"):
+        assert command in listed

@@ -167,6 +167,17 @@ def test_a_15_03_stage_override_covers_its_parts_as_22_02_writes_it(tmp_path):
     assert sum(masses("<overridesubcomponents>false</overridesubcomponents>")) != pytest.approx(2.0, rel=1e-3)
 
 
+def test_a_parachute_opened_at_a_stage_separation_a_design_lacks_is_one_line(tmp_path):
+    """The lower stage's separation as a deployment event is flown for two stages (TARC, in
+    test_openrocket_older); in a one-stage design there is none to open at: refused naming the device."""
+    with zipfile.ZipFile(DESIGNS / "Dual parachute deployment.ork") as z:
+        xml = z.read("rocket.ork").decode()
+    edited = xml.replace("<deployevent>apogee</deployevent>", "<deployevent>lowerstageseparation</deployevent>", 1)
+    assert edited != xml
+    with pytest.raises(InputError, match=r"opens at the lower stage's separation, and there is none"):
+        import_ork(write(tmp_path, edited, "lone.ork"))
+
+
 def test_elliptical_and_free_form_fins_lugs_streamers_and_transitions(tmp_path):
     parts = (f'<ellipticalfinset><name>Ellipse</name>{_offset("bottom", "0.0")}{_material(GRP)}<fincount>4</fincount>'
              "<thickness>0.002</thickness><rootchord>0.12</rootchord><height>0.05</height></ellipticalfinset>"

@@ -18,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from rocket_sim.cli.common import bounded
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.core.rocket import FlightConfig
 from rocket_sim.core.rocket_model import STATE_SIZE
@@ -395,14 +396,17 @@ def _bench(args):
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="print performance figures (single flight, or --montecarlo N)")
-    p.add_argument("--repeats", type=int, default=20)
-    p.add_argument("--montecarlo", type=int, metavar="N", help="instead: flights/s of N stochastic flights")
+    p.add_argument("--repeats", type=bounded(int, 1, 10_000), default=20)
+    p.add_argument("--montecarlo", type=bounded(int, 1, 10_000_000), metavar="N",
+                   help="instead: flights/s of N stochastic flights")
     p.add_argument("--ros", action="store_true", help="instead: bag export speed, messages lost at 10x, 20x, 50x "
                                                        "and as fast as possible, flight_sim jitter (6 min)")
     p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
     p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
-    p.add_argument("--accuracy", type=int, metavar="N", help="instead: N Monte Carlo flights at --rtol against the "
-                                                               "same flights at rtol 1e-10 (landing, apogee, ellipse)")
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--rtol", type=float, help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
+    p.add_argument("--accuracy", type=bounded(int, 2, 1_000_000), metavar="N",
+                   help="instead: N Monte Carlo flights at --rtol against the same flights at rtol 1e-10 (landing, "
+                        "apogee, ellipse)")
+    p.add_argument("--workers", type=bounded(int, 1, 1024), default=2)
+    p.add_argument("--rtol", type=bounded(float, 1e-12, 0.1),
+                   help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)
