@@ -244,7 +244,9 @@ def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
     recorded = json.loads((tmp_path / "o" / "summary.json").read_text())["inputs"]
     assert recorded["seed"] == 9 and recorded["n"] == 4 and len(recorded["config_sha256"]) == 64
     assert recorded["wind_model"] and recorded["rtol"] == mc.MC_TOLERANCE and recorded["rocket_sim"]
-    assert "shipped wind uncertainty model" in out.stderr  # said, on stderr: stdout stays JSON
+    # The demonstration rocket has no forecast: the wind is the fleet's wind itself, said on stderr (stdout stays JSON).
+    assert recorded["forecast"] is None and recorded["wind_model"].endswith("no_forecast.json")
+    assert "no forecast" in out.stderr and "no particular direction" in out.stderr
     assert recorded["uncertainty"].endswith("fleet.json") and recorded["means"] == {}  # the bias is not applied
     again = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2", cwd=ROOT)
     assert again.returncode == 0, again.stderr
@@ -254,6 +256,22 @@ def test_rerun_refuses_other_inputs_than_the_run_recorded(tmp_path):
     paper = run_cli("montecarlo", "-n", "4", "--seed", "9", "--out", str(tmp_path / "o"), "--rerun", "2",
                     "--uncertainty", "paper", cwd=ROOT)
     assert paper.returncode == 2 and "sigmas" in paper.stderr
+
+
+def test_a_wind_model_for_the_other_case_is_warned_of(tmp_path):
+    """A forecast's error model where there is no forecast draws the wind too narrowly; the wind itself
+    added to a forecast draws it twice over: each said in a warning, and the run still made."""
+    data = ROOT / "rocket_sim" / "data"
+    narrow = run_cli("montecarlo", "-n", "2", "--out", str(tmp_path / "a"), "--wind-model",
+                     str(data / "wind" / "default_model.json"), cwd=ROOT)
+    assert narrow.returncode == 0 and "there is no forecast: the wind is drawn too narrowly" in narrow.stderr
+    twice = run_cli("montecarlo", "-n", "2", "--out", str(tmp_path / "b"), "--forecast",
+                    str(data / "weather" / "default_forecast.csv"), "--wind-model",
+                    str(data / "wind" / "no_forecast.json"), cwd=ROOT)
+    assert twice.returncode == 0 and "drawn twice over" in twice.stderr
+    shipped = run_cli("montecarlo", "-n", "2", "--out", str(tmp_path / "c"), "--forecast",
+                      str(data / "weather" / "default_forecast.csv"), cwd=ROOT)
+    assert shipped.returncode == 0 and "shipped wind uncertainty model" in shipped.stderr
 
 
 def run_cli(*args, cwd):

@@ -195,3 +195,48 @@ def test_em_is_called_converged_only_on_a_likelihood_that_never_fell(n_profiles)
         assert steps[-1] < -1e-12 * abs(fitted.log_likelihood[-2]) or fitted.iterations == 2000
     if n_profiles == 200:
         assert fitted.converged  # plenty of profiles: EM climbs to its maximum
+
+
+def test_shipped_no_forecast_model_is_the_fleets_wind_in_no_direction():
+    """The model of a flight without a forecast: remade from the shipped fleet, it is the shipped file;
+    its profiles have no mean (every hour turned four ways) and east and north are the same model; its
+    spread is the hourly profiles' own: the per-height standard deviation of the turned profiles."""
+    from rocket_sim.analysis.fleet_wind import HEIGHTS as GRID
+    from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_no_forecast_model, still_air_differences
+    fleet = load_fleet(default_fleet_path())
+    shipped = load_wind_model(DATA / "wind" / "no_forecast.json")
+    remade, row = learn_no_forecast_model(fleet)
+    assert not shipped.against_forecast and remade.description == shipped.description
+    assert row["tracks"] == ["juno3", "halcyon", "hedy_2025"] and row["profiles"] >= 90
+    data = still_air_differences(hourly_profiles(fleet))["east"]
+    for name in ("east", "north"):
+        np.testing.assert_allclose(remade.covariance(name), shipped.covariance(name),
+                                   atol=1e-5 * np.abs(shipped.covariance(name)).max())
+        np.testing.assert_allclose(remade.phi @ remade.components[name].mu, 0.0, atol=1e-9)
+        spread = np.sqrt(np.diag(remade.covariance(name, noise=True)))
+        np.testing.assert_allclose(spread, data.std(axis=0), rtol=0.1)
+    np.testing.assert_allclose(remade.covariance("east"), remade.covariance("north"), rtol=1e-9, atol=1e-9)
+    assert np.array_equal(shipped.heights, GRID)
+
+
+def test_a_wind_model_says_what_it_is_against(tmp_path):
+    model = load_wind_model(DATA / "wind" / "no_forecast.json")
+    again = load_wind_model(save_wind_model(model, tmp_path / "m.json"))
+    assert again.against_forecast is False and load_wind_model(DATA / "wind" / "default_model.json").against_forecast
+    data = json.loads((tmp_path / "m.json").read_text())
+    data["against"] = "climatology"
+    (tmp_path / "bad.json").write_text(json.dumps(data))
+    from rocket_sim.io.errors import InputError
+    with pytest.raises(InputError, match="against.*'forecast' or 'still air'"):
+        load_wind_model(tmp_path / "bad.json")
+
+
+def test_wind_learn_no_forecast_writes_the_model_and_its_score(tmp_path):
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "wind", "learn", "--no-forecast", "-o",
+                          str(tmp_path / "nf.json"), "--json"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["profiles"] >= 90 and report["track_components"] == 6 and report["chi2_per_dof"] > 0
+    assert load_wind_model(tmp_path / "nf.json").against_forecast is False

@@ -19,6 +19,12 @@ persistence pairs cover every height on every hour of the launch windows. So the
 rocket_sim.stochastic.wind_model) to the persistence pairs, and the lead L is the one under which
 the tracks' differences are as likely as the model says: chi^2 per degree of freedom, with the full
 predictive covariance on the heights each track covers, closest to 1.
+
+A flight with no forecast at all (Juno III's weather is not published) has the wind itself for its
+error. For it the same EM is fitted to every hourly profile against still air, each turned through
+0, 90, 180 and 270 deg: without a forecast the wind's direction is unknown, so the model keeps the
+fleet's speeds and shears and no mean direction (east and north get the same model). The descent
+tracks, against still air, say how well that fits a site the reanalysis files are not from.
 """
 from __future__ import annotations
 
@@ -128,19 +134,22 @@ def measured_wind(flight: FleetFlight) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return np.array(heights), np.array(winds), np.array(rates)
 
 
-def track_pairs(flights: Sequence[FleetFlight]) -> list[TrackPair]:
-    """The measured wind of every flight with a track and a weather file, against that weather."""
+def track_pairs(flights: Sequence[FleetFlight], still_air: bool = False) -> list[TrackPair]:
+    """The measured wind of every flight with a track and a weather file, against that weather; with
+    ``still_air``, of every flight with a track, against no wind."""
     pairs = []
     for flight in flights:
         site, weather = flight.site_and_weather()
-        measured = measured_wind(flight) if weather is not None else None
+        measured = measured_wind(flight) if weather is not None or still_air else None
         if measured is None:
             continue
         heights, wind, rates = measured
-        profile = load_forecast(weather, site)
-        assert profile is not None  # weather is a file here
-        z = heights + site.altitude
-        forecast = np.stack([np.interp(z, profile.altitude, c) for c in (profile.wind_east, profile.wind_north)], axis=1)
+        forecast = np.zeros_like(wind)
+        if not still_air:
+            profile = load_forecast(weather, site)
+            assert profile is not None  # weather is a file here
+            z = heights + site.altitude
+            forecast = np.stack([np.interp(z, profile.altitude, c) for c in (profile.wind_east, profile.wind_north)], axis=1)
         pairs.append(TrackPair(flight.name, heights, wind, forecast, rates))
     return pairs
 
@@ -172,6 +181,19 @@ def persistence_differences(hourly: Sequence[tuple[str, float, dict]], lead_h: f
         raise ValueError(f"fewer than two hours {lead_h:g} h apart in the fleet's weather files")
     data = np.array(rows)
     return {"east": data[:, 0], "north": data[:, 1]}
+
+
+def still_air_differences(hourly: Sequence[tuple[str, float, dict]]) -> dict[str, np.ndarray]:
+    """east/north -> (4 N, M) on HEIGHTS: every profile of ``hourly`` against still air, turned through
+    0, 90, 180 and 270 deg (a turn of 90 deg takes (east, north) to (-north, east))."""
+    rows = []
+    for _, site_altitude, profiles in hourly:
+        z = HEIGHTS + site_altitude
+        rows += [[np.interp(z, p.altitude, p.wind_east), np.interp(z, p.altitude, p.wind_north)] for p in profiles.values()]
+    if len(rows) < 2:
+        raise ValueError("fewer than two hourly profiles in the fleet's weather files")
+    east, north = np.array(rows).transpose(1, 0, 2)
+    return {"east": np.concatenate([east, -north, -east, north]), "north": np.concatenate([north, east, -north, -east])}
 
 
 def drift_chi_square(model: WindModel, pairs: Sequence[TrackPair]) -> tuple[float, int]:
@@ -215,3 +237,25 @@ def learn_wind_model(flights: Sequence[FleetFlight], leads: Sequence[float] = LE
                          f"chosen so that the descent tracks of {', '.join(p.flight for p in pairs)} against their "
                          f"ERA5 input give chi^2/dof {best['chi2_per_dof']:.2f} (rocket_sim.analysis.fleet_wind)")
     return model, [row for _, row in trials]
+
+
+def learn_no_forecast_model(flights: Sequence[FleetFlight], pairs: Sequence[TrackPair] | None = None,
+                            hourly: Sequence[tuple[str, float, dict]] | None = None) -> tuple[WindModel, dict]:
+    """The wind model of a flight without a forecast (still_air_differences, EM), and the fleet's
+    tracks against still air scored under it (chi^2 per degree of freedom of their drift)."""
+    pairs = track_pairs(flights, still_air=True) if pairs is None else pairs
+    hourly = hourly_profiles(flights) if hourly is None else hourly
+    differences = still_air_differences(hourly)
+    model = fit(differences, HEIGHTS, n_basis=N_BASIS, max_iter=EM_ITERATIONS)
+    model.against_forecast = False
+    tracks = [p.flight for p in pairs]
+    row: dict = {"profiles": int(differences["east"].shape[0]) // 4, "tracks": tracks}
+    score = ""
+    if pairs:
+        total, dof = drift_chi_square(model, pairs)
+        row.update(chi2_per_dof=total / dof, track_components=dof)
+        score = f"; the descent tracks of {', '.join(tracks)} against still air give chi^2/dof {total / dof:.2f}"
+    model.description = (f"the wind itself, for a flight with no forecast: {row['profiles']} ERA5 hourly profiles of "
+                         f"{', '.join(Path(path).name for path, _, _ in hourly)} against still air, each turned "
+                         f"through 0, 90, 180 and 270 deg (no mean direction){score} (rocket_sim.analysis.fleet_wind)")
+    return model, row

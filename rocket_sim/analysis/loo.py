@@ -2,7 +2,8 @@
 
 For flight F: the parameter uncertainty from the other flights' calibration factors
 (rocket_sim.stochastic.uncertainty.from_factors), the wind model with the lead the other flights'
-tracks choose (rocket_sim.analysis.fleet_wind), then a Monte Carlo of F as published (its weather as
+tracks choose (rocket_sim.analysis.fleet_wind; for a flight without weather, the wind itself as the
+other flights' weather files show it), then a Monte Carlo of F as published (its weather as
 the forecast). Scored on what F recorded:
 
 - apogee: the logged apogee against the simulated [p5, p95]; PIT = the fraction of simulated apogees
@@ -23,7 +24,7 @@ import numpy as np
 
 from rocket_sim.analysis.calibration import calibrate_fleet
 from rocket_sim.analysis.fleet import FleetFlight, _history
-from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_wind_model, track_pairs
+from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_no_forecast_model, learn_wind_model, track_pairs
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.io.logs.gnss import load_gnss
 from rocket_sim.io.profile import load_forecast
@@ -98,6 +99,7 @@ def leave_one_out(flights: Sequence[FleetFlight], n: int = N_FLIGHTS, seed: int 
     """One predict() row per flight with a rocket description and a log, each learned from the others."""
     factors = calibrate_fleet(flights, progress)
     pairs, hourly = track_pairs(flights), hourly_profiles(flights)
+    still_air = track_pairs(flights, still_air=True)
     rows = []
     for flight in flights:
         if flight.rocket is None or flight.log is None:
@@ -106,7 +108,10 @@ def leave_one_out(flights: Sequence[FleetFlight], n: int = N_FLIGHTS, seed: int 
             progress(f"predicting {flight.name} from the others")
         others = [f for f in flights if f.name != flight.name]
         uncertainty = from_factors([r for r in factors if r["flight"] != flight.name], apply_bias=apply_bias)
-        wind_model, _ = learn_wind_model(others, pairs=[p for p in pairs if p.flight != flight.name], hourly=hourly)
+        if flight.site_and_weather()[1] is None:
+            wind_model, _ = learn_no_forecast_model(others, [p for p in still_air if p.flight != flight.name], hourly)
+        else:
+            wind_model, _ = learn_wind_model(others, pairs=[p for p in pairs if p.flight != flight.name], hourly=hourly)
         rows.append(predict(flight, uncertainty, wind_model, n, seed))
     return rows
 

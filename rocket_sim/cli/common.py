@@ -53,13 +53,14 @@ def fleet_argument(args: argparse.Namespace) -> list:
 
 
 def add_fleet_command(parsers: argparse._SubParsersAction, name: str, help_text: str, output: str, json_help: str,
-                      func: Callable[[argparse.Namespace], int]) -> None:
-    """A command reading a fleet file (default: the shipped fleet), writing ``output``."""
+                      func: Callable[[argparse.Namespace], int]) -> argparse.ArgumentParser:
+    """A command reading a fleet file (default: the shipped fleet), writing ``output``; its parser."""
     p = parsers.add_parser(name, help=help_text)
     p.add_argument("fleet", nargs="?", metavar="FLEET.yaml", help="fleet file (default: the shipped fleet)")
     p.add_argument("-o", "--output", required=True, metavar=output)
     p.add_argument("--json", action="store_true", help=json_help)
     p.set_defaults(func=func)
+    return p
 
 
 @contextmanager

@@ -26,6 +26,7 @@ from rocket_sim.io.uncertainty import resolve_uncertainty
 from rocket_sim.io.wind_pairs import (
     default_wind_model_path,
     load_wind_model,
+    no_forecast_model_path,
 )
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.montecarlo import MAX_FLIGHTS, MonteCarloSpec
@@ -82,17 +83,25 @@ def build_spec(args: argparse.Namespace) -> tuple[MonteCarloSpec, dict]:
     config = mc.with_tolerance(load_rocket(config_path), args.rtol)
     forecast_path = args.forecast or config.weather
     forecast = load_forecast(forecast_path, config.site)
-    model_path = None if args.no_wind_model else Path(args.wind_model or default_wind_model_path())
+    model_path = None if args.no_wind_model else Path(args.wind_model or (default_wind_model_path() if forecast is not None
+                                                                           else no_forecast_model_path()))
     wind_model = None if model_path is None else load_wind_model(model_path)
     uncertainty, uncertainty_path = resolve_uncertainty(args.uncertainty)
     spec = mc.MonteCarloSpec(config, args.n, args.seed, parse_sigmas(args.sigma or [], uncertainty.sigmas), forecast,
                              wind_model, args.scenario, args.wind_noise, draws=args.draws, means=uncertainty.means)
     # Said once the inputs are known to be good, on stderr (stdout may be --json).
-    if forecast is None:
-        print("rocket-sim: note: no forecast (--forecast, or the description's launch.weather): still air, "
-              "standard atmosphere", file=sys.stderr)
     if model_path is None:
-        print("rocket-sim: note: --no-wind-model: every flight flies the forecast as it is", file=sys.stderr)
+        print("rocket-sim: note: --no-wind-model: " + ("no forecast either: still air, the standard atmosphere"
+              if forecast is None else "every flight flies the forecast as it is"), file=sys.stderr)
+    elif wind_model is not None and wind_model.against_forecast != (forecast is not None):
+        print(f"rocket-sim: warning: {model_path} models "
+              + ("a forecast's error, and there is no forecast: the wind is drawn too narrowly"
+                 if wind_model.against_forecast else "the wind itself, for a flight without a forecast, and there is "
+                 "one: the wind is drawn twice over"), file=sys.stderr)
+    elif forecast is None:
+        print("rocket-sim: note: no forecast (--forecast, or the description's launch.weather): the standard "
+              "atmosphere, and the wind drawn as the fleet's ERA5 hours show it, in no particular direction",
+              file=sys.stderr)
     elif not args.wind_model:
         print("rocket-sim: note: the shipped wind uncertainty model (ERA5 against the wind the fleet's descent tracks "
               "measured it; rocket-sim wind fit makes one from your site's pairs)", file=sys.stderr)

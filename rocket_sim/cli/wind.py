@@ -80,7 +80,17 @@ def wind_sample(args: argparse.Namespace) -> int:
 
 
 def wind_learn(args: argparse.Namespace) -> int:
-    from rocket_sim.analysis.fleet_wind import learn_wind_model
+    from rocket_sim.analysis.fleet_wind import learn_no_forecast_model, learn_wind_model
+    if args.no_forecast:
+        print("fitting the fleet's ERA5 hours against still air", file=sys.stderr)
+        model, row = learn_no_forecast_model(fleet_argument(args))
+        save_wind_model(model, args.output)
+        if args.json:
+            print(json.dumps({**row, "output": str(args.output)}, indent=2))
+        else:
+            print(f"{row['profiles']} hourly profiles; descent tracks against still air ({', '.join(row['tracks'])}): "
+                  f"drift chi2/dof {row.get('chi2_per_dof', float('nan')):.2f}\nwrote {args.output}")
+        return 0
     print("measuring the wind on the fleet's descent tracks and fitting the ERA5 persistence pairs", file=sys.stderr)
     model, rows = learn_wind_model(fleet_argument(args))
     save_wind_model(model, args.output)
@@ -117,6 +127,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--noise", action="store_true")
     p.add_argument("--plot", metavar="PNG")
     p.set_defaults(func=wind_sample)
-    add_fleet_command(wind, "learn", "fit the wind model to a fleet's real pairs: ERA5 persistence errors, the "
-                      "lead chosen by the wind its descent tracks measured", "MODEL", "print the leads tried as JSON",
-                      wind_learn)
+    p = add_fleet_command(wind, "learn", "fit the wind model to a fleet's real pairs: ERA5 persistence errors, the "
+                          "lead chosen by the wind its descent tracks measured", "MODEL", "print the leads tried as JSON",
+                          wind_learn)
+    p.add_argument("--no-forecast", action="store_true",
+                   help="the model of a flight with no forecast: the fleet's ERA5 hours against still air, in no "
+                        "particular direction (the shipped no_forecast.json)")

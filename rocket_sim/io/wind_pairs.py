@@ -67,6 +67,12 @@ def default_wind_model_path() -> Path:
     return Path(str(resources.files("rocket_sim") / "data" / "wind" / "default_model.json"))
 
 
+def no_forecast_model_path() -> Path:
+    """The shipped model of a flight with no forecast: the wind itself as the fleet's ERA5 hours show it
+    (rocket-sim wind learn --no-forecast)."""
+    return Path(str(resources.files("rocket_sim") / "data" / "wind" / "no_forecast.json"))
+
+
 def save_wind_model(model: WindModel, path: str | Path) -> Path:
     """A WindModel to a JSON file (atomically); returns the path."""
     return write_text(path, json.dumps(model.to_dict(), indent=1))
@@ -80,6 +86,8 @@ def load_wind_model(path: str | Path) -> WindModel:
         raise InputError(path, f"line {exc.lineno}", f"malformed JSON ({exc.msg})") from None
     if not isinstance(data, dict) or data.get("format") != "rocket_sim wind model 1":
         raise InputError(path, "format", "not a rocket_sim wind model file")
+    if data.get("against", "forecast") not in ("forecast", "still air"):
+        raise InputError(path, "against", f"expected 'forecast' or 'still air', got {data['against']!r}")
     try:
         return WindModel.from_dict(data)
     except (KeyError, TypeError, ValueError) as exc:

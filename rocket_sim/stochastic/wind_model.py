@@ -91,7 +91,9 @@ class WindModel:
     """A fitted (or placeholder) wind-uncertainty model for one forecast lead time.
 
     heights : (M,) m above the launch site.  centres : (J,) m.  width : basis width s, m.
-    components : name -> ComponentFit.
+    components : name -> ComponentFit.  against_forecast : the differences it models are measured minus
+    forecast (a forecast's error); False for measured minus still air (the wind itself, for a flight
+    with no forecast).
     """
     heights: np.ndarray
     centres: np.ndarray
@@ -100,6 +102,7 @@ class WindModel:
     lead_time_h: float = 0.0
     n_profiles: int = 0
     description: str = ""
+    against_forecast: bool = True
 
     @property
     def phi(self) -> np.ndarray:
@@ -135,6 +138,7 @@ class WindModel:
             "format": "rocket_sim wind model 1",
             "description": self.description,
             "lead_time_h": self.lead_time_h,
+            "against": "forecast" if self.against_forecast else "still air",
             "n_profiles": self.n_profiles,
             "heights_m": self.heights.tolist(),
             "basis": {"centres_m": self.centres.tolist(), "width_m": self.width},
@@ -151,7 +155,7 @@ class WindModel:
                  for name, c in data["components"].items()}
         return cls(np.array(data["heights_m"]), np.array(data["basis"]["centres_m"]), float(data["basis"]["width_m"]),
                    comps, float(data.get("lead_time_h", 0.0)), int(data.get("n_profiles", 0)),
-                   data.get("description", ""))
+                   data.get("description", ""), data.get("against", "forecast") == "forecast")
 
 
 def fit(differences: Mapping[str, np.ndarray], heights: ArrayLike, n_basis: int = 12, width: float | None = None,
