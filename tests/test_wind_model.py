@@ -240,3 +240,30 @@ def test_wind_learn_no_forecast_writes_the_model_and_its_score(tmp_path):
     report = json.loads(out.stdout)
     assert report["profiles"] >= 90 and report["track_components"] == 6 and report["chi2_per_dof"] > 0
     assert load_wind_model(tmp_path / "nf.json").against_forecast is False
+
+
+def test_conditioning_is_the_gaussian_posterior_of_the_weights():
+    """Against the information form computed independently, Sigma'^-1 = Sigma^-1 + Phi_o^T R^-1 Phi_o and
+    mu' = Sigma' (Sigma^-1 mu + Phi_o^T R^-1 d); a profile measured finely and exactly is recovered;
+    nothing measured leaves the model as it was."""
+    from rocket_sim.stochastic.wind_model import ComponentFit
+    mu, sigma, beta = truth()
+    model = WindModel(HEIGHTS, CENTRES, CENTRES[1] - CENTRES[0], {"east": ComponentFit(mu, sigma, beta)})
+    z = np.array([300.0, 900.0, 1500.0])
+    d = np.array([2.0, -1.0, 0.5])
+    var = np.array([0.3, 0.2, 0.5])
+    post = model.conditioned(z, {"east": d}, var).components["east"]
+    phi_o = basis_matrix(z, CENTRES, CENTRES[1] - CENTRES[0])
+    r_inv = np.diag(1.0 / (var + 1.0 / beta))
+    info = np.linalg.inv(sigma) + phi_o.T @ r_inv @ phi_o
+    np.testing.assert_allclose(post.sigma, np.linalg.inv(info), rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(post.mu, np.linalg.solve(info, np.linalg.solve(sigma, mu) + phi_o.T @ r_inv @ d),
+                               rtol=1e-8, atol=1e-10)
+    # A whole profile drawn from the model, measured on every grid height with little noise, comes back.
+    profile = model.sample(np.random.default_rng(5))["east"]
+    fine = WindModel(HEIGHTS, CENTRES, CENTRES[1] - CENTRES[0], {"east": ComponentFit(mu, sigma, 1e6)})
+    recovered = fine.conditioned(HEIGHTS, {"east": profile}, np.full(HEIGHTS.size, 1e-6))
+    np.testing.assert_allclose(recovered.phi @ recovered.components["east"].mu, profile, atol=1e-2)
+    same = model.conditioned(np.zeros(0), {"east": np.zeros(0)}, np.zeros(0)).components["east"]
+    np.testing.assert_allclose(same.mu, mu)
+    np.testing.assert_allclose(same.sigma, sigma)

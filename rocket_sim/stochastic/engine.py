@@ -71,8 +71,8 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
     """Fly N flights of one program: firsts (1,) for one body, (3,) for a two-stage flight (complete
     rocket, upper stage, booster); cfgs (C, CFG_SIZE) nominal; per flight: winds (N, W, 3) on wind_z
     (W,) m MSL, xi (N, 7) factors in XI_ORDER, eta (N,) cant offsets, xi_cd (N,), rails (N, 3) tower
-    directions, failed (N, 2) deployment failures (body 1 and 2). ``start`` (14,): empty for flights
-    from the pad, else an air start's time, position, quaternion, velocity and angular velocity (ENU),
+    directions, failed (N, 2) deployment failures (body 1 and 2). ``start`` (K, 14): K = 0 for flights
+    from the pad, else K = N air starts' time, position, quaternion, velocity and angular velocity (ENU),
     each flight's momenta from its own mass and inertia. Outcomes go to out (N, bodies,
     len(BODY_FIELDS)), NaN where a flight did not get there."""
     n = winds.shape[0]
@@ -83,16 +83,16 @@ def fly_many(pi, pf, firsts, cfgs, floats, headers, thermo, wind_z, winds, xi, e
         wind = np.empty((wind_z.size, 4))
         wind[:, 0] = wind_z
         wind[:, 1:] = winds[i]
-        if start.size == 0:
+        if start.shape[0] == 0:
             t0, zero = 0.0, np.zeros(3)
             y0 = state(0.0, zero, quat.from_vertical(rails[i, 0], rails[i, 1], rails[i, 2]), zero, zero, mine[0],
                        floats, headers)
         else:
             free = mine[0].copy()
             free[MODE] = FREE
-            t0 = start[0]
-            y0 = state(t0, start[1:4].copy(), start[4:8].copy(), start[8:11].copy(), start[11:14].copy(), free,
-                       floats, headers)
+            row = start[i]
+            t0 = row[0]
+            y0 = state(t0, row[1:4].copy(), row[4:8].copy(), row[8:11].copy(), row[11:14].copy(), free, floats, headers)
         status, t, y = _fly_body(pi, pf, firsts[0], t0, y0, mine, floats, headers, thermo, wind, failed[i, 0],
                                  xi_cd[i], rtol, atol, max_step, t_max, max_altitude, max_steps, out[i, 0])
         if firsts.size == 1 or status != prog.S_HANDOFF:
@@ -111,18 +111,25 @@ SLICE_S = 0.2
 def run_flights(config: FlightConfig, program: Program, firsts: Sequence[str], flight: Flight,
                 draws: Sequence[FlightDraw], wind_z: np.ndarray, winds: np.ndarray,
                 should_stop: Callable[[], bool] | None = None,
-                progress: Callable[[int], None] | None = None) -> tuple[np.ndarray, np.ndarray]:
+                progress: Callable[[int], None] | None = None,
+                starts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(outcomes (N, bodies, len(BODY_FIELDS)), done (N,) bool) of ``draws`` (FlightDraw) flown with the
     packed nominal ``flight`` (rocket_sim.flight.blocks.Flight) in winds (N, W, 3) on wind_z. The
     flights go to the engine in slices of about SLICE_S of work (it holds no GIL meanwhile); after
-    each, ``progress(flights done)`` is called and, when ``should_stop()`` is True, the rest is left."""
-    start_state = np.zeros(0)
-    if config.initial is not None:
+    each, ``progress(flights done)`` is called and, when ``should_stop()`` is True, the rest is left.
+    ``starts`` (N, 14): each flight's own air start (fly_many's rows), for a description with
+    launch.initial; without it every flight starts where launch.initial says."""
+    start_state = np.zeros((0, 14))
+    if starts is not None:
+        if config.initial is None:
+            raise ValueError("air starts for a flight from the pad: the description needs launch.initial")
+        start_state = np.ascontiguousarray(starts, dtype=float).reshape(len(draws), 14)
+    elif config.initial is not None:
         t0, y0 = initial_state(flight, config.initial)
         free = flight.cfgs[0].copy()
         free[MODE] = FREE
         v, w = kinematics(t0, y0, free, flight.floats, flight.headers)
-        start_state = np.r_[t0, y0[0:7], v, w]
+        start_state = np.repeat(np.r_[t0, y0[0:7], v, w].reshape(1, 14), len(draws), axis=0)
     pi, pf = program.arrays()
     n = len(draws)
     two_stage = len(firsts) == 3
@@ -152,8 +159,8 @@ def run_flights(config: FlightConfig, program: Program, firsts: Sequence[str], f
         t0 = time.perf_counter()
         fly_many(pi, pf, first, flight.cfgs, flight.floats, flight.headers, flight.air.thermo, wind_z, winds[start:end],
                  xi[start:end], eta[start:end], xi_cd[start:end], rails[start:end], failed[start:end], integ.rtol,
-                 integ.atol, integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps, start_state,
-                 out[start:end])
+                 integ.atol, integ.max_step, integ.max_time, integ.max_altitude, integ.max_steps,
+                 start_state[start:end], out[start:end])
         done[start:end] = True
         elapsed = time.perf_counter() - t0
         if progress is not None:

@@ -82,6 +82,9 @@ class MonteCarloSpec:
     """How scale coefficients are drawn (rocket_sim.stochastic.sampling.DRAWS)."""
     means: dict = None
     """Parameters' centres other than 1 (scales) and 0 (offsets): rocket_sim.stochastic.uncertainty."""
+    starts: np.ndarray = None
+    """(n, 14) each flight's own air start (rocket_sim.stochastic.engine.fly_many's rows: a live
+    prediction's draws of the estimated state), for a description with launch.initial."""
 
     def __post_init__(self):
         self.n = _whole(self.n, "n", 1, MAX_FLIGHTS)
@@ -122,6 +125,8 @@ class MonteCarloSpec:
 def rerun(spec: MonteCarloSpec, index: int) -> FlightResult:
     """Fly flight ``index`` of a run alone, with its history: a FlightResult. The same kernel, noise and
     deployment decisions as in the run, so the same outcome."""
+    if spec.starts is not None:
+        raise ValueError("a run of air starts drawn one per flight is not flown again alone")
     draw = spec.draw(index)
     grid, wind = spec.wind(draw)
     air = spec.air()
@@ -143,8 +148,9 @@ def run_chunk(spec: MonteCarloSpec, indices: Iterable[int], should_stop: Callabl
     grid = winds[0][0]
     if any(g.shape != grid.shape or np.any(g != grid) for g, _ in winds):
         raise ValueError("the flights of a chunk must share one wind grid")
+    starts = None if spec.starts is None else np.asarray(spec.starts)[indices]
     out, done = run_flights(spec.config, program, list(firsts.values()), flight, draws, grid,
-                            np.stack([w for _, w in winds]), should_stop, progress)
+                            np.stack([w for _, w in winds]), should_stop, progress, starts)
     keep = done.astype(bool)
     if not keep.all():
         out, draws, indices = out[keep], [d for d, k in zip(draws, keep) if k], [i for i, k in zip(indices, keep) if k]

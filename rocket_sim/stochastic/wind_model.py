@@ -11,7 +11,7 @@ Each wind component (east, north, optionally up) and each forecast lead time has
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -126,6 +126,25 @@ class WindModel:
                 d = d + rng.normal(0.0, fit.beta**-0.5, size=d.shape)
             out[name] = d[0] if n is None else d
         return out
+
+    def conditioned(self, heights: ArrayLike, differences: Mapping[str, ArrayLike], variance: ArrayLike) -> WindModel:
+        """This model given differences measured at ``heights`` (K,) m above the site: name -> (K,) m/s,
+        each with a measurement ``variance`` (K,) (m/s)^2 besides the model's white noise. The weights'
+        Gaussian posterior (covariance form: Sigma may be near singular), so that draws at the heights
+        not yet flown through move with their correlation to the ones measured."""
+        z = np.asarray(heights, float)
+        phi = basis_matrix(z, self.centres, self.width)
+        components = dict(self.components)
+        for name, d in differences.items():
+            fit = self.components[name]
+            cov = phi @ fit.sigma @ phi.T + np.diag(np.asarray(variance, float) + 1.0 / fit.beta)
+            gain = np.linalg.solve(cov, phi @ fit.sigma).T
+            sigma = fit.sigma - gain @ phi @ fit.sigma
+            components[name] = ComponentFit(fit.mu + gain @ (np.asarray(d, float) - phi @ fit.mu),
+                                            0.5 * (sigma + sigma.T), fit.beta, iterations=fit.iterations,
+                                            converged=fit.converged)
+        return replace(self, components=components,
+                       description=f"{self.description}; conditioned on {z.size} measured heights")
 
     def covariance(self, name: str, noise: bool = False) -> np.ndarray:
         """Model covariance of the difference profile on ``heights``, (M, M)."""

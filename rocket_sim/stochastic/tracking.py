@@ -1,0 +1,220 @@
+"""The rocket's state from its telemetry: a Kalman filter over GNSS position, barometric altitude and
+the axial accelerometer, and the flight phase read from the data.
+
+The state is x = (east, north, up, v_e, v_n, v_u, a_e, a_n, a_u) from the pad (ENU; m, m/s, m/s^2),
+a constant-acceleration model driven by white jerk whose strength depends on the phase: the boost's
+thrust, the coast's drag, a canopy's opening. Every measurement is gated: one whose innovation's
+squared Mahalanobis distance exceeds the chi-square point of GATE_PROBABILITY is rejected with a
+warning, so a glitch never moves the estimate. A sensor rejected REJECTIONS_TO_INFLATE times running
+(the estimate, not the sensor, is wrong: a canopy's jolt the model did not expect) has the covariance
+inflated once and is taken again. A barometer repeating one value while the estimate climbs or falls
+is frozen and ignored until it moves; a sample older than the estimate is rejected (the ROS adapter
+orders what arrives within its window first); a gap grows the covariance with the process noise, so
+the spread of what is predicted from it grows too.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.stats import chi2
+
+from rocket_sim.core.constants import G0
+
+PAD, BOOST, COAST, DESCENT, LANDED = "pad", "boost", "coast", "descent", "landed"
+GATE_PROBABILITY = 0.999
+REJECTIONS_TO_INFLATE = 5
+INFLATION = 100.0
+JERK = {PAD: (0.01, 1e3), BOOST: (3e4, 3e4), COAST: (100.0, 100.0), DESCENT: (0.5, 30.0), LANDED: (0.01, 0.01)}
+"""(m/s^3)^2 s: the white jerk's spectral density in each phase, horizontal and vertical: on the pad
+the climb may begin at any moment; under a canopy the drift changes with the wind, slowly, and the
+descent rate at an opening, fast."""
+GNSS_SIGMA = (5.0, 5.0, 15.0)
+"""m: a GNSS fix's east, north and up standard deviations (the vertical is a receiver's weakest)."""
+LAUNCH_HEIGHT = 10.0
+"""m: the estimate this far above the pad and climbing is a launch."""
+APOGEE_SINK = 2.0
+"""m/s: the climb is over once the estimate sinks this fast."""
+LANDED_HEIGHT, LANDED_SPEED = 15.0, 2.0
+"""m, m/s: at rest near the ground."""
+FROZEN_S, FROZEN_RATE = 1.0, 5.0
+"""s, m/s: a barometer repeating one value this long while the estimate moves faster than this is frozen."""
+
+
+def baro_sigma(speed: float) -> float:
+    """m: a barometric altitude's standard deviation; the static port's error grows with the speed
+    (several tens of metres through Mach 1)."""
+    return 2.0 + 0.1 * speed
+
+
+@dataclass
+class Estimate:
+    """The filter's state at ``time`` (s since launch, or the telemetry clock before it): x (9,), P (9, 9)."""
+    time: float
+    x: np.ndarray
+    P: np.ndarray
+    phase: str
+    launched: bool
+    apogee: float
+    """m above the pad: the highest estimate so far."""
+    apogee_time: float
+    """s since launch when it was reached."""
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.x[0:3]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[3:6]
+
+
+@dataclass
+class Tracker:
+    """Feed it measurements in time order (``gnss``, ``baro``, ``axial``); read ``estimate()``.
+    ``warn(text)`` is told of every rejection (the ROS node logs a WARN); ``burnout_time`` (s after
+    launch) ends the boost."""
+    burnout_time: float = 3.0
+    warn: Callable[[str], None] = lambda text: None
+    time: float = -math.inf
+    x: np.ndarray = field(default_factory=lambda: np.zeros(9))
+    P: np.ndarray = field(default_factory=lambda: np.diag([1e6, 1e6, 1e4, 1e2, 1e2, 1e2, 1e2, 1e2, 1e2]))
+    phase: str = PAD
+    launch_time: float | None = None
+    apogee: float = 0.0
+    apogee_time: float = 0.0
+    rejected: dict = field(default_factory=dict)
+    counts: dict = field(default_factory=lambda: {"accepted": 0, "rejected": 0})
+    _baro_last: tuple = (math.nan, -math.inf)
+    _frozen: bool = False
+
+    def estimate(self) -> Estimate:
+        since = self.time - self.launch_time if self.launch_time is not None else self.time
+        return Estimate(since, self.x.copy(), self.P.copy(), self.phase, self.launch_time is not None, self.apogee,
+                        self.apogee_time)
+
+    def _advance(self, t: float) -> bool:
+        """Predict to t; False (the sample rejected) for one older than the estimate."""
+        if t < self.time:
+            self._reject("order", f"a sample at {t:.3f} s is older than the estimate ({self.time:.3f} s): rejected")
+            return False
+        if math.isfinite(self.time) and t > self.time:
+            dt = t - self.time
+            f = np.eye(9)
+            for k in range(3):
+                f[k, 3 + k], f[k, 6 + k], f[3 + k, 6 + k] = dt, 0.5 * dt * dt, dt
+            q1 = np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2],
+                           [dt**3 / 6, dt**2 / 2, dt]])
+            q = np.zeros((9, 9))
+            for k in range(3):
+                q[np.ix_([k, 3 + k, 6 + k], [k, 3 + k, 6 + k])] = q1 * JERK[self.phase][k // 2]
+            self.x = f @ self.x
+            self.P = f @ self.P @ f.T + q
+        self.time = t
+        return True
+
+    def _reject(self, sensor: str, text: str) -> None:
+        self.counts["rejected"] += 1
+        self.warn(text)
+
+    def _update(self, sensor: str, z: np.ndarray, h: np.ndarray, r: np.ndarray, what: str) -> bool:
+        innovation = z - h @ self.x
+        s = h @ self.P @ h.T + r
+        d2 = float(innovation @ np.linalg.solve(s, innovation))
+        if d2 > chi2.ppf(GATE_PROBABILITY, z.size):
+            runs = self.rejected.get(sensor, 0) + 1
+            self.rejected[sensor] = runs
+            if runs < REJECTIONS_TO_INFLATE:
+                self._reject(sensor, f"{what} {d2 ** 0.5:.1f} sigma from the estimate: rejected")
+                return False
+            self.warn(f"{runs} {sensor} samples running disagree with the estimate: its covariance inflated "
+                      f"x{INFLATION:g}")
+            self.P *= INFLATION
+            s = h @ self.P @ h.T + r
+        self.rejected[sensor] = 0
+        gain = np.linalg.solve(s, h @ self.P).T
+        self.x = self.x + gain @ innovation
+        joseph = np.eye(9) - gain @ h
+        self.P = joseph @ self.P @ joseph.T + gain @ r @ gain.T
+        self.counts["accepted"] += 1
+        self._phase()
+        return True
+
+    def gnss(self, t: float, enu: np.ndarray) -> bool:
+        """A fix at ``t``: east, north, up (m from the pad; up NaN when the receiver gives none)."""
+        enu = np.asarray(enu, float)
+        if not (math.isfinite(t) and np.isfinite(enu[:2]).all()):
+            self._reject("gnss", "a GNSS fix with NaN or infinite values: rejected")
+            return False
+        if not self._advance(t):
+            return False
+        rows = [0, 1, 2] if math.isfinite(enu[2]) else [0, 1]
+        h = np.eye(9)[rows]
+        return self._update("gnss", enu[rows], h, np.diag(np.square(np.asarray(GNSS_SIGMA)[rows])),
+                            f"a GNSS fix at {t:.2f} s")
+
+    def baro(self, t: float, altitude: float) -> bool:
+        """A barometric altitude (m above the pad) at ``t``."""
+        if not (math.isfinite(t) and math.isfinite(altitude)):
+            self._reject("baro", "a barometric altitude with NaN or infinite values: rejected")
+            return False
+        value, since = self._baro_last
+        if altitude != value:
+            self._baro_last, self._frozen = (altitude, t), False
+        elif t - since >= FROZEN_S and abs(self.x[5]) > FROZEN_RATE:
+            if not self._frozen:
+                self.warn(f"the barometer has read {altitude:.1f} m for {t - since:.1f} s while the estimate moves at "
+                          f"{self.x[5]:.0f} m/s: frozen, ignored until it changes")
+            self._frozen = True
+        if self._frozen:
+            self.counts["rejected"] += 1
+            return False
+        if not self._advance(t):
+            return False
+        sigma = baro_sigma(float(np.linalg.norm(self.x[3:6])))
+        return self._update("baro", np.array([altitude]), np.eye(9)[[2]], np.array([[sigma * sigma]]),
+                            f"a barometric altitude at {t:.2f} s")
+
+    def axial(self, t: float, specific_force: float) -> bool:
+        """The accelerometer's reading along the roll axis (m/s^2, +g at rest), taken as along the
+        velocity while the rocket climbs fast (a small angle of attack); ignored otherwise."""
+        if not (math.isfinite(t) and math.isfinite(specific_force)):
+            self._reject("accel", "an acceleration with NaN or infinite values: rejected")
+            return False
+        if not self._advance(t):
+            return False
+        v = self.x[3:6]
+        speed = float(np.linalg.norm(v))
+        if self.phase not in (BOOST, COAST) or speed < 30.0 or v[2] <= 0:
+            return False
+        direction = v / speed
+        h = np.zeros((1, 9))
+        h[0, 6:9] = direction
+        sigma = 2.0 + 0.05 * abs(specific_force)
+        return self._update("accel", np.array([specific_force - G0 * direction[2]]), h, np.array([[sigma * sigma]]),
+                            f"an acceleration at {t:.2f} s")
+
+    def event(self, t: float, name: str) -> None:
+        """A flight computer's or the simulator's event ("launch", "liftoff", "apogee", "drogue", ...)."""
+        if name in ("launch", "liftoff") and self.launch_time is None:
+            self.launch_time, self.phase = t, BOOST
+        elif name == "apogee" and self.phase in (BOOST, COAST):
+            self.phase = DESCENT
+        elif name in ("landed", "touchdown"):
+            self.phase = LANDED
+
+    def _phase(self) -> None:
+        up, climb = self.x[2], self.x[5]
+        if self.launch_time is not None and up > self.apogee and self.phase in (BOOST, COAST):
+            self.apogee, self.apogee_time = float(up), self.time - self.launch_time
+        if self.phase == PAD and up > LAUNCH_HEIGHT and climb > 5.0:
+            # The launch was when the climb began: back along the estimated climb rate.
+            self.launch_time, self.phase = self.time - max(0.0, up / max(climb, 1.0)), BOOST
+        elif self.phase == BOOST and self.time - self.launch_time >= self.burnout_time:
+            self.phase = COAST
+        elif self.phase == COAST and climb < -APOGEE_SINK:
+            self.phase = DESCENT
+        elif self.phase == DESCENT and up < LANDED_HEIGHT and np.linalg.norm(self.x[3:6]) < LANDED_SPEED:
+            self.phase = LANDED
