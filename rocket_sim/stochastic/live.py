@@ -18,9 +18,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
-from rocket_sim.core.atmosphere import Atmosphere
+from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.core.constants import G0
-from rocket_sim.core.rocket import FlightConfig, InitialState, Recovery
+from rocket_sim.core.rocket import FlightConfig, InitialState, Parachute, Recovery
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import forecast_wind
@@ -100,7 +100,7 @@ class Canopies:
         return int(np.argmin(ratios)) + 1
 
 
-def planned_open(chute, altitude: float, t: float, burnout_time: float) -> bool:
+def planned_open(chute: Parachute, altitude: float, t: float, burnout_time: float) -> bool:
     """Whether the plan has ``chute`` open on the way down at ``altitude`` (m) and flight time ``t`` (s),
     its predecessors open (a descent-rate trigger is taken as fired)."""
     due = chute.trigger_time(burnout_time)
@@ -141,7 +141,7 @@ class WindReadings:
         n, s, v = self.sums.get(b, (0, np.zeros(2), np.zeros(2)))
         self.sums[b] = (n + 1, s + wind, v + var)
 
-    def conditioned(self, model: WindModel, forecast, site_altitude: float) -> WindModel:
+    def conditioned(self, model: WindModel, forecast: Profile | None, site_altitude: float) -> WindModel:
         """``model`` given the readings: each bin's mean against the forecast there (its variance the
         readings' mean variance: consecutive readings of one filter are not independent)."""
         if not self.sums:
