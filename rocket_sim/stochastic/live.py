@@ -35,10 +35,15 @@ SETTLE_S = 8.0
 """s after the apogee (and after a change of canopy) before the descent rate is read as a canopy's."""
 BALLISTIC = 1.6
 """A descent this many times the first canopy's rate is a fall without one."""
+DISTINCT = 1.5
+"""Two canopies are told apart by the descent rate only where their rates differ by this factor."""
 WIND_BIN_M = 200.0
 WIND_MODEL_ERROR = 1.0
 """m/s: a drift reading's error beside the filter's (a canopy's swing, the response-time correction)."""
 AIR_START_LEFT_OUT = ("tower_elevation", "tower_azimuth")
+OBSERVED_CD_SIGMA = 0.05
+"""The C_D factor's least spread once a steady descent has shown it: the filter's rate to about 2.5 %."""
+MIN_DRAG_READINGS = 3
 
 
 @dataclass
@@ -126,43 +131,78 @@ def remaining_recovery(recovery: Recovery, open_count: int, altitude: float, t: 
 
 @dataclass
 class WindReadings:
-    """The wind measured by the drift under a canopy, binned by height (m above the pad)."""
-    sums: dict = field(default_factory=dict)
+    """The wind measured by the drift under a canopy at its steady rate: w = v + tau dv/dt, tau = v_z / g
+    (the drift's lag behind the wind, as rocket_sim.analysis.fleet_wind reads a track), dv/dt from
+    the readings' own sequence; binned by height (m above the pad)."""
+    readings: list = field(default_factory=list)
+    """(t s, height m, v_e, v_n m/s, their variances (m/s)^2, tau s)."""
 
     def add(self, estimate: Estimate) -> None:
         x, P = estimate.x, estimate.P
         sink = -x[5]
-        if estimate.phase != DESCENT or sink <= 1.0 or abs(x[8]) > 2.0:
+        settled = estimate.time - estimate.apogee_time >= SETTLE_S and abs(x[8]) < STEADY_ACCELERATION
+        if estimate.phase != DESCENT or sink <= 1.0 or not settled:
             return
-        tau = sink / G0
-        wind = x[3:5] + tau * x[6:8]
-        var = np.diag(P)[3:5] + tau * tau * np.diag(P)[6:8] + WIND_MODEL_ERROR**2
-        b = int(round(x[2] / WIND_BIN_M))
-        n, s, v = self.sums.get(b, (0, np.zeros(2), np.zeros(2)))
-        self.sums[b] = (n + 1, s + wind, v + var)
+        if self.readings and estimate.time <= self.readings[-1][0]:
+            return  # the same estimate again (a prediction from the last fix while the fixes are lost)
+        self.readings.append((estimate.time, x[2], x[3], x[4], P[3, 3], P[4, 4], sink / G0))
 
-    def conditioned(self, model: WindModel, forecast: Profile | None, site_altitude: float) -> WindModel:
-        """``model`` given the readings: each bin's mean against the forecast there (its variance the
-        readings' mean variance: consecutive readings of one filter are not independent)."""
-        if not self.sums:
+    def conditioned(self, model: WindModel, forecast: Profile | None, site_altitude: float,
+                    floor: float = 0.0) -> WindModel:
+        """``model`` (its heights above ``site_altitude``, a floor's above the pad) given the readings:
+        each bin's mean against the forecast there (its variance the readings' mean variance:
+        consecutive readings of one filter are not independent)."""
+        if not self.readings:
             return model
-        bins = sorted(self.sums)
-        heights = np.array([b * WIND_BIN_M for b in bins])
-        wind = np.array([self.sums[b][1] / self.sums[b][0] for b in bins])
-        var = np.array([self.sums[b][2] / self.sums[b][0] for b in bins])
+        t, z, ve, vn, var_e, var_n, tau = (np.array(c) for c in zip(*self.readings))
+        slope = [np.gradient(v, t) if t.size > 1 else np.zeros(1) for v in (ve, vn)]
+        wind = np.column_stack([ve + tau * slope[0], vn + tau * slope[1]])
+        var = 0.5 * (var_e + var_n) + WIND_MODEL_ERROR**2
+        bins = np.round(z / WIND_BIN_M).astype(int)
+        kept = sorted(set(bins.tolist()))
+        heights = np.array([b * WIND_BIN_M for b in kept]) - floor
+        mean = np.array([wind[bins == b].mean(axis=0) for b in kept])
+        spread = np.array([var[bins == b].mean() for b in kept])
         base = forecast_wind(forecast, heights + site_altitude)[:, :2]
-        return model.conditioned(heights, {"east": wind[:, 0] - base[:, 0], "north": wind[:, 1] - base[:, 1]},
-                                 var.mean(axis=1))
+        return model.conditioned(heights, {"east": mean[:, 0] - base[:, 0], "north": mean[:, 1] - base[:, 1]}, spread)
+
+
+def raised(config: FlightConfig, floor: float) -> FlightConfig:
+    """The description with its ground ``floor`` m above the pad: the site that much higher and the
+    canopies' altitudes that much lower, so that a flight lands where it passes that height (the air
+    and the wind, referenced to sea level, as they were)."""
+    chutes = tuple(c if c.deploy_altitude is None else replace(c, deploy_altitude=max(c.deploy_altitude - floor, 0.0))
+                   for c in config.rocket.recovery.parachutes)
+    rocket = replace(config.rocket, recovery=replace(config.rocket.recovery, parachutes=chutes))
+    return replace(config, site=replace(config.site, altitude=config.site.altitude + floor), rocket=rocket)
+
+
+def crossing(result, floor: float) -> tuple[float, float] | None:
+    """(east, north) m where a flight came down through ``floor`` m above the pad, None if it never rose above it."""
+    history, _ = result.bodies["rocket"].history()
+    z = history[:, 3]
+    above = np.flatnonzero(z >= floor)
+    if above.size == 0 or above[-1] + 1 >= z.size:
+        return None
+    k = above[-1]
+    f = (z[k] - floor) / (z[k] - z[k + 1])
+    return tuple(history[k, 1:3] + f * (history[k + 1, 1:3] - history[k, 1:3]))
 
 
 class LivePredictor:
     """Predictions for one rocket description in one forecast (``forecast``: a Profile or None) with a
-    wind model and the parameter ``sigmas``/``means`` (rocket_sim.stochastic.uncertainty)."""
+    wind model and the parameter ``sigmas``/``means`` (rocket_sim.stochastic.uncertainty). With a
+    ``floor`` (m above the pad) every prediction is of where the rocket passes that height on its way
+    down: a GNSS track that ends in the air is scored at its last fix's height."""
 
     def __init__(self, config: FlightConfig, forecast=None, wind_model: WindModel | None = None,
                  sigmas: dict | None = None, means: dict | None = None, seed: int = 1,
-                 n_ascent: int = N_ASCENT, n_descent: int = N_DESCENT):
+                 n_ascent: int = N_ASCENT, n_descent: int = N_DESCENT, floor: float = 0.0):
+        if config.stages is not None or config.initial is not None:
+            raise ValueError(f"{config.source}: live prediction is for a one-stage rocket flown from the pad")
+        self.floor = floor
         self.config = mc.with_tolerance(config, mc.MC_TOLERANCE)
+        self.air_config = raised(self.config, floor) if floor else self.config
         self.forecast, self.wind_model, self.seed = forecast, wind_model, seed
         self.sigmas, self.means = dict(sigmas or {}), dict(means or {})
         self.n_ascent, self.n_descent = n_ascent, n_descent
@@ -172,6 +212,7 @@ class LivePredictor:
         self.burnout = body.event("burnout").t - self.liftoff if body.event("burnout") else 0.0
         self.canopies = Canopies(self.config, nominal)
         self.wind = WindReadings()
+        self.drag_readings: dict[int, list[float]] = {}
         self._preflight: Prediction | None = None
 
     def preflight(self) -> Prediction:
@@ -180,7 +221,21 @@ class LivePredictor:
             spec = mc.MonteCarloSpec(self.config, self.n_ascent, self.seed, self.sigmas, self.forecast, self.wind_model,
                                      means=self.means)
             self._preflight = self._run(spec, 0.0, "pad", 0, np.zeros(3), np.zeros(3), [])
+            if self.floor:
+                self._preflight = self._through_floor(spec, self._preflight)
         return self._preflight
+
+    def _through_floor(self, spec, prediction: Prediction) -> Prediction:
+        """The preflight prediction of where each flight passes the floor: each flown again with its history."""
+        start = time.perf_counter()
+        points = [crossing(mc.rerun(spec, i), self.floor) for i in range(spec.n)]
+        points = np.array([p for p in points if p is not None]).reshape(-1, 2)
+        zeros = np.zeros(points.shape[0])
+        accumulator = LandingAccumulator(by_outcome=False)
+        accumulator.add({"status": zeros, "failed": zeros, "landing_east_m": points[:, 0],
+                         "landing_north_m": points[:, 1], "apogee_m": zeros})
+        return replace(prediction, points=points, summary=accumulator.summary(),
+                       cost_s=prediction.cost_s + time.perf_counter() - start)
 
     def open_count(self, estimate: Estimate) -> tuple[int, list[str]]:
         """Canopies open: the plan's (the nominal flight's phase at this height), or the data's where
@@ -197,11 +252,18 @@ class LivePredictor:
         if estimate.time - estimate.apogee_time < SETTLE_S:
             return planned, []
         shown = self.canopies.shown(z, sink)
-        if shown is None or shown == planned:
+        if shown is None or shown == planned or not self._distinct(shown, planned, z):
             return planned, []
         names = ["no canopy"] + self.canopies.names
         return shown, [f"the descent at {sink:.1f} m/s and {z:.0f} m is {names[shown]}'s where the plan has "
                        f"{names[planned]}: flown as the data show"]
+
+    def _distinct(self, a: int, b: int, altitude: float) -> bool:
+        """Whether a descent under a canopies and one under b differ enough in rate to be told apart."""
+        if min(a, b) == 0:
+            return True
+        ra, rb = self.canopies.rate(a - 1, altitude), self.canopies.rate(b - 1, altitude)
+        return math.isfinite(ra) and math.isfinite(rb) and abs(math.log(ra / rb)) > math.log(DISTINCT)
 
     def predict(self, estimate: Estimate) -> Prediction:
         """The landing predicted from ``estimate`` (the preflight one before a launch)."""
@@ -211,8 +273,9 @@ class LivePredictor:
         opened, notes = self.open_count(estimate)
         t = estimate.time + self.liftoff
         position, velocity = estimate.x[0:3].copy(), estimate.x[3:6].copy()
-        position[2] = max(position[2], 0.1)
-        config = replace(self.config, initial=InitialState(time=t, position=tuple(position), velocity=tuple(velocity)))
+        position[2] = max(position[2] - self.floor, 0.1)
+        config = replace(self.air_config, initial=InitialState(time=t, position=tuple(position),
+                                                               velocity=tuple(velocity)))
         if opened:
             recovery, more = remaining_recovery(config.rocket.recovery, opened, position[2], t,
                                                 self.burnout + self.liftoff)
@@ -223,17 +286,39 @@ class LivePredictor:
         starts = self._starts(rng, t, estimate, n)
         wind_model = self.wind_model
         if wind_model is not None and estimate.phase == DESCENT:
-            wind_model = self.wind.conditioned(wind_model, self.forecast, self.config.site.altitude)
+            wind_model = self.wind.conditioned(wind_model, self.forecast, self.air_config.site.altitude, self.floor)
         sigmas = {k: (0.0 if k in AIR_START_LEFT_OUT else v) for k, v in self.sigmas.items()}
-        spec = mc.MonteCarloSpec(config, n, self.seed, sigmas, self.forecast, wind_model, means=self.means,
-                                 starts=starts)
+        means = self._canopy_drag(estimate, opened, sigmas, notes)
+        spec = mc.MonteCarloSpec(config, n, self.seed, sigmas, self.forecast, wind_model, means=means, starts=starts)
         return self._run(spec, estimate.time, estimate.phase, opened, position, velocity, notes)
+
+    def _canopy_drag(self, estimate: Estimate, opened: int, sigmas: dict, notes: list) -> dict:
+        """The parameter centres, with the canopies' C_D factor read from the steady descent rates under
+        the open one so far (at terminal speed in the same air, rate^2 ~ 1 / C_D A, as rocket-sim
+        calibrate reads it; their mean over the readings); its spread then the readings' own (at least
+        OBSERVED_CD_SIGMA) when no canopy is still to come."""
+        means = dict(self.means)
+        z, sink = float(estimate.x[2]), float(-estimate.x[5])
+        steady = abs(estimate.x[8]) < STEADY_ACCELERATION and estimate.time - estimate.apogee_time >= SETTLE_S
+        nominal = self.canopies.rate(opened - 1, z) if opened else math.nan
+        if steady and sink > 1.0 and math.isfinite(nominal):
+            self.drag_readings.setdefault(opened, []).append((nominal / sink) ** 2)
+        readings = self.drag_readings.get(opened, [])
+        if len(readings) < MIN_DRAG_READINGS:
+            return means
+        factor = float(np.mean(readings)) * means.get("c_d", 1.0)
+        means["c_d"] = factor
+        if opened == len(self.canopies.names):
+            sigmas["c_d"] = max(OBSERVED_CD_SIGMA, float(np.std(readings) / np.mean(readings)))
+        notes.append(f"{self.canopies.names[opened - 1]}'s drag x{factor:.2f} of the description's, from "
+                     f"{len(readings)} steady descent rates")
+        return means
 
     def _starts(self, rng: np.random.Generator, t: float, estimate: Estimate, n: int) -> np.ndarray:
         """(n, 14) air starts: position and velocity drawn from the estimate, the roll axis along the
         drawn velocity (a stable rocket flies nearly so), at rest in rotation."""
         draws = rng.multivariate_normal(estimate.x[:6], estimate.P[:6, :6], size=n, method="eigh")
-        draws[:, 2] = np.maximum(draws[:, 2], 0.1)
+        draws[:, 2] = np.maximum(draws[:, 2] - self.floor, 0.1)
         rows = np.zeros((n, 14))
         rows[:, 0] = t
         rows[:, 1:4], rows[:, 8:11] = draws[:, :3], draws[:, 3:6]

@@ -5,12 +5,17 @@ The state is x = (east, north, up, v_e, v_n, v_u, a_e, a_n, a_u) from the pad (E
 a constant-acceleration model driven by white jerk whose strength depends on the phase: the boost's
 thrust, the coast's drag, a canopy's opening. Every measurement is gated: one whose innovation's
 squared Mahalanobis distance exceeds the chi-square point of GATE_PROBABILITY is rejected with a
-warning, so a glitch never moves the estimate. A sensor rejected REJECTIONS_TO_INFLATE times running
-(the estimate, not the sensor, is wrong: a canopy's jolt the model did not expect) has the covariance
-inflated once and is taken again. A barometer repeating one value while the estimate climbs or falls
+warning, so a glitch never moves the estimate. A position sensor rejected REJECTIONS_TO_INFLATE times
+running is right and the estimate wrong (a GNSS receiver back after a gap, the drift meanwhile more
+than the model allowed): the positions it measures are taken from it afresh, their velocities made
+uncertain by the jump over the gap. The accelerometer's covariance is inflated instead, just enough
+for its sample to pass the gate (a canopy's jolt the model did not expect). A barometer repeating one value while the estimate climbs or falls
 is frozen and ignored until it moves; a sample older than the estimate is rejected (the ROS adapter
 orders what arrives within its window first); a gap grows the covariance with the process noise, so
-the spread of what is predicted from it grows too.
+the spread of what is predicted from it grows too. Where the fixes stop (a receiver that loses lock
+after apogee) the horizontal estimate is the drift model's guess; a prediction then starts from the
+estimate at the last fix (``for_prediction``) and flies the wind model's uncertainty over the heights
+since, instead of trusting that guess.
 """
 from __future__ import annotations
 
@@ -26,11 +31,16 @@ from rocket_sim.core.constants import G0
 PAD, BOOST, COAST, DESCENT, LANDED = "pad", "boost", "coast", "descent", "landed"
 GATE_PROBABILITY = 0.999
 REJECTIONS_TO_INFLATE = 5
-INFLATION = 100.0
-JERK = {PAD: (0.01, 1e3), BOOST: (3e4, 3e4), COAST: (100.0, 100.0), DESCENT: (0.5, 30.0), LANDED: (0.01, 0.01)}
+RESTART_S = 10.0
+FIX_GAP_S = 3.0
+"""s: a prediction starts from the last GNSS fix's estimate when the newest is older than this (below)."""
+JERK = {PAD: (0.01, 1e3), BOOST: (3e4, 3e4), COAST: (100.0, 100.0), DESCENT: (None, 30.0), LANDED: (0.01, 0.01)}
 """(m/s^3)^2 s: the white jerk's spectral density in each phase, horizontal and vertical: on the pad
-the climb may begin at any moment; under a canopy the drift changes with the wind, slowly, and the
-descent rate at an opening, fast."""
+the climb may begin at any moment; at a canopy's opening the descent rate changes fast."""
+DRIFT = 0.05
+"""(m/s^2)^2 s: under a canopy the body drifts with the wind, so its horizontal velocity is a random
+walk of this density (no acceleration state: about 1.7 m/s and 60 m in a minute without a fix)
+rather than an integrated one, which would let a gap in the fixes grow kilometres wide."""
 GNSS_SIGMA = (5.0, 5.0, 15.0)
 """m: a GNSS fix's east, north and up standard deviations (the vertical is a receiver's weakest)."""
 LAUNCH_HEIGHT = 10.0
@@ -87,6 +97,8 @@ class Tracker:
     apogee_time: float = 0.0
     rejected: dict = field(default_factory=dict)
     counts: dict = field(default_factory=lambda: {"accepted": 0, "rejected": 0})
+    anchor: Estimate | None = None
+    """The estimate just after the last GNSS fix was taken."""
     _baro_last: tuple = (math.nan, -math.inf)
     _frozen: bool = False
 
@@ -95,6 +107,13 @@ class Tracker:
         return Estimate(since, self.x.copy(), self.P.copy(), self.phase, self.launch_time is not None, self.apogee,
                         self.apogee_time)
 
+    def for_prediction(self) -> Estimate:
+        """The estimate to predict from: the newest, or the one at the last fix if that is more than
+        FIX_GAP_S old (a track that had fixes and lost them)."""
+        if self.anchor is not None and self.time - self.launch_time - self.anchor.time > FIX_GAP_S:
+            return self.anchor
+        return self.estimate()
+
     def _advance(self, t: float) -> bool:
         """Predict to t; False (the sample rejected) for one older than the estimate."""
         if t < self.time:
@@ -102,14 +121,18 @@ class Tracker:
             return False
         if math.isfinite(self.time) and t > self.time:
             dt = t - self.time
-            f = np.eye(9)
+            f, q = np.eye(9), np.zeros((9, 9))
+            jerk = np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2],
+                             [dt**3 / 6, dt**2 / 2, dt]])
             for k in range(3):
-                f[k, 3 + k], f[k, 6 + k], f[3 + k, 6 + k] = dt, 0.5 * dt * dt, dt
-            q1 = np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2],
-                           [dt**3 / 6, dt**2 / 2, dt]])
-            q = np.zeros((9, 9))
-            for k in range(3):
-                q[np.ix_([k, 3 + k, 6 + k], [k, 3 + k, 6 + k])] = q1 * JERK[self.phase][k // 2]
+                density = JERK[self.phase][k // 2]
+                f[k, 3 + k] = dt
+                if density is None:  # a drift: velocity random walk, no acceleration
+                    self.x[6 + k], self.P[6 + k, :], self.P[:, 6 + k] = 0.0, 0.0, 0.0
+                    q[np.ix_([k, 3 + k], [k, 3 + k])] = DRIFT * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+                else:
+                    f[k, 6 + k], f[3 + k, 6 + k] = 0.5 * dt * dt, dt
+                    q[np.ix_([k, 3 + k, 6 + k], [k, 3 + k, 6 + k])] = jerk * density
             self.x = f @ self.x
             self.P = f @ self.P @ f.T + q
         self.time = t
@@ -123,15 +146,23 @@ class Tracker:
         innovation = z - h @ self.x
         s = h @ self.P @ h.T + r
         d2 = float(innovation @ np.linalg.solve(s, innovation))
-        if d2 > chi2.ppf(GATE_PROBABILITY, z.size):
+        gate = chi2.ppf(GATE_PROBABILITY, z.size)
+        if d2 > gate:
             runs = self.rejected.get(sensor, 0) + 1
             self.rejected[sensor] = runs
             if runs < REJECTIONS_TO_INFLATE:
                 self._reject(sensor, f"{what} {d2 ** 0.5:.1f} sigma from the estimate: rejected")
                 return False
+            rows = [int(np.argmax(row)) for row in h]
+            if all(k < 3 for k in rows):
+                self.warn(f"{runs} {sensor} samples running disagree with the estimate: its position taken from them")
+                self._restart(rows, z, r, runs)
+                return True
+            # Scaling P by f scales the predicted part of s by f: the sample then sits at the gate's half.
+            factor = 2.0 * d2 / gate
             self.warn(f"{runs} {sensor} samples running disagree with the estimate: its covariance inflated "
-                      f"x{INFLATION:g}")
-            self.P *= INFLATION
+                      f"x{factor:.3g}")
+            self.P *= factor
             s = h @ self.P @ h.T + r
         self.rejected[sensor] = 0
         gain = np.linalg.solve(s, h @ self.P).T
@@ -141,6 +172,19 @@ class Tracker:
         self.counts["accepted"] += 1
         self._phase()
         return True
+
+    def _restart(self, rows: list[int], z: np.ndarray, r: np.ndarray, runs: int) -> None:
+        """Positions ``rows`` from the measurement z (covariance r); their velocities uncertain by the jump
+        spread over the RESTART_S before it."""
+        jump = z - self.x[rows]
+        for k, row in enumerate(rows):
+            self.P[row, :], self.P[:, row] = 0.0, 0.0
+            self.P[3 + row, :], self.P[:, 3 + row] = 0.0, 0.0
+            self.P[row, row] = r[k, k]
+            self.P[3 + row, 3 + row] = (jump[k] / RESTART_S) ** 2 + 1.0
+            self.x[row] = z[k]
+        self.rejected = {}
+        self.counts["accepted"] += 1
 
     def gnss(self, t: float, enu: np.ndarray) -> bool:
         """A fix at ``t``: east, north, up (m from the pad; up NaN when the receiver gives none)."""
@@ -152,8 +196,11 @@ class Tracker:
             return False
         rows = [0, 1, 2] if math.isfinite(enu[2]) else [0, 1]
         h = np.eye(9)[rows]
-        return self._update("gnss", enu[rows], h, np.diag(np.square(np.asarray(GNSS_SIGMA)[rows])),
-                            f"a GNSS fix at {t:.2f} s")
+        taken = self._update("gnss", enu[rows], h, np.diag(np.square(np.asarray(GNSS_SIGMA)[rows])),
+                             f"a GNSS fix at {t:.2f} s")
+        if taken and self.launch_time is not None:
+            self.anchor = self.estimate()
+        return taken
 
     def baro(self, t: float, altitude: float) -> bool:
         """A barometric altitude (m above the pad) at ``t``."""

@@ -1,0 +1,119 @@
+"""A recorded flight replayed through the live landing prediction, scored against where it came down.
+
+The telemetry is what a ground station receives: the log's barometric altitudes, its axial
+accelerometer and its GNSS fixes (east/north/up from the pad; a receiver that lost lock repeats its
+last fix, and a repeat is no measurement), in time order, with the log's detected launch as the
+flight computer's event. A prediction is made every 1/rate s of telemetry time
+(rocket_sim.stochastic.live). The truth is the landing where the log knows it (a simulation's), else
+the last GNSS fix; a track that ends in the air is scored at its last fix's height (the predictor's
+floor), not against a guess of the landing beyond it.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from rocket_sim.io.logs.flight_log import FlightLog
+from rocket_sim.io.logs.gnss import IN_THE_AIR
+from rocket_sim.stochastic.live import LivePredictor, Prediction
+from rocket_sim.stochastic.tracking import DESCENT, Tracker
+
+RATE_HZ = 1.0
+
+
+def telemetry(log: FlightLog) -> list[tuple[float, str, object]]:
+    """(t s on the log's clock, kind, value) in time order: "baro" altitude m above the pad, "axial"
+    specific force m/s^2, "gnss" (east, north, up) m from the pad as the track saw it (up NaN without
+    the track's altitude), "event" name."""
+    samples: list[tuple[float, str, object]] = []
+    if log.has_altitude:
+        samples += [(float(t), "baro", float(z)) for t, z in zip(log.baro_time, log.altitude) if np.isfinite(z)]
+    if log.has_axial:
+        samples += [(float(t), "axial", float(a)) for t, a in zip(log.accel_time, log.specific_force[:, 2])
+                    if np.isfinite(a)]
+    track = log.gnss
+    if track is not None:
+        launch = log.launch_time
+        latitude, longitude, pad_altitude = track.origin(launch)
+        east, north = track.enu(latitude, longitude)
+        up = track.altitude - pad_altitude if track.altitude is not None else np.full(east.size, math.nan)
+        fresh = np.append(True, (np.diff(east) != 0) | (np.diff(north) != 0))
+        samples += [(float(t), "gnss", np.array([e, n, u]))
+                    for t, e, n, u, ok in zip(track.time, east, north, up, fresh) if ok]
+    samples.append((float(log.launch_time), "event", "launch"))
+    return sorted(samples, key=lambda s: s[0])
+
+
+def truth(log: FlightLog) -> dict:
+    """Where the flight came down (or was last seen): east, north m, time s since launch, the height m
+    above the pad it is scored at (0 for a landing)."""
+    launch = log.launch_time
+    landed = next((e.t for e in log.events if e.name == "landed"), None)
+    if log.landing is not None and landed is not None:
+        return {"east_m": log.landing[0], "north_m": log.landing[1], "time_s": landed - launch, "height_m": 0.0}
+    if log.gnss is None:
+        raise ValueError(f"{log.source}: neither a landing nor a GNSS track to score the prediction on")
+    fix = log.gnss.landing(launch, lambda t: np.interp(t, log.baro_time, log.altitude) if log.has_altitude else math.nan)
+    height = fix["height_m"] if math.isfinite(fix["height_m"]) and fix["height_m"] >= IN_THE_AIR else 0.0
+    return {"east_m": fix["east_m"], "north_m": fix["north_m"], "time_s": fix["time_s"] - launch, "height_m": height}
+
+
+def _row(prediction: Prediction, truth_point: np.ndarray, landing_time: float) -> dict:
+    s = prediction.summary
+    mean = np.array([s["landing_mean_east_m"], s["landing_mean_north_m"]])
+    cov = np.array(s["landing_cov"])
+    d = truth_point - mean
+    d2 = float(d @ np.linalg.solve(cov, d)) if np.linalg.det(cov) > 0 else math.inf
+    return {"time_s": prediction.time, "time_to_landing_s": landing_time - prediction.time, "phase": prediction.phase,
+            "canopies": prediction.canopies, "mean_east_m": float(mean[0]), "mean_north_m": float(mean[1]),
+            "semi_major_2sigma_m": s["ellipse_2sigma"][0], "semi_minor_2sigma_m": s["ellipse_2sigma"][1],
+            "miss_m": float(np.hypot(*d)), "d2": d2, "inside_2sigma": d2 <= 4.0,
+            "impact_point_miss_m": float(np.hypot(*(truth_point - prediction.impact_point))),
+            "n": s.get("n_landed", 0), "cost_s": prediction.cost_s, "notes": list(prediction.notes)}
+
+
+def replay(predictor: LivePredictor, samples: Sequence[tuple[float, str, object]], truth_point: dict,
+           rate: float = RATE_HZ, warn: Callable[[str], None] | None = None,
+           progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """Rows of the predictions along the flight: first the preflight one (time 0), then one every
+    1/rate s of telemetry after the launch until the truth's time."""
+    tracker = Tracker(burnout_time=predictor.burnout, warn=warn or (lambda text: None))
+    point, end = np.array([truth_point["east_m"], truth_point["north_m"]]), truth_point["time_s"]
+    rows = [_row(predictor.preflight(), point, end)]
+    rows[0]["phase"] = "preflight"
+    next_at = None
+    for t, kind, value in samples:
+        if kind == "event":
+            tracker.event(t, value)
+        elif kind == "gnss":
+            tracker.gnss(t, value)
+        elif kind == "baro":
+            tracker.baro(t, value)
+        else:
+            tracker.axial(t, value)
+        if tracker.launch_time is None:
+            continue
+        since = t - tracker.launch_time
+        next_at = math.floor(since * rate + 1e-9) / rate if next_at is None else next_at
+        if since >= next_at and since < end:
+            rows.append(_row(predictor.predict(tracker.for_prediction()), point, end))
+            if progress is not None:
+                progress(rows[-1])
+            next_at += 1.0 / rate
+    return rows
+
+
+def goals(rows: Sequence[dict]) -> dict:
+    """#27's figures over a replay: from the apogee on, every update inside 2 sigma; the miss at the
+    apogee (the first descent update) against the preflight one; the largest miss under the last
+    canopy."""
+    preflight = rows[0]
+    descent = [r for r in rows[1:] if r["phase"] == DESCENT]
+    under_last = [r for r in descent if r["canopies"] >= max((r["canopies"] for r in descent), default=0) > 0]
+    return {"preflight_miss_m": preflight["miss_m"], "updates": len(rows) - 1, "descent_updates": len(descent),
+            "inside_2sigma_from_apogee": sum(r["inside_2sigma"] for r in descent),
+            "apogee_miss_m": descent[0]["miss_m"] if descent else math.nan,
+            "max_miss_under_last_canopy_m": max((r["miss_m"] for r in under_last), default=math.nan),
+            "max_cost_s": max((r["cost_s"] for r in rows[1:]), default=math.nan)}
