@@ -1,21 +1,22 @@
-"""The rocket's state from its telemetry: a Kalman filter over GNSS position, barometric altitude and
-the axial accelerometer, and the flight phase read from the data.
+"""The rocket's state from its telemetry: a Kalman filter over GNSS position, barometric altitude and the
+axial accelerometer, and the flight phase read from the data.
 
-The state is x = (east, north, up, v_e, v_n, v_u, a_e, a_n, a_u) from the pad (ENU; m, m/s, m/s^2),
-a constant-acceleration model driven by white jerk whose strength depends on the phase: the boost's
-thrust, the coast's drag, a canopy's opening. Every measurement is gated: one whose innovation's
-squared Mahalanobis distance exceeds the chi-square point of GATE_PROBABILITY is rejected with a
-warning, so a glitch never moves the estimate. A position sensor rejected REJECTIONS_TO_INFLATE times
-running is right and the estimate wrong (a GNSS receiver back after a gap, the drift meanwhile more
-than the model allowed): the positions it measures are taken from it afresh, their velocities made
-uncertain by the jump over the gap. The accelerometer's covariance is inflated instead, just enough
-for its sample to pass the gate (a canopy's jolt the model did not expect). A barometer repeating one value while the estimate climbs or falls
-is frozen and ignored until it moves; a sample older than the estimate is rejected (the ROS adapter
-orders what arrives within its window first); a gap grows the covariance with the process noise, so
-the spread of what is predicted from it grows too. Where the fixes stop (a receiver that loses lock
-after apogee) the horizontal estimate is the drift model's guess; a prediction then starts from the
-estimate at the last fix (``for_prediction``) and flies the wind model's uncertainty over the heights
-since, instead of trusting that guess.
+The state is x = (east, north, up, v_e, v_n, v_u, a_e, a_n, a_u) from the pad (ENU; m, m/s, m/s^2), a
+constant-acceleration model driven by white jerk whose strength depends on the phase: the boost's
+thrust, the coast's drag, a canopy's opening (under a canopy the horizontal drift is a velocity random
+walk, DRIFT). Every measurement is gated: one whose innovation's squared Mahalanobis distance exceeds
+the chi-square point of GATE_PROBABILITY is rejected with a warning, so a glitch never moves the
+estimate. A position sensor rejected REJECTIONS_TO_INFLATE times running is right and the estimate wrong
+(a GNSS receiver back after a gap, the drift meanwhile more than the model allowed): the positions it
+measures are taken from it afresh, their velocities made uncertain by the jump over the gap. The
+accelerometer's covariance is inflated instead, just enough for its sample to pass the gate (a canopy's
+jolt the model did not expect). A barometer repeating one value while the estimate climbs or falls is
+frozen and ignored until it moves; a sample older than the estimate is rejected (the ROS adapter orders
+what arrives within its window first); a gap grows the covariance with the process noise, so the spread
+of what is predicted from it grows too. Where the fixes stop (a receiver that loses lock after apogee)
+the horizontal estimate is the drift model's guess; a prediction then starts from the estimate at the
+last fix (``for_prediction``) and flies the wind model's uncertainty over the heights since, instead of
+trusting that guess.
 """
 from __future__ import annotations
 
