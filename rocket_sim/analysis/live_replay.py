@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -21,13 +22,15 @@ from rocket_sim.stochastic.live import LivePredictor, Prediction
 from rocket_sim.stochastic.tracking import DESCENT, Tracker
 
 RATE_HZ = 1.0
+Sample = tuple[float, str, Any]
+"""(t s, kind, value): a telemetry sample (telemetry)."""
 
 
-def telemetry(log: FlightLog) -> list[tuple[float, str, object]]:
+def telemetry(log: FlightLog) -> list[Sample]:
     """(t s on the log's clock, kind, value) in time order: "baro" altitude m above the pad, "axial"
     specific force m/s^2, "gnss" (east, north, up) m from the pad as the track saw it (up NaN without
     the track's altitude), "event" name."""
-    samples: list[tuple[float, str, object]] = []
+    samples: list[Sample] = []
     if log.has_altitude:
         samples += [(float(t), "baro", float(z)) for t, z in zip(log.baro_time, log.altitude) if np.isfinite(z)]
     if log.has_axial:
@@ -53,9 +56,10 @@ def truth(log: FlightLog) -> dict:
     landed = next((e.t for e in log.events if e.name == "landed"), None)
     if log.landing is not None and landed is not None:
         return {"east_m": log.landing[0], "north_m": log.landing[1], "time_s": landed - launch, "height_m": 0.0}
-    if log.gnss is None:
+    track = log.gnss
+    if track is None:
         raise ValueError(f"{log.source}: neither a landing nor a GNSS track to score the prediction on")
-    fix = log.gnss.landing(launch, lambda t: np.interp(t, log.baro_time, log.altitude) if log.has_altitude else math.nan)
+    fix = track.landing(launch, lambda t: np.interp(t, log.baro_time, log.altitude) if log.has_altitude else math.nan)
     height = fix["height_m"] if math.isfinite(fix["height_m"]) and fix["height_m"] >= IN_THE_AIR else 0.0
     return {"east_m": fix["east_m"], "north_m": fix["north_m"], "time_s": fix["time_s"] - launch, "height_m": height}
 
@@ -74,7 +78,7 @@ def _row(prediction: Prediction, truth_point: np.ndarray, landing_time: float) -
             "n": s.get("n_landed", 0), "cost_s": prediction.cost_s, "notes": list(prediction.notes)}
 
 
-def replay(predictor: LivePredictor, samples: Sequence[tuple[float, str, object]], truth_point: dict,
+def replay(predictor: LivePredictor, samples: Sequence[Sample], truth_point: dict,
            rate: float = RATE_HZ, warn: Callable[[str], None] | None = None,
            progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Rows of the predictions along the flight: first the preflight one (time 0), then one every
@@ -117,3 +121,38 @@ def goals(rows: Sequence[dict]) -> dict:
             "apogee_miss_m": descent[0]["miss_m"] if descent else math.nan,
             "max_miss_under_last_canopy_m": max((r["miss_m"] for r in under_last), default=math.nan),
             "max_cost_s": max((r["cost_s"] for r in rows[1:]), default=math.nan)}
+
+
+def fleet_replay(flights: Sequence[Any], rate: float = RATE_HZ, names: Sequence[str] | None = None,
+                 progress: Callable[[str], None] | None = None) -> list[dict]:
+    """Each fleet flight with a GNSS track replayed, its uncertainty and wind model learned from the
+    other flights alone (as rocket_sim.analysis.loo does): {flight, truth, rows, goals, warnings}."""
+    from rocket_sim.analysis.calibration import calibrate_fleet
+    from rocket_sim.analysis.fleet_wind import hourly_profiles, learn_no_forecast_model, learn_wind_model, track_pairs
+    from rocket_sim.io.logs.gnss import attach_track, load_gnss
+    from rocket_sim.io.profile import load_forecast
+    from rocket_sim.stochastic.uncertainty import from_factors
+    factors = calibrate_fleet(flights, progress)
+    pairs, still_air, hourly = track_pairs(flights), track_pairs(flights, still_air=True), hourly_profiles(flights)
+    out = []
+    for flight in flights:
+        if flight.gnss is None or flight.rocket is None or flight.log is None or (names and flight.name not in names):
+            continue
+        if progress:
+            progress(f"replaying {flight.name}, learned from the others")
+        others = [f for f in flights if f.name != flight.name]
+        uncertainty = from_factors([r for r in factors if r["flight"] != flight.name])
+        config = flight.config()
+        if config.weather is None:
+            wind, _ = learn_no_forecast_model(others, [p for p in still_air if p.flight != flight.name], hourly)
+        else:
+            wind, _ = learn_wind_model(others, pairs=[p for p in pairs if p.flight != flight.name], hourly=hourly)
+        log = flight.flight_log()
+        attach_track(log, load_gnss(flight.gnss))
+        point = truth(log)
+        predictor = LivePredictor(config, load_forecast(config.weather, config.site), wind, uncertainty.sigmas,
+                                  uncertainty.means, floor=point["height_m"])
+        warnings: list[str] = []
+        rows = replay(predictor, telemetry(log), point, rate, warnings.append)
+        out.append({"flight": flight.name, "truth": point, "rows": rows, "goals": goals(rows), "warnings": warnings})
+    return out

@@ -16,7 +16,8 @@ from rocket_sim.io.errors import route_input_warnings  # noqa: E402
 COMMANDS = (("fly", ("fly", "demo")), ("launch", ("launch",)), ("describe", ("describe",)),
             ("validate", ("validate",)), ("import_ork", ("import",)), ("montecarlo", ("montecarlo",)),
             ("wind", ("wind",)), ("calibrate", ("calibrate",)), ("compare", ("compare",)),
-            ("logs", ("logs", "log2bag")), ("bag", ("bag",)), ("bench", ("bench",)))
+            ("logs", ("logs", "log2bag")), ("predict", ("predict",)), ("bag", ("bag",)),
+            ("bench", ("bench",)))
 """(module of rocket_sim.cli, the commands it adds), in the order ``rocket-sim --help`` lists them."""
 
 USER_ERRORS = (("rocket_sim.io.errors", "InputError"), ("rocket_sim.flight.scenarios", "ScenarioError"),

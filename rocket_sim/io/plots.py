@@ -334,3 +334,36 @@ def plot_comparison(measured: FlightLog, simulated: FlightLog, figures: dict, ou
     paths.append(out / "lateral_weathercocking.png")
     fig.savefig(paths[-1], dpi=110)
     return paths
+
+
+def plot_live(rows: list[dict], truth: dict, path: Path, title: str = "") -> Path:
+    """A replay through the live prediction (rocket_sim.analysis.live_replay): the predicted landing's miss
+    and its 2σ ellipse's semi-axes against the time left to landing, with the ballistic impact point's
+    miss; and the predicted means on the ground, coloured by time, about the truth."""
+    fig, (ax, ground) = _subplots(1, 2, figsize=(12, 4.8))
+    live = [r for r in rows if r["phase"] != "preflight"]
+    left = np.array([r["time_to_landing_s"] for r in live])
+    for key, label, style in (("miss_m", "miss", "o-"), ("semi_major_2sigma_m", "2σ semi-major", "--"),
+                              ("semi_minor_2sigma_m", "2σ semi-minor", ":"),
+                              ("impact_point_miss_m", "vacuum impact point's miss", "-")):
+        ax.plot(left, [max(r[key], 0.1) for r in live], style, ms=3, label=label, alpha=0.8 if key != "miss_m" else 1)
+    outside = [r for r in live if not r["inside_2sigma"]]
+    ax.plot([r["time_to_landing_s"] for r in outside], [max(r["miss_m"], 0.1) for r in outside], "x", color="C3",
+            ms=8, label="outside 2σ")
+    ax.axhline(rows[0]["miss_m"], color="k", lw=0.8, label=f"preflight miss ({rows[0]['miss_m']:.0f} m)")
+    ax.set_xlabel("time to landing (s)")
+    ax.set_ylabel("m")
+    ax.set_yscale("log")
+    ax.invert_xaxis()
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    ax.set_title(title, fontsize=9)
+    times = np.array([r["time_s"] for r in live])
+    scatter = ground.scatter([r["mean_east_m"] for r in live], [r["mean_north_m"] for r in live], c=times, s=10,
+                             cmap="viridis", label="predicted (mean)")
+    fig.colorbar(scatter, ax=ground, label="s after launch")
+    where = "landing" if truth["height_m"] == 0 else f"last fix ({truth['height_m']:.0f} m up)"
+    ground.plot([truth["east_m"]], [truth["north_m"]], "*", color="C3", ms=14, label=where)
+    ground.plot([rows[0]["mean_east_m"]], [rows[0]["mean_north_m"]], "s", color="k", label="preflight")
+    _ground_axes(ground, 7, "pad")
+    return _save(fig, path)

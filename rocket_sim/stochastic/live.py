@@ -21,11 +21,12 @@ from rocket_sim.core import quaternion as quat
 from rocket_sim.core.atmosphere import Atmosphere, Profile
 from rocket_sim.core.constants import G0
 from rocket_sim.core.rocket import FlightConfig, InitialState, Parachute, Recovery
+from rocket_sim.flight.result import FlightResult
 from rocket_sim.flight.scenarios import fly
 from rocket_sim.stochastic import montecarlo as mc
 from rocket_sim.stochastic.sampling import forecast_wind
 from rocket_sim.stochastic.statistics import LandingAccumulator
-from rocket_sim.stochastic.tracking import DESCENT, LANDED, Estimate
+from rocket_sim.stochastic.tracking import BOOST, DESCENT, LANDED, Estimate
 from rocket_sim.stochastic.wind_model import WindModel
 
 N_ASCENT, N_DESCENT = 200, 100
@@ -41,6 +42,10 @@ WIND_BIN_M = 200.0
 WIND_MODEL_ERROR = 1.0
 """m/s: a drift reading's error beside the filter's (a canopy's swing, the response-time correction)."""
 AIR_START_LEFT_OUT = ("tower_elevation", "tower_azimuth")
+"""Left out of an air start's noise: the rail is behind it, and the velocity drawn sets the direction."""
+DIRECTION_SPEED = 30.0
+"""m/s: slower in the boost, the velocity does not yet show where the rail sent the rocket (the
+launch angles' spread still counts): the preflight prediction stands."""
 OBSERVED_CD_SIGMA = 0.05
 """The C_D factor's least spread once a steady descent has shown it: the filter's rate to about 2.5 %."""
 MIN_DRAG_READINGS = 3
@@ -177,7 +182,7 @@ def raised(config: FlightConfig, floor: float) -> FlightConfig:
     return replace(config, site=replace(config.site, altitude=config.site.altitude + floor), rocket=rocket)
 
 
-def crossing(result, floor: float) -> tuple[float, float] | None:
+def crossing(result: FlightResult, floor: float) -> tuple[float, float] | None:
     """(east, north) m where a flight came down through ``floor`` m above the pad, None if it never rose above it."""
     history, _ = result.bodies["rocket"].history()
     z = history[:, 3]
@@ -208,8 +213,8 @@ class LivePredictor:
         self.n_ascent, self.n_descent = n_ascent, n_descent
         nominal = fly(self.config, Atmosphere(config.site.altitude, forecast), values=self.means or None)
         body = nominal.bodies["rocket"]
-        self.liftoff = body.event("liftoff").t
-        self.burnout = body.event("burnout").t - self.liftoff if body.event("burnout") else 0.0
+        self.liftoff: float = body.event("liftoff").t
+        self.burnout: float = body.event("burnout").t - self.liftoff if body.event("burnout") else 0.0
         self.canopies = Canopies(self.config, nominal)
         self.wind = WindReadings()
         self.drag_readings: dict[int, list[float]] = {}
@@ -266,8 +271,8 @@ class LivePredictor:
         return math.isfinite(ra) and math.isfinite(rb) and abs(math.log(ra / rb)) > math.log(DISTINCT)
 
     def predict(self, estimate: Estimate) -> Prediction:
-        """The landing predicted from ``estimate`` (the preflight one before a launch)."""
-        if not estimate.launched:
+        """The landing predicted from ``estimate`` (the preflight one before a launch and early in the boost)."""
+        if not estimate.launched or (estimate.phase == BOOST and np.linalg.norm(estimate.x[3:6]) < DIRECTION_SPEED):
             return self.preflight()
         self.wind.add(estimate)
         opened, notes = self.open_count(estimate)

@@ -7,11 +7,15 @@ record is None, and a missing accelerometer axis is NaN.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rocket_sim.core.atmosphere import pressure_altitude
 from rocket_sim.core.constants import G0
+
+if TYPE_CHECKING:  # gnss.py attaches tracks to logs: it imports this module
+    from rocket_sim.io.logs.gnss import GnssTrack
 
 APOGEE_MEDIAN_S = 0.5
 """s: the running median an apogee is read from."""
@@ -39,7 +43,7 @@ class FlightLog:
     ground_track: tuple = None
     """(t, east, north): (n,) arrays, the horizontal path in m from the pad on this log's clock (a GNSS
     track's, or the simulation's)."""
-    gnss: object = None
+    gnss: GnssTrack | None = None
     """The GnssTrack the ground track came from (rocket_sim.io.logs.gnss), for /navsat/fix."""
     events: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
