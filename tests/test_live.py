@@ -217,3 +217,36 @@ def test_the_recovery_still_to_come():
     none_open, notes = remaining_recovery(recovery, 0, 800.0, 60.0, 4.0)
     assert [c.name for c in none_open.parachutes] == ["main"] and "drogue should have opened" in notes[0]
     assert none_open.failure_probability == 0.1
+
+
+def test_the_receiver_orders_streams_finds_the_pad_and_drops_repeated_fixes():
+    from rocket_sim.core.atmosphere import pressure_altitude
+    from rocket_sim.core.rocket import LaunchSite
+    from rocket_sim.stochastic.receiver import Receiver
+    seen = []
+
+    class Recording(Tracker):
+        def gnss(self, t, enu):
+            seen.append(("gnss", t, tuple(np.round(enu, 3))))
+            return True
+
+        def baro(self, t, altitude):
+            seen.append(("baro", t, round(altitude, 3)))
+            return True
+
+    receiver = Receiver(Recording(), LaunchSite(latitude=40.0, longitude=-8.0, altitude=100.0))
+    # The site says 40 N; the fixes before launch say the pad is 0.001 deg further north.
+    for k in range(5):
+        receiver.fix(0.1 * k, 40.001, -8.0, 150.0)  # repeats after the first: dropped
+    receiver.pressure(0.45, 95000.0)
+    receiver.pressure(0.40, 95000.0)  # arrived late, within the window: delivered first
+    receiver.event(0.48, "launch")  # what comes after it is not the pad
+    receiver.fix(0.5, 40.002, -8.0, 160.0)
+    receiver.flush()
+    assert [s[0] for s in seen] == ["gnss", "baro", "baro", "gnss"] and [s[1] for s in seen] == [0.0, 0.40, 0.45, 0.5]
+    assert seen[0][2] == (0.0, 0.0, 0.0) and seen[1][2] == 0.0
+    north = seen[3][2][1]
+    assert north == pytest.approx(111.0, rel=0.01) and seen[3][2][2] == pytest.approx(10.0, abs=0.01)
+    receiver.pressure(0.6, 94000.0)
+    receiver.flush()
+    assert seen[-1][2] == pytest.approx(float(pressure_altitude(94000.0) - pressure_altitude(95000.0)), abs=1e-3)

@@ -1,9 +1,9 @@
 """A recorded flight replayed through the live landing prediction, scored against where it came down.
 
 The telemetry is what a ground station receives: the log's barometric altitudes, its axial
-accelerometer and its GNSS fixes (east/north/up from the pad; a receiver that lost lock repeats its
-last fix, and a repeat is no measurement), in time order, with the log's detected launch as the
-flight computer's event. A prediction is made every 1/rate s of telemetry time
+accelerometer and its GNSS fixes, in time order, with the log's detected launch as the flight
+computer's event, through the one Receiver the landing_predictor node uses (the pad from the fixes
+before the launch, a repeated fix dropped). A prediction is made every 1/rate s of telemetry time
 (rocket_sim.stochastic.live). The truth is the landing where the log knows it (a simulation's), else
 the last GNSS fix; a track that ends in the air is scored at its last fix's height (the predictor's
 floor), not against a guess of the landing beyond it.
@@ -16,9 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.logs.gnss import IN_THE_AIR
 from rocket_sim.stochastic.live import LivePredictor, Prediction
+from rocket_sim.stochastic.receiver import Receiver
 from rocket_sim.stochastic.tracking import DESCENT, Tracker
 
 RATE_HZ = 1.0
@@ -27,24 +29,20 @@ Sample = tuple[float, str, Any]
 
 
 def telemetry(log: FlightLog) -> list[Sample]:
-    """(t s on the log's clock, kind, value) in time order: "baro" altitude m above the pad, "axial"
-    specific force m/s^2, "gnss" (east, north, up) m from the pad as the track saw it (up NaN without
-    the track's altitude), "event" name."""
+    """(t s on the log's clock, kind, value) in time order, as rocket_sim.stochastic.receiver takes
+    them: "altitude" m above the pad, "axial" specific force m/s^2, "fix" (latitude, longitude,
+    altitude m or NaN), "event" name (the log's detected launch)."""
     samples: list[Sample] = []
     if log.has_altitude:
-        samples += [(float(t), "baro", float(z)) for t, z in zip(log.baro_time, log.altitude) if np.isfinite(z)]
+        samples += [(float(t), "altitude", float(z)) for t, z in zip(log.baro_time, log.altitude) if np.isfinite(z)]
     if log.has_axial:
         samples += [(float(t), "axial", float(a)) for t, a in zip(log.accel_time, log.specific_force[:, 2])
                     if np.isfinite(a)]
     track = log.gnss
     if track is not None:
-        launch = log.launch_time
-        latitude, longitude, pad_altitude = track.origin(launch)
-        east, north = track.enu(latitude, longitude)
-        up = track.altitude - pad_altitude if track.altitude is not None else np.full(east.size, math.nan)
-        fresh = np.append(True, (np.diff(east) != 0) | (np.diff(north) != 0))
-        samples += [(float(t), "gnss", np.array([e, n, u]))
-                    for t, e, n, u, ok in zip(track.time, east, north, up, fresh) if ok]
+        up = track.altitude if track.altitude is not None else np.full(track.time.size, math.nan)
+        samples += [(float(t), "fix", (float(lat), float(lon), float(alt)))
+                    for t, lat, lon, alt in zip(track.time, track.latitude, track.longitude, up)]
     samples.append((float(log.launch_time), "event", "launch"))
     return sorted(samples, key=lambda s: s[0])
 
@@ -78,25 +76,23 @@ def _row(prediction: Prediction, truth_point: np.ndarray, landing_time: float) -
             "n": s.get("n_landed", 0), "cost_s": prediction.cost_s, "notes": list(prediction.notes)}
 
 
-def replay(predictor: LivePredictor, samples: Sequence[Sample], truth_point: dict,
+def replay(predictor: LivePredictor, samples: Sequence[Sample], truth_point: dict, site: LaunchSite,
            rate: float = RATE_HZ, warn: Callable[[str], None] | None = None,
            progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Rows of the predictions along the flight: first the preflight one (time 0), then one every
-    1/rate s of telemetry after the launch until the truth's time."""
+    1/rate s of telemetry after the launch until the truth's time. ``site``: the pad where the track
+    has no fix before the launch."""
     tracker = Tracker(burnout_time=predictor.burnout, warn=warn or (lambda text: None))
+    receiver = Receiver(tracker, site, reorder_s=0.0)
     point, end = np.array([truth_point["east_m"], truth_point["north_m"]]), truth_point["time_s"]
     rows = [_row(predictor.preflight(), point, end)]
     rows[0]["phase"] = "preflight"
     next_at = None
     for t, kind, value in samples:
-        if kind == "event":
-            tracker.event(t, value)
-        elif kind == "gnss":
-            tracker.gnss(t, value)
-        elif kind == "baro":
-            tracker.baro(t, value)
+        if kind == "fix":
+            receiver.fix(t, *value)
         else:
-            tracker.axial(t, value)
+            getattr(receiver, kind)(t, value)
         if tracker.launch_time is None:
             continue
         since = t - tracker.launch_time
@@ -153,6 +149,6 @@ def fleet_replay(flights: Sequence[Any], rate: float = RATE_HZ, names: Sequence[
         predictor = LivePredictor(config, load_forecast(config.weather, config.site), wind, uncertainty.sigmas,
                                   uncertainty.means, floor=point["height_m"])
         warnings: list[str] = []
-        rows = replay(predictor, telemetry(log), point, rate, warnings.append)
+        rows = replay(predictor, telemetry(log), point, config.site, rate, warnings.append)
         out.append({"flight": flight.name, "truth": point, "rows": rows, "goals": goals(rows), "warnings": warnings})
     return out

@@ -56,7 +56,7 @@ def _one(args):
         def tick(row: dict) -> None:
             if bar is not None:
                 bar(int(max(row["time_s"], 0)), int(point["time_s"]))
-        rows = replay(predictor, telemetry(log), point, args.rate, warnings.append, tick)
+        rows = replay(predictor, telemetry(log), point, config.site, args.rate, warnings.append, tick)
         if bar is not None:
             bar(int(point["time_s"]), int(point["time_s"]))
     return [{"flight": name, "truth": point, "rows": rows, "goals": goals(rows), "warnings": warnings}]
