@@ -60,5 +60,6 @@ setup(
         f"montecarlo = {PACKAGE}.ros.montecarlo:main",
         f"recorder = {PACKAGE}.ros.recorder:main",
         f"avionics_replay = {PACKAGE}.ros.avionics_replay:main",
+        f"landing_predictor = {PACKAGE}.ros.landing_predictor:main",
     ]},
 )

@@ -143,10 +143,10 @@ class WindReadings:
     """(t s, height m, v_e, v_n m/s, their variances (m/s)^2, tau s)."""
 
     def add(self, estimate: Estimate) -> None:
+        """A reading from ``estimate``, one at a canopy's steady rate (LivePredictor.settled)."""
         x, P = estimate.x, estimate.P
         sink = -x[5]
-        settled = estimate.time - estimate.apogee_time >= SETTLE_S and abs(x[8]) < STEADY_ACCELERATION
-        if estimate.phase != DESCENT or sink <= 1.0 or not settled:
+        if sink <= 1.0:
             return
         if self.readings and estimate.time <= self.readings[-1][0]:
             return  # the same estimate again (a prediction from the last fix while the fixes are lost)
@@ -218,6 +218,8 @@ class LivePredictor:
         self.canopies = Canopies(self.config, nominal)
         self.wind = WindReadings()
         self.drag_readings: dict[int, list[float]] = {}
+        self._opened = self._planned = (0, -math.inf)
+        """(canopies open, the telemetry time that count was first seen): as flown, and as planned."""
         self._preflight: Prediction | None = None
 
     def preflight(self) -> Prediction:
@@ -243,8 +245,9 @@ class LivePredictor:
                        cost_s=prediction.cost_s + time.perf_counter() - start)
 
     def open_count(self, estimate: Estimate) -> tuple[int, list[str]]:
-        """Canopies open: the plan's (the nominal flight's phase at this height), or the data's where
-        the descent rate has shown another count SETTLE_S after the apogee."""
+        """Canopies open: the plan's (its triggers at this height and time), or the data's where the
+        descent rate shows another count SETTLE_S after the apogee and after the plan's last change
+        (a canopy takes seconds to open and the filter to see it)."""
         if estimate.phase not in (DESCENT, LANDED):
             return 0, []
         z, sink = float(estimate.x[2]), float(-estimate.x[5])
@@ -254,7 +257,11 @@ class LivePredictor:
             if not planned_open(chute, z, t, self.burnout + self.liftoff):
                 break
             planned += 1
-        if estimate.time - estimate.apogee_time < SETTLE_S:
+        if planned != self._planned[0]:
+            # The first count seen: the plan's first canopy opened at the apogee.
+            first = not math.isfinite(self._planned[1])
+            self._planned = (planned, estimate.apogee_time if first else estimate.time)
+        if estimate.time - max(estimate.apogee_time, self._planned[1]) < SETTLE_S:
             return planned, []
         shown = self.canopies.shown(z, sink)
         if shown is None or shown == planned or not self._distinct(shown, planned, z):
@@ -274,8 +281,12 @@ class LivePredictor:
         """The landing predicted from ``estimate`` (the preflight one before a launch and early in the boost)."""
         if not estimate.launched or (estimate.phase == BOOST and np.linalg.norm(estimate.x[3:6]) < DIRECTION_SPEED):
             return self.preflight()
-        self.wind.add(estimate)
         opened, notes = self.open_count(estimate)
+        if opened != self._opened[0]:
+            self._opened = (opened, estimate.time)
+        settled = self.settled(estimate)
+        if settled:
+            self.wind.add(estimate)
         t = estimate.time + self.liftoff
         position, velocity = estimate.x[0:3].copy(), estimate.x[3:6].copy()
         position[2] = max(position[2] - self.floor, 0.1)
@@ -293,20 +304,25 @@ class LivePredictor:
         if wind_model is not None and estimate.phase == DESCENT:
             wind_model = self.wind.conditioned(wind_model, self.forecast, self.air_config.site.altitude, self.floor)
         sigmas = {k: (0.0 if k in AIR_START_LEFT_OUT else v) for k, v in self.sigmas.items()}
-        means = self._canopy_drag(estimate, opened, sigmas, notes)
+        means = self._canopy_drag(estimate, opened, settled, sigmas, notes)
         spec = mc.MonteCarloSpec(config, n, self.seed, sigmas, self.forecast, wind_model, means=means, starts=starts)
         return self._run(spec, estimate.time, estimate.phase, opened, position, velocity, notes)
 
-    def _canopy_drag(self, estimate: Estimate, opened: int, sigmas: dict, notes: list) -> dict:
+    def settled(self, estimate: Estimate) -> bool:
+        """Under a canopy at its steady rate: SETTLE_S after the apogee and after the canopies last
+        changed, and not decelerating (an opening's jolt, the lag of the drift behind it)."""
+        return (estimate.phase == DESCENT and abs(estimate.x[8]) < STEADY_ACCELERATION
+                and estimate.time - max(estimate.apogee_time, self._opened[1]) >= SETTLE_S)
+
+    def _canopy_drag(self, estimate: Estimate, opened: int, settled: bool, sigmas: dict, notes: list) -> dict:
         """The parameter centres, with the canopies' C_D factor read from the steady descent rates under
         the open one so far (at terminal speed in the same air, rate^2 ~ 1 / C_D A, as rocket-sim
         calibrate reads it; their mean over the readings); its spread then the readings' own (at least
         OBSERVED_CD_SIGMA) when no canopy is still to come."""
         means = dict(self.means)
         z, sink = float(estimate.x[2]), float(-estimate.x[5])
-        steady = abs(estimate.x[8]) < STEADY_ACCELERATION and estimate.time - estimate.apogee_time >= SETTLE_S
         nominal = self.canopies.rate(opened - 1, z) if opened else math.nan
-        if steady and sink > 1.0 and math.isfinite(nominal):
+        if settled and sink > 1.0 and math.isfinite(nominal):
             self.drag_readings.setdefault(opened, []).append((nominal / sink) ** 2)
         readings = self.drag_readings.get(opened, [])
         if len(readings) < MIN_DRAG_READINGS:

@@ -22,7 +22,8 @@ from rocket_sim.core.atmosphere import pressure_altitude
 from rocket_sim.core.rocket import LaunchSite
 from rocket_sim.stochastic.tracking import Tracker
 
-REORDER_S = 0.25
+REORDER_S = 1.0
+"""s: streams a subscriber takes in turn can be this far apart (a second's latency at 1x)."""
 PAD_SAMPLES = 50
 """The pad's position and pressure are the medians of at most this many samples before the launch."""
 

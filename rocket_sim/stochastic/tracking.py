@@ -20,6 +20,7 @@ trusting that guess.
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -33,6 +34,8 @@ PAD, BOOST, COAST, DESCENT, LANDED = "pad", "boost", "coast", "descent", "landed
 GATE_PROBABILITY = 0.999
 REJECTIONS_TO_INFLATE = 5
 RESTART_S = 10.0
+GAP_WARN_S = 5.0
+"""s: a gap this long in the telemetry is said."""
 FIX_GAP_S = 3.0
 """s: a prediction starts from the last GNSS fix's estimate when the newest is older than this (below)."""
 JERK = {PAD: (0.01, 1e3), BOOST: (3e4, 3e4), COAST: (100.0, 100.0), DESCENT: (None, 30.0), LANDED: (0.01, 0.01)}
@@ -52,6 +55,12 @@ LANDED_HEIGHT, LANDED_SPEED = 15.0, 2.0
 """m, m/s: at rest near the ground."""
 FROZEN_S, FROZEN_RATE = 1.0, 5.0
 """s, m/s: a barometer repeating one value this long while the estimate moves faster than this is frozen."""
+
+
+@functools.cache
+def _gate(dimensions: int) -> float:
+    """The squared Mahalanobis distance beyond which a measurement of ``dimensions`` is rejected."""
+    return float(chi2.ppf(GATE_PROBABILITY, dimensions))
 
 
 def baro_sigma(speed: float) -> float:
@@ -122,6 +131,8 @@ class Tracker:
             return False
         if math.isfinite(self.time) and t > self.time:
             dt = t - self.time
+            if dt > GAP_WARN_S and self.launch_time is not None:
+                self.warn(f"no telemetry for {dt:.1f} s (to {t:.2f} s): the estimate's uncertainty grew with the gap")
             f, q = np.eye(9), np.zeros((9, 9))
             jerk = np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2],
                              [dt**3 / 6, dt**2 / 2, dt]])
@@ -141,13 +152,18 @@ class Tracker:
 
     def _reject(self, sensor: str, text: str) -> None:
         self.counts["rejected"] += 1
-        self.warn(text)
+        self.counts[sensor] = self.counts.get(sensor, 0) + 1
+        # Every glitch is said; samples out of order come in runs when a subscriber's queue drops: said
+        # at the first and then every hundredth.
+        if sensor != "order" or self.counts[sensor] % 100 == 1:
+            self.warn(text if sensor != "order" or self.counts[sensor] == 1
+                      else f"{text} ({self.counts[sensor]} out of order so far)")
 
     def _update(self, sensor: str, z: np.ndarray, h: np.ndarray, r: np.ndarray, what: str) -> bool:
         innovation = z - h @ self.x
         s = h @ self.P @ h.T + r
         d2 = float(innovation @ np.linalg.solve(s, innovation))
-        gate = chi2.ppf(GATE_PROBABILITY, z.size)
+        gate = _gate(z.size)
         if d2 > gate:
             runs = self.rejected.get(sensor, 0) + 1
             self.rejected[sensor] = runs

@@ -1,0 +1,128 @@
+"""The landing_predictor node over real DDS between processes: following flight_sim at 10x real time
+(the truth known exactly: the flight's own landing event), with bad telemetry injected into its
+topics, and refusing bad parameters."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+pytest.importorskip("rocket_sim_msgs")
+
+os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "SHM"
+os.environ["ROS_DOMAIN_ID"] = str(10 + (os.getpid() + 41) % 80)
+os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
+
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rocket_sim_msgs.msg import FlightEvent, LandingStatistics  # noqa: E402
+from sensor_msgs.msg import NavSatFix  # noqa: E402
+
+from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
+from rocket_sim.ros.messages import EVENTS_QOS, LATCHED, geodetic, header  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+FORECAST = ROOT / "rocket_sim" / "data" / "weather" / "default_forecast.csv"
+
+
+def start(name, *params):
+    argv = [str(BIN / name), "--ros-args"]
+    for p in params:
+        argv += ["-p", p]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def spin_until(executor, done, timeout):
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return done()
+
+
+@pytest.fixture(scope="module")
+def ros():
+    rclpy.init()
+    node = rclpy.create_node("landing_predictor_test")
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    yield node, executor
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def stamp_of(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+@pytest.mark.slow
+def test_the_predictor_follows_flight_sim_at_10x_and_shrugs_off_bad_fixes(ros):
+    node, executor = ros
+    stats, events = [], []
+    node.create_subscription(LandingStatistics, "/landing/statistics", stats.append, LATCHED)
+    node.create_subscription(FlightEvent, "/flight_events", events.append, EVENTS_QOS)
+    glitches = node.create_publisher(NavSatFix, "/navsat/fix", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    predictor = start("landing_predictor", f"forecast:={FORECAST}")
+    sim = None
+    try:
+        assert spin_until(executor, lambda: stats, 120), "no preflight prediction"
+        assert stats[0].scenario == "live pad" and stats[0].ellipse_2sigma.semi_major > 0
+        sim = start("flight_sim", f"wind:={FORECAST}", "real_time_factor:=10.0", "publish_rate:=20.0",
+                    "weather_timeout:=0.0")
+        assert spin_until(executor, lambda: sim.poll() is not None, 240), "flight_sim did not finish"
+        spin_until(executor, lambda: False, 3.0)
+        assert sim.returncode == 0 and predictor.poll() is None
+        # On the ground, after the flight: a fix 10 km away, one of NaNs, then the fixes where it landed.
+        landed = next(e for e in events if e.name == "landed")
+        t, site = stamp_of(landed) + 1.0, load_rocket(default_rocket_path()).site
+        lat, lon, alt = geodetic(np.array([[landed.position.x, landed.position.y, 0.0]]), site)
+        before = len(stats)
+        glitches.publish(NavSatFix(header=header(t, "map"), latitude=float(lat[0]) + 0.09, longitude=float(lon[0]),
+                                   altitude=float(alt[0])))
+        glitches.publish(NavSatFix(header=header(t + 0.01, "map"), latitude=math.nan, longitude=0.0, altitude=0.0))
+        for k in range(1, 61):
+            glitches.publish(NavSatFix(header=header(t + 0.1 * k, "map"), latitude=float(lat[0]) + 1e-9 * k,
+                                       longitude=float(lon[0]), altitude=float(alt[0])))
+        spin_until(executor, lambda: len(stats) > before + 1, 30.0)
+        spin_until(executor, lambda: False, 2.0)
+        after = [m for m in stats[before:] if stamp_of(m) > t]
+    finally:
+        for p in (sim, predictor):
+            if p is not None and p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        output = predictor.communicate(timeout=30)[0]
+        if sim is not None:
+            sim.communicate(timeout=30)
+    Path(os.environ.get("LIVE_TEST_LOG", os.devnull)).write_text(output)
+    assert predictor.returncode == 0, output[-2000:]
+    assert "sigma from the estimate: rejected" in output and "NaN" in output
+    apogee = next(e for e in events if e.name == "apogee")
+    truth = np.array([landed.position.x, landed.position.y])
+    live = [m for m in stats[1:] if m.scenario == "live descent" and stamp_of(m) > stamp_of(apogee) + 3.0]
+    assert len(live) >= 10
+    stamps = [stamp_of(m) for m in stats[1:]]
+    assert stamps == sorted(stamps)
+    for m in live:
+        d = truth - np.array([m.mean_east, m.mean_north])
+        assert d @ np.linalg.solve(np.reshape(m.covariance, (2, 2)), d) <= 4.0, (stamp_of(m), d)
+    last = live[-1]
+    assert math.hypot(*(truth - [last.mean_east, last.mean_north])) < 50.0
+    # The fix 10 km away moved nothing: the prediction after it is at the landing still.
+    assert after and all(math.hypot(*(truth - [m.mean_east, m.mean_north])) < 10.0 for m in after)
+
+
+def test_bad_parameters_are_one_line():
+    done = subprocess.run([str(BIN / "landing_predictor"), "--ros-args", "-p", "rate:=0.0"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 2 and "rate" in done.stderr + done.stdout and "Traceback" not in done.stderr
+    missing = subprocess.run([str(BIN / "landing_predictor"), "--ros-args", "-p", "rocket:=/nonexistent.yaml"],
+                             capture_output=True, text=True, timeout=120)
+    assert missing.returncode == 2 and "nonexistent.yaml" in missing.stderr + missing.stdout
