@@ -47,7 +47,8 @@ setup(
     # rclpy and the message packages come from ROS (apt, or the ros-jazzy-* wheels of requirements.txt).
     install_requires=["numpy>=1.26", "scipy>=1.11", "numba>=0.60", "pyyaml>=6", "fluids>=1.0.25", "matplotlib>=3.7", "tqdm>=4.66",
                       "pymap3d>=3.0", "mcap>=1.1", "rosbags>=0.10", "h5py>=3.8"],
-    extras_require={"dask": ["dask[distributed]>=2024.1"], "pandas": ["pandas>=2.0"]},
+    extras_require={"dask": ["dask[distributed]>=2024.1"], "pandas": ["pandas>=2.0"],
+                    "ground_station": ["foxglove-sdk>=0.30"]},
     zip_safe=False,
     maintainer="rocket_sim developers",
     maintainer_email="rocket-sim@example.org",
@@ -61,5 +62,6 @@ setup(
         f"recorder = {PACKAGE}.ros.recorder:main",
         f"avionics_replay = {PACKAGE}.ros.avionics_replay:main",
         f"landing_predictor = {PACKAGE}.ros.landing_predictor:main",
+        f"ground_station = {PACKAGE}.ros.ground_station:main",
     ]},
 )

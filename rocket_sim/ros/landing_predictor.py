@@ -7,16 +7,19 @@ rocket_sim.stochastic.live's Monte Carlo forward from the estimate in a worker t
 ``landing/statistics`` (LandingStatistics), ``landing/points`` (PoseArray), ``landing/markers``
 (MarkerArray), ``landing/impact_point`` (PointStamped, the vacuum ballistic impact point) and
 ``landing/fix`` (NavSatFix of the predicted mean, for a map), each stamped with the telemetry time it
-used. A prediction due while the last is still running is skipped: the next starts from the newest
+used, and ``landing/estimate`` (Odometry: the filter's position and velocity with their covariance,
+at ESTIMATE_HZ of telemetry time). A prediction due while the last is still running is skipped: the next starts from the newest
 state, and a WARN says how many were skipped.
 """
 from __future__ import annotations
 
+import math
 import sys
 import threading
 
 import numba
 from geometry_msgs.msg import Point, PointStamped, PoseArray
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rocket_sim_msgs.msg import FlightEvent, LandingStatistics
@@ -42,6 +45,7 @@ from rocket_sim.stochastic.live import N_ASCENT, N_DESCENT, LivePredictor, Predi
 from rocket_sim.stochastic.receiver import REORDER_S, Receiver
 from rocket_sim.stochastic.tracking import Tracker
 
+ESTIMATE_HZ = 10.0
 TELEMETRY_IN = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable (it matches flight_sim's and avionics_replay's publishers) but a short queue: a predictor that
 cannot keep up with a fast replay takes the newest samples and its queue drops the older ones, so it
@@ -90,7 +94,9 @@ class LandingPredictor(Node):
                     "points": self.create_publisher(PoseArray, "landing/points", LATCHED),
                     "markers": self.create_publisher(MarkerArray, "landing/markers", LATCHED),
                     "impact": self.create_publisher(PointStamped, "landing/impact_point", LATCHED),
-                    "fix": self.create_publisher(NavSatFix, "landing/fix", LATCHED)}
+                    "fix": self.create_publisher(NavSatFix, "landing/fix", LATCHED),
+                    "estimate": self.create_publisher(Odometry, "landing/estimate", TELEMETRY_IN)}
+        self.estimate_at = -math.inf
         self.create_subscription(NavSatFix, "navsat/fix", self._on_fix, TELEMETRY_IN)
         self.create_subscription(FluidPressure, "pressure", self._on_pressure, TELEMETRY_IN)
         self.create_subscription(Float64, "altitude", self._on_altitude, TELEMETRY_IN)
@@ -126,6 +132,9 @@ class LandingPredictor(Node):
         with self.lock:
             feed()
             tracker = self.tracker
+            if tracker.time >= self.estimate_at and math.isfinite(tracker.time):
+                self.estimate_at = tracker.time + 1.0 / ESTIMATE_HZ
+                self.out["estimate"].publish(self._odometry())
             if tracker.launch_time is None:
                 return
             since = tracker.time - tracker.launch_time
@@ -142,6 +151,19 @@ class LandingPredictor(Node):
                 return
             estimate, stamp = tracker.for_prediction(), tracker.time
         self._start(lambda: self.predictor.predict(estimate), stamp)
+
+    def _odometry(self) -> Odometry:
+        x, P, frame = self.tracker.x, self.tracker.P, self.p["frame_id"]
+        msg = Odometry(header=header(self.tracker.time, frame), child_frame_id="base_link")
+        msg.pose.pose.position = Point(x=float(x[0]), y=float(x[1]), z=float(x[2]))
+        msg.pose.pose.orientation.w = 1.0
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in x[3:6])
+        for k in range(3):  # position and linear velocity; the attitude is not estimated (-1: REP 145's unknown)
+            for j in range(3):
+                msg.pose.covariance[6 * k + j] = float(P[k, j])
+                msg.twist.covariance[6 * k + j] = float(P[3 + k, 3 + j])
+            msg.pose.covariance[6 * (3 + k) + 3 + k] = -1.0
+        return msg
 
     def _start(self, work, stamp: float) -> None:
         self.idle.clear()
