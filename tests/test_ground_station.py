@@ -1,6 +1,7 @@
 """The ground_station node's Foxglove WebSocket, read by a client that speaks the protocol as a Foxglove
-client does (the foxglove.sdk.v1 subprotocol: subscribe by advertised channel, decode the JSON messages): the track and the predicted
-ellipse in latitude and longitude, checked back against the ROS messages with pymap3d."""
+client does (the foxglove.sdk.v1 subprotocol: subscribe by advertised channel, decode the JSON
+messages): the track and the predicted ellipse in latitude and longitude, checked back against the ROS
+messages with pymap3d."""
 import asyncio
 import json
 import os
