@@ -280,7 +280,7 @@ class LivePredictor:
     def predict(self, estimate: Estimate) -> Prediction:
         """The landing predicted from ``estimate`` (the preflight one before a launch and early in the boost)."""
         if not estimate.launched or (estimate.phase == BOOST and np.linalg.norm(estimate.x[3:6]) < DIRECTION_SPEED):
-            return self.preflight()
+            return replace(self.preflight(), cost_s=0.0)  # made once; this update costs nothing
         opened, notes = self.open_count(estimate)
         if opened != self._opened[0]:
             self._opened = (opened, estimate.time)

@@ -34,6 +34,7 @@ PAD, BOOST, COAST, DESCENT, LANDED = "pad", "boost", "coast", "descent", "landed
 GATE_PROBABILITY = 0.999
 REJECTIONS_TO_INFLATE = 5
 RESTART_S = 10.0
+"""s: the velocity's spread after a restart from samples too close in time to give a slope."""
 GAP_WARN_S = 5.0
 """s: a gap this long in the telemetry is said."""
 FIX_GAP_S = 3.0
@@ -41,10 +42,12 @@ FIX_GAP_S = 3.0
 JERK = {PAD: (0.01, 1e3), BOOST: (3e4, 3e4), COAST: (100.0, 100.0), DESCENT: (None, 30.0), LANDED: (0.01, 0.01)}
 """(m/s^3)^2 s: the white jerk's spectral density in each phase, horizontal and vertical: on the pad
 the climb may begin at any moment; at a canopy's opening the descent rate changes fast."""
-DRIFT = 0.05
-"""(m/s^2)^2 s: under a canopy the body drifts with the wind, so its horizontal velocity is a random
-walk of this density (no acceleration state: about 1.7 m/s and 60 m in a minute without a fix)
-rather than an integrated one, which would let a gap in the fixes grow kilometres wide."""
+DRIFT, DRIFT_SINK = 0.05, 25.0
+"""(m/s^2)^2 s, m/s: under a canopy the body drifts with the wind, so its horizontal velocity is a
+random walk of this density (no acceleration state: about 1.7 m/s and 60 m in a minute without a fix)
+rather than an integrated one, which would let a gap in the fixes grow kilometres wide. Falling faster
+than DRIFT_SINK (a fall without a canopy) it passes through the wind's layers faster, and the density
+grows with the square of the descent rate."""
 GNSS_SIGMA = (5.0, 5.0, 15.0)
 """m: a GNSS fix's east, north and up standard deviations (the vertical is a receiver's weakest)."""
 LAUNCH_HEIGHT = 10.0
@@ -141,7 +144,8 @@ class Tracker:
                 f[k, 3 + k] = dt
                 if density is None:  # a drift: velocity random walk, no acceleration
                     self.x[6 + k], self.P[6 + k, :], self.P[:, 6 + k] = 0.0, 0.0, 0.0
-                    q[np.ix_([k, 3 + k], [k, 3 + k])] = DRIFT * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+                    drift = DRIFT * max(1.0, (self.x[5] / DRIFT_SINK) ** 2)
+                    q[np.ix_([k, 3 + k], [k, 3 + k])] = drift * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
                 else:
                     f[k, 6 + k], f[3 + k, 6 + k] = 0.5 * dt * dt, dt
                     q[np.ix_([k, 3 + k, 6 + k], [k, 3 + k, 6 + k])] = jerk * density
@@ -165,15 +169,15 @@ class Tracker:
         d2 = float(innovation @ np.linalg.solve(s, innovation))
         gate = _gate(z.size)
         if d2 > gate:
-            runs = self.rejected.get(sensor, 0) + 1
-            self.rejected[sensor] = runs
+            self.rejected.setdefault(sensor, []).append((self.time, z))
+            runs = len(self.rejected[sensor])
             if runs < REJECTIONS_TO_INFLATE:
                 self._reject(sensor, f"{what} {d2 ** 0.5:.1f} sigma from the estimate: rejected")
                 return False
             rows = [int(np.argmax(row)) for row in h]
             if all(k < 3 for k in rows):
                 self.warn(f"{runs} {sensor} samples running disagree with the estimate: its position taken from them")
-                self._restart(rows, z, r, runs)
+                self._restart(rows, r, self.rejected[sensor])
                 return True
             # Scaling P by f scales the predicted part of s by f: the sample then sits at the gate's half.
             factor = 2.0 * d2 / gate
@@ -181,7 +185,7 @@ class Tracker:
                       f"x{factor:.3g}")
             self.P *= factor
             s = h @ self.P @ h.T + r
-        self.rejected[sensor] = 0
+        self.rejected[sensor] = []
         gain = np.linalg.solve(s, h @ self.P).T
         self.x = self.x + gain @ innovation
         joseph = np.eye(9) - gain @ h
@@ -190,16 +194,22 @@ class Tracker:
         self._phase()
         return True
 
-    def _restart(self, rows: list[int], z: np.ndarray, r: np.ndarray, runs: int) -> None:
-        """Positions ``rows`` from the measurement z (covariance r); their velocities uncertain by the jump
-        spread over the RESTART_S before it."""
-        jump = z - self.x[rows]
+    def _restart(self, rows: list[int], r: np.ndarray, samples: list) -> None:
+        """Positions ``rows`` from the newest of the rejected ``samples`` [(t, z)] (covariance r) and
+        their velocities from the straight line through them (a least-squares slope's variance)."""
+        t = np.array([s[0] for s in samples if s[1].size == len(rows)])
+        z = np.array([s[1] for s in samples if s[1].size == len(rows)])
+        span = float(np.ptp(t)) if t.size else 0.0
         for k, row in enumerate(rows):
             self.P[row, :], self.P[:, row] = 0.0, 0.0
             self.P[3 + row, :], self.P[:, 3 + row] = 0.0, 0.0
             self.P[row, row] = r[k, k]
-            self.P[3 + row, 3 + row] = (jump[k] / RESTART_S) ** 2 + 1.0
-            self.x[row] = z[k]
+            self.x[row] = z[-1, k]
+            if span > 0.5:
+                self.x[3 + row] = float(np.polyfit(t, z[:, k], 1)[0])
+                self.P[3 + row, 3 + row] = 12.0 * r[k, k] / (t.size * span * span) + 1.0
+            else:
+                self.P[3 + row, 3 + row] = ((z[-1, k] - z[0, k]) / RESTART_S) ** 2 + 1.0
         self.rejected = {}
         self.counts["accepted"] += 1
 
