@@ -382,9 +382,51 @@ def run_ros(real_time: bool = True) -> int:
     return 0
 
 
+def run_live(repeats: int = 3) -> int:
+    """Seconds a live landing prediction takes at the default sizes (all threads, and the node's one),
+    from states along the demo rocket's flight in the embedded forecast: the preflight one, then the
+    coast, the apogee, under the drogue and under the main."""
+    import numba
+
+    from rocket_sim.io.profile import default_forecast_path, load_forecast
+    from rocket_sim.io.uncertainty import resolve_uncertainty
+    from rocket_sim.io.wind_pairs import default_wind_model_path, load_wind_model
+    from rocket_sim.stochastic.live import LivePredictor
+    from rocket_sim.stochastic.tracking import COAST, DESCENT, Estimate
+    config = load_rocket(default_rocket_path())
+    forecast = load_forecast(default_forecast_path(), config.site)
+    uncertainty, _ = resolve_uncertainty(None)
+    wind = load_wind_model(default_wind_model_path())
+    history, _ = fly(config, Atmosphere(config.site.altitude, forecast)).bodies["rocket"].history()
+    predictor = LivePredictor(config, forecast, wind, uncertainty.sigmas, uncertainty.means)
+    predictor.preflight()  # kernels loaded before anything is timed
+    print(_machine())
+    times, _ = _time(lambda: LivePredictor(config, forecast, wind, uncertainty.sigmas, uncertainty.means).preflight(),
+                     repeats)
+    print(f"live prediction, default sizes (demo rocket, embedded forecast), median of {repeats}:")
+    print(f"  preflight ({predictor.n_ascent} flights from the pad): {statistics.median(times):.3f} s")
+    apogee = float(history[np.argmax(history[:, 3]), 0])
+    for label, t in (("coast, 10 s", 10.0), ("apogee", apogee + 1.0), ("under the drogue, 80 s", 80.0),
+                     ("under the main, 150 s", 150.0)):
+        x = np.zeros(9)
+        x[:6] = [np.interp(t, history[:, 0], history[:, k]) for k in range(1, 7)]
+        estimate = Estimate(t, x, np.diag([25.0, 25.0, 25.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
+                            COAST if t < apogee else DESCENT, True, float(history[:, 3].max()), apogee)
+        cells = []
+        for threads in (numba.get_num_threads(), 1):
+            numba.set_num_threads(threads)
+            times, prediction = _time(lambda e=estimate: predictor.predict(e), repeats)
+            cells.append(f"{statistics.median(times):.3f} s on {threads} thread{'s' * (threads > 1)}")
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        print(f"  {label} ({len(prediction.points)} flights): {', '.join(cells)}")
+    return 0
+
+
 def _bench(args):
     if args.compile:
         return compile_kernels()
+    if args.live:
+        return run_live()
     if args.accuracy:
         return run_accuracy(args.accuracy, args.rtol)
     if args.montecarlo:
@@ -403,6 +445,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                                                        "and as fast as possible, flight_sim jitter (6 min)")
     p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
     p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
+    p.add_argument("--live", action="store_true", help="instead: seconds a live landing prediction takes along a "
+                                                        "flight")
     p.add_argument("--accuracy", type=bounded(int, 2, 1_000_000), metavar="N",
                    help="instead: N Monte Carlo flights at --rtol against the same flights at rtol 1e-10 (landing, "
                         "apogee, ellipse)")
