@@ -412,12 +412,12 @@ def run_live(repeats: int = 3) -> int:
         x[:6] = [np.interp(t, history[:, 0], history[:, k]) for k in range(1, 7)]
         estimate = Estimate(t, x, np.diag([25.0, 25.0, 25.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
                             COAST if t < apogee else DESCENT, True, float(history[:, 3].max()), apogee)
-        cells = []
-        for threads in (numba.get_num_threads(), 1):
+        cells, every = [], numba.get_num_threads()
+        for threads in (every, 1):
             numba.set_num_threads(threads)
             times, prediction = _time(lambda e=estimate: predictor.predict(e), repeats)
             cells.append(f"{statistics.median(times):.3f} s on {threads} thread{'s' * (threads > 1)}")
-        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        numba.set_num_threads(every)
         print(f"  {label} ({len(prediction.points)} flights): {', '.join(cells)}")
     return 0
 

@@ -210,7 +210,8 @@ class LivePredictor:
         self.air_config = raised(self.config, floor) if floor else self.config
         self.forecast, self.wind_model, self.seed = forecast, wind_model, seed
         self.sigmas, self.means = dict(sigmas or {}), dict(means or {})
-        self.n_ascent, self.n_descent = n_ascent, n_descent
+        self.n_ascent: int = n_ascent
+        self.n_descent: int = n_descent
         nominal = fly(self.config, Atmosphere(config.site.altitude, forecast), values=self.means or None)
         body = nominal.bodies["rocket"]
         self.liftoff: float = body.event("liftoff").t
