@@ -26,7 +26,8 @@
   <exec_depend>visualization_msgs</exec_depend>
 
   <!-- Python libraries, by rosdep key. fluids has no rosdep key: `pip install fluids==1.3.1`
-       (README, "On a ROS 2 Jazzy install"). -->
+       (README, "On a ROS 2 Jazzy install"); nor has foxglove-sdk, which only the ground_station node
+       needs (`pip install foxglove-sdk==0.30.3`, or foxglove_bridge instead of that node). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>

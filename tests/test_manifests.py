@@ -15,9 +15,11 @@ LIBRARIES = {
     "rosbags": ("python3-rosbags-pip", "rosbags"), "h5py": ("python3-h5py", "h5py"),
     # No rosdep key: installed with pip, as the README says.
     "fluids": (None, "fluids"),
-    # Optional (rocket-sim montecarlo --scheduler; Columns.to_pandas), extras of setup.py.
+    # Optional (rocket-sim montecarlo --scheduler; Columns.to_pandas; the ground_station node's Foxglove
+    # WebSocket, `pip install foxglove-sdk`), extras of setup.py.
     "dask": (None, None),
     "pandas": (None, None),
+    "foxglove": (None, None),
 }
 
 

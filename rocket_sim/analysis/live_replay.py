@@ -108,11 +108,16 @@ def replay(predictor: LivePredictor, samples: Sequence[Sample], truth_point: dic
 def goals(rows: Sequence[dict]) -> dict:
     """#27's figures over a replay: from the apogee on, every update inside 2 sigma; the miss at the
     apogee (the first descent update) against the preflight one; the largest miss under the last
-    canopy."""
+    canopy; the miss 60 s and 30 s before the truth's time."""
     preflight = rows[0]
     descent = [r for r in rows[1:] if r["phase"] == DESCENT]
     under_last = [r for r in descent if r["canopies"] >= max((r["canopies"] for r in descent), default=0) > 0]
+
+    def miss_before(seconds):
+        near = [r for r in descent if r["time_to_landing_s"] >= seconds]
+        return min(near, key=lambda r: r["time_to_landing_s"])["miss_m"] if near else math.nan
     return {"preflight_miss_m": preflight["miss_m"], "updates": len(rows) - 1, "descent_updates": len(descent),
+            "miss_60s_before_m": miss_before(60.0), "miss_30s_before_m": miss_before(30.0),
             "inside_2sigma_from_apogee": sum(r["inside_2sigma"] for r in descent),
             "apogee_miss_m": descent[0]["miss_m"] if descent else math.nan,
             "max_miss_under_last_canopy_m": max((r["miss_m"] for r in under_last), default=math.nan),

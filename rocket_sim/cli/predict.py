@@ -83,9 +83,9 @@ def format_replay(replay: dict) -> str:
                      f"{r['cost_s']:>6.2f}")
     g = replay["goals"]
     lines.append(f"from apogee: {g['inside_2sigma_from_apogee']} of {g['descent_updates']} updates inside 2σ; miss at "
-                 f"apogee {g['apogee_miss_m']:.0f} m against the preflight {g['preflight_miss_m']:.0f} m; largest "
-                 f"under the last canopy {g['max_miss_under_last_canopy_m']:.0f} m; slowest update "
-                 f"{g['max_cost_s']:.2f} s")
+                 f"apogee {g['apogee_miss_m']:.0f} m against the preflight {g['preflight_miss_m']:.0f} m; 60 s and 30 s "
+                 f"before: {g['miss_60s_before_m']:.0f} m, {g['miss_30s_before_m']:.0f} m; largest under the last "
+                 f"canopy {g['max_miss_under_last_canopy_m']:.0f} m; slowest update {g['max_cost_s']:.2f} s")
     if replay["warnings"]:
         lines.append(f"{len(replay['warnings'])} telemetry warnings, the first: {replay['warnings'][0]}")
     return "\n".join(lines)

@@ -171,7 +171,7 @@ class LandingPredictor(Node):
         def run():
             try:
                 # Thread-local in numba: this worker's parallel regions only.
-                numba.set_num_threads(min(self.p["threads"], numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+                numba.set_num_threads(min(self.p["threads"], numba.config.NUMBA_NUM_THREADS))
                 if not self.stopping.is_set():
                     self._publish(work(), stamp)
             except Exception as exc:  # a prediction that fails must not take the node down: said, and skipped
