@@ -126,3 +126,41 @@ def test_bad_parameters_are_one_line():
     missing = subprocess.run([str(BIN / "landing_predictor"), "--ros-args", "-p", "rocket:=/nonexistent.yaml"],
                              capture_output=True, text=True, timeout=120)
     assert missing.returncode == 2 and "nonexistent.yaml" in missing.stderr + missing.stdout
+
+
+@pytest.mark.slow
+def test_a_real_flight_replayed_into_the_predictor_closes_on_its_landing(ros):
+    """Hedy 2025's CATS log and GNSS track through avionics_replay at 10x into the node (its
+    description, its ERA5 weather): once the receiver is back from its 60 s freeze after the apogee
+    (at 106 s; five fixes running believed over the estimate, at 1 Hz) the prediction is within 150 m of
+    where the track ended (35 m up), and its last within 60 m."""
+    from rocket_sim.analysis.fleet import default_fleet_path, load_fleet
+    from rocket_sim.analysis.live_replay import truth
+    from rocket_sim.io.logs.gnss import attach_track, load_gnss
+    node, executor = ros
+    hedy = next(f for f in load_fleet(default_fleet_path()) if f.name == "hedy_2025")
+    log = hedy.flight_log()
+    attach_track(log, load_gnss(hedy.gnss))
+    end = truth(log)
+    stats = []
+    node.create_subscription(LandingStatistics, "/landing/statistics", stats.append, LATCHED)
+    predictor = start("landing_predictor", f"rocket:={hedy.rocket}")
+    replay = None
+    try:
+        assert spin_until(executor, lambda: stats, 120), "no preflight prediction"
+        replay = start("avionics_replay", f"log:={hedy.log['file']}", f"gnss:={hedy.gnss}", "rate_factor:=10.0")
+        assert spin_until(executor, lambda: replay.poll() is not None, 240), "avionics_replay did not finish"
+        spin_until(executor, lambda: False, 3.0)
+        assert replay.returncode == 0
+    finally:
+        for p in (replay, predictor):
+            if p is not None and p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        output = predictor.communicate(timeout=30)[0]
+        if replay is not None:
+            replay.communicate(timeout=30)
+    assert predictor.returncode == 0, output[-2000:]
+    back = [m for m in stats[1:] if stamp_of(m) > log.launch_time + 115.0]
+    assert len(back) >= 5
+    misses = [math.hypot(end["east_m"] - m.mean_east, end["north_m"] - m.mean_north) for m in back]
+    assert max(misses) < 150.0 and misses[-1] < 60.0, misses

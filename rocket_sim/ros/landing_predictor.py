@@ -89,7 +89,7 @@ class LandingPredictor(Node):
         self.receiver = Receiver(self.tracker, config.site, p["reorder_s"])
         self.stopping, self.idle = threading.Event(), threading.Event()
         self.idle.set()
-        self.next_at, self.skipped, self.baro_source = None, 0, None
+        self.next_at, self.skipped, self.baro_source, self.last_stamp = None, 0, None, None
         self.out = {"statistics": self.create_publisher(LandingStatistics, "landing/statistics", LATCHED),
                     "points": self.create_publisher(PoseArray, "landing/points", LATCHED),
                     "markers": self.create_publisher(MarkerArray, "landing/markers", LATCHED),
@@ -107,6 +107,7 @@ class LandingPredictor(Node):
 
     # Telemetry in: each callback hands one sample to the receiver, then sees whether a prediction is due.
     def _on_fix(self, msg):
+        self.last_stamp = _time(msg)
         self._take(lambda: self.receiver.fix(_time(msg), msg.latitude, msg.longitude, msg.altitude))
 
     def _on_pressure(self, msg):
@@ -115,14 +116,16 @@ class LandingPredictor(Node):
             self._take(lambda: self.receiver.pressure(_time(msg), msg.fluid_pressure))
 
     def _on_altitude(self, msg):
-        # A flight computer's altitude has no stamp: it is taken at the ROS time it arrives, and only
-        # where no barometer's pressure comes (the same sensor twice would count it twice).
+        # A flight computer's altitude has no stamp: it is taken at the newest stamp of the same source's
+        # other topics (the ROS clock before any), and only where no barometer's pressure comes (the same
+        # sensor twice would count it twice).
         if self.baro_source in (None, "altitude"):
             self.baro_source = "altitude"
-            now = self.get_clock().now().nanoseconds * 1e-9
+            now = self.last_stamp if self.last_stamp is not None else self.get_clock().now().nanoseconds * 1e-9
             self._take(lambda: self.receiver.altitude(now, msg.data))
 
     def _on_imu(self, msg):
+        self.last_stamp = _time(msg)
         self._take(lambda: self.receiver.axial(_time(msg), msg.linear_acceleration.z))
 
     def _on_event(self, msg):
