@@ -419,6 +419,14 @@ def run_live(repeats: int = 3) -> int:
             cells.append(f"{statistics.median(times):.3f} s on {threads} thread{'s' * (threads > 1)}")
         numba.set_num_threads(every)
         print(f"  {label} ({len(prediction.points)} flights): {', '.join(cells)}")
+    from rocket_sim.ros.live_bench import follow_flight_sim
+    run = follow_flight_sim()
+    lags = np.array(run["lags_s"]) if run["lags_s"] else np.full(1, np.nan)
+    print(f"landing_predictor following flight_sim at {run['factor']:g}x over DDS ({run['flight_s']:.0f} s flight): "
+          f"{run['updates']} updates, one per {run['flight_s'] / max(run['updates'], 1):.1f} s of telemetry; "
+          f"each {np.median(lags):.2f} s (median), {np.percentile(lags, 90):.2f} s (p90), {lags.max():.2f} s (max) "
+          f"of wall time after its telemetry reached this subscriber; landing inside 2 sigma at "
+          f"{sum(run['inside'])} of {len(run['inside'])} updates from the apogee")
     return 0
 
 
@@ -446,7 +454,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-jitter", action="store_true", help="with --ros: skip the 3-minute real-time jitter run")
     p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
     p.add_argument("--live", action="store_true", help="instead: seconds a live landing prediction takes along a "
-                                                        "flight")
+                                                        "flight, and the node following flight_sim at 10x (needs rclpy)")
     p.add_argument("--accuracy", type=bounded(int, 2, 1_000_000), metavar="N",
                    help="instead: N Monte Carlo flights at --rtol against the same flights at rtol 1e-10 (landing, "
                         "apogee, ellipse)")
