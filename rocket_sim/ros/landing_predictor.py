@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import sys
 import threading
+import time
 
 import numba
 from geometry_msgs.msg import Point, PointStamped, PoseArray
@@ -70,8 +71,7 @@ class LandingPredictor(Node):
             "n_ascent": (N_ASCENT, "flights a prediction flies before the apogee", integer(10, 100000)),
             "n_descent": (N_DESCENT, "flights a prediction flies after it", integer(10, 100000)),
             "seed": (1, "random seed of the predictions", integer(0, 2**62)),
-            "reorder_s": (REORDER_S, "s of telemetry time samples are held to be put in time order",
-                          number(0.0, 5.0)),
+            "reorder_s": (REORDER_S, "s (wall time) samples are held to be put in time order", number(0.0, 5.0)),
             "frame_id": ("map", "frame of the predicted positions (ENU from the pad)", nonempty),
             "threads": (1, "threads a prediction's Monte Carlo takes (the others keep the telemetry moving)",
                         integer(1, 256)),
@@ -86,10 +86,12 @@ class LandingPredictor(Node):
         self.site = config.site
         self.lock = threading.Lock()
         self.tracker = Tracker(burnout_time=self.predictor.burnout, warn=self.get_logger().warn)
-        self.receiver = Receiver(self.tracker, config.site, p["reorder_s"])
+        self.receiver = Receiver(self.tracker, config.site, p["reorder_s"], clock=time.monotonic)
+        self.create_timer(0.05, lambda: self._take(self.receiver.due))
         self.stopping, self.idle = threading.Event(), threading.Event()
         self.idle.set()
         self.next_at, self.skipped, self.baro_source, self.last_stamp = None, 0, None, None
+        self.unstamped_said = False
         self.out = {"statistics": self.create_publisher(LandingStatistics, "landing/statistics", LATCHED),
                     "points": self.create_publisher(PoseArray, "landing/points", LATCHED),
                     "markers": self.create_publisher(MarkerArray, "landing/markers", LATCHED),
@@ -117,12 +119,19 @@ class LandingPredictor(Node):
 
     def _on_altitude(self, msg):
         # A flight computer's altitude has no stamp: it is taken at the newest stamp of the same source's
-        # other topics (the ROS clock before any), and only where no barometer's pressure comes (the same
-        # sensor twice would count it twice).
-        if self.baro_source in (None, "altitude"):
-            self.baro_source = "altitude"
-            now = self.last_stamp if self.last_stamp is not None else self.get_clock().now().nanoseconds * 1e-9
-            self._take(lambda: self.receiver.altitude(now, msg.data))
+        # other topics, and only where no barometer's pressure comes (the same sensor twice would count
+        # it twice). Before any stamp it has no time on the telemetry's clock: ignored, and said once.
+        if self.baro_source not in (None, "altitude"):
+            return
+        self.baro_source = "altitude"
+        if self.last_stamp is None:
+            if not self.unstamped_said:
+                self.get_logger().warn("an altitude arrived before any stamped telemetry (imu/data, navsat/fix): "
+                                       "ignored until one gives it a time")
+                self.unstamped_said = True
+            return
+        now = self.last_stamp
+        self._take(lambda: self.receiver.altitude(now, msg.data))
 
     def _on_imu(self, msg):
         self.last_stamp = _time(msg)
