@@ -382,7 +382,7 @@ def run_ros(real_time: bool = True) -> int:
     return 0
 
 
-def run_live(repeats: int = 3) -> int:
+def run_live(repeats: int = 3, factor: float = 10.0) -> int:
     """Seconds a live landing prediction takes at the default sizes (all threads, and the node's one),
     from states along the demo rocket's flight in the embedded forecast: the preflight one, then the
     coast, the apogee, under the drogue and under the main."""
@@ -420,7 +420,7 @@ def run_live(repeats: int = 3) -> int:
         numba.set_num_threads(every)
         print(f"  {label} ({len(prediction.points)} flights): {', '.join(cells)}")
     from rocket_sim.ros.live_bench import follow_flight_sim
-    run = follow_flight_sim()
+    run = follow_flight_sim(factor)
     lags = np.array(run["lags_s"]) if run["lags_s"] else np.full(1, np.nan)
     print(f"landing_predictor following flight_sim at {run['factor']:g}x over DDS ({run['flight_s']:.0f} s flight): "
           f"{run['updates']} updates, one per {run['flight_s'] / max(run['updates'], 1):.1f} s of telemetry; "
@@ -434,7 +434,7 @@ def _bench(args):
     if args.compile:
         return compile_kernels()
     if args.live:
-        return run_live()
+        return run_live(factor=args.real_time_factor)
     if args.accuracy:
         return run_accuracy(args.accuracy, args.rtol)
     if args.montecarlo:
@@ -459,6 +459,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help="instead: N Monte Carlo flights at --rtol against the same flights at rtol 1e-10 (landing, "
                         "apogee, ellipse)")
     p.add_argument("--workers", type=bounded(int, 1, 1024), default=2)
+    p.add_argument("--real-time-factor", type=bounded(float, 0.5, 100.0), default=10.0,
+                   help="with --live: flight_sim's speed (default 10)")
     p.add_argument("--rtol", type=bounded(float, 1e-12, 0.1),
                    help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)
