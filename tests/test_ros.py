@@ -24,10 +24,10 @@ from action_msgs.msg import GoalStatus  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rocket_sim_msgs.action import RunMonteCarlo  # noqa: E402
 from rocket_sim_msgs.msg import FlightEvent  # noqa: E402
 from rocket_sim_msgs.srv import SampleWindProfiles  # noqa: E402
+from ros_nodes import BIN, node_and_executor, spin_until, start, stop  # noqa: E402
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix  # noqa: E402
 
 from rocket_sim import default_rocket_path, fly, load_rocket  # noqa: E402
@@ -36,43 +36,11 @@ from rocket_sim.io.profile import default_forecast_path, load_atmosphere  # noqa
 pytestmark = pytest.mark.ros
 
 ROOT = Path(__file__).resolve().parent.parent
-BIN = Path(sys.executable).parent
-
-
-def start(name, *params):
-    argv = [str(BIN / name), "--ros-args"]
-    for p in params:
-        argv += ["-p", p]
-    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def stop(*procs):
-    for p in procs:
-        if p.poll() is None:
-            p.send_signal(signal.SIGINT)
-    for p in procs:
-        try:
-            p.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            p.kill()
 
 
 @pytest.fixture(scope="module")
 def ros():
-    rclpy.init()
-    node = rclpy.create_node("rocket_sim_test")
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    yield node, executor
-    node.destroy_node()
-    rclpy.shutdown()
-
-
-def spin_until(executor, done, timeout):
-    deadline = time.monotonic() + timeout
-    while not done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return done()
+    yield from node_and_executor("rocket_sim_test")
 
 
 @pytest.mark.slow

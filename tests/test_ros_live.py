@@ -3,10 +3,7 @@
 topics, and refusing bad parameters."""
 import math
 import os
-import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -19,48 +16,23 @@ os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "SHM"
 os.environ["ROS_DOMAIN_ID"] = str(10 + (os.getpid() + 41) % 80)
 os.environ["RCUTILS_COLORIZED_OUTPUT"] = "0"
 
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rocket_sim_msgs.msg import FlightEvent, LandingStatistics  # noqa: E402
+from ros_nodes import BIN, interrupt, node_and_executor, spin_until, start  # noqa: E402
 from sensor_msgs.msg import NavSatFix  # noqa: E402
 
 from rocket_sim.io.config import default_rocket_path, load_rocket  # noqa: E402
-from rocket_sim.ros.messages import EVENTS_QOS, LATCHED, geodetic, header  # noqa: E402
+from rocket_sim.ros.messages import EVENTS_QOS, LATCHED, geodetic, header, seconds  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
 ROOT = Path(__file__).resolve().parent.parent
-BIN = Path(sys.executable).parent
 FORECAST = ROOT / "rocket_sim" / "data" / "weather" / "default_forecast.csv"
-
-
-def start(name, *params):
-    argv = [str(BIN / name), "--ros-args"]
-    for p in params:
-        argv += ["-p", p]
-    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def spin_until(executor, done, timeout):
-    deadline = time.monotonic() + timeout
-    while not done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return done()
 
 
 @pytest.fixture(scope="module")
 def ros():
-    rclpy.init()
-    node = rclpy.create_node("landing_predictor_test")
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    yield node, executor
-    node.destroy_node()
-    rclpy.shutdown()
-
-
-def stamp_of(msg):
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    yield from node_and_executor("landing_predictor_test")
 
 
 @pytest.mark.slow
@@ -82,7 +54,7 @@ def test_the_predictor_follows_flight_sim_at_10x_and_shrugs_off_bad_fixes(ros):
         assert sim.returncode == 0 and predictor.poll() is None
         # On the ground, after the flight: a fix 10 km away, one of NaNs, then the fixes where it landed.
         landed = next(e for e in events if e.name == "landed")
-        t, site = stamp_of(landed) + 1.0, load_rocket(default_rocket_path()).site
+        t, site = seconds(landed) + 1.0, load_rocket(default_rocket_path()).site
         lat, lon, alt = geodetic(np.array([[landed.position.x, landed.position.y, 0.0]]), site)
         before = len(stats)
         glitches.publish(NavSatFix(header=header(t, "map"), latitude=float(lat[0]) + 0.09, longitude=float(lon[0]),
@@ -93,26 +65,21 @@ def test_the_predictor_follows_flight_sim_at_10x_and_shrugs_off_bad_fixes(ros):
                                        longitude=float(lon[0]), altitude=float(alt[0])))
         spin_until(executor, lambda: len(stats) > before + 1, 30.0)
         spin_until(executor, lambda: False, 2.0)
-        after = [m for m in stats[before:] if stamp_of(m) > t]
+        after = [m for m in stats[before:] if seconds(m) > t]
     finally:
-        for p in (sim, predictor):
-            if p is not None and p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        output = predictor.communicate(timeout=30)[0]
-        if sim is not None:
-            sim.communicate(timeout=30)
+        output, _ = interrupt(predictor, sim)
     Path(os.environ.get("LIVE_TEST_LOG", os.devnull)).write_text(output)
     assert predictor.returncode == 0, output[-2000:]
     assert "sigma from the estimate: rejected" in output and "NaN" in output
     apogee = next(e for e in events if e.name == "apogee")
     truth = np.array([landed.position.x, landed.position.y])
-    live = [m for m in stats[1:] if m.scenario == "live descent" and stamp_of(m) > stamp_of(apogee) + 3.0]
+    live = [m for m in stats[1:] if m.scenario == "live descent" and seconds(m) > seconds(apogee) + 3.0]
     assert len(live) >= 10
-    stamps = [stamp_of(m) for m in stats[1:]]
+    stamps = [seconds(m) for m in stats[1:]]
     assert stamps == sorted(stamps)
     for m in live:
         d = truth - np.array([m.mean_east, m.mean_north])
-        assert d @ np.linalg.solve(np.reshape(m.covariance, (2, 2)), d) <= 4.0, (stamp_of(m), d)
+        assert d @ np.linalg.solve(np.reshape(m.covariance, (2, 2)), d) <= 4.0, (seconds(m), d)
     last = live[-1]
     assert math.hypot(*(truth - [last.mean_east, last.mean_north])) < 50.0
     # The fix 10 km away moved nothing: the prediction after it is at the landing still.
@@ -153,14 +120,9 @@ def test_a_real_flight_replayed_into_the_predictor_closes_on_its_landing(ros):
         spin_until(executor, lambda: False, 3.0)
         assert replay.returncode == 0
     finally:
-        for p in (replay, predictor):
-            if p is not None and p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        output = predictor.communicate(timeout=30)[0]
-        if replay is not None:
-            replay.communicate(timeout=30)
+        output, _ = interrupt(predictor, replay)
     assert predictor.returncode == 0, output[-2000:]
-    back = [m for m in stats[1:] if stamp_of(m) > log.launch_time + 115.0]
+    back = [m for m in stats[1:] if seconds(m) > log.launch_time + 115.0]
     assert len(back) >= 5
     misses = [math.hypot(end["east_m"] - m.mean_east, end["north_m"] - m.mean_north) for m in back]
     assert max(misses) < 150.0 and misses[-1] < 60.0, misses

@@ -39,6 +39,7 @@ from rocket_sim.ros.messages import (
     header,
     landing_markers,
     landing_poses,
+    seconds,
     statistics_message,
 )
 from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
@@ -51,10 +52,6 @@ TELEMETRY_IN = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable (it matches flight_sim's and avionics_replay's publishers) but a short queue: a predictor that
 cannot keep up with a fast replay takes the newest samples and its queue drops the older ones, so it
 never falls behind the telemetry (the filter predicts over what it missed)."""
-
-
-def _time(msg) -> float:
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
 class LandingPredictor(Node):
@@ -109,13 +106,13 @@ class LandingPredictor(Node):
 
     # Telemetry in: each callback hands one sample to the receiver, then sees whether a prediction is due.
     def _on_fix(self, msg):
-        self.last_stamp = _time(msg)
-        self._take(lambda: self.receiver.fix(_time(msg), msg.latitude, msg.longitude, msg.altitude))
+        self.last_stamp = seconds(msg)
+        self._take(lambda: self.receiver.fix(seconds(msg), msg.latitude, msg.longitude, msg.altitude))
 
     def _on_pressure(self, msg):
         if self.baro_source in (None, "pressure"):
             self.baro_source = "pressure"
-            self._take(lambda: self.receiver.pressure(_time(msg), msg.fluid_pressure))
+            self._take(lambda: self.receiver.pressure(seconds(msg), msg.fluid_pressure))
 
     def _on_altitude(self, msg):
         # A flight computer's altitude has no stamp: it is taken at the newest stamp of the same source's
@@ -134,11 +131,11 @@ class LandingPredictor(Node):
         self._take(lambda: self.receiver.altitude(now, msg.data))
 
     def _on_imu(self, msg):
-        self.last_stamp = _time(msg)
-        self._take(lambda: self.receiver.axial(_time(msg), msg.linear_acceleration.z))
+        self.last_stamp = seconds(msg)
+        self._take(lambda: self.receiver.axial(seconds(msg), msg.linear_acceleration.z))
 
     def _on_event(self, msg):
-        self._take(lambda: self.receiver.event(_time(msg), msg.name))
+        self._take(lambda: self.receiver.event(seconds(msg), msg.name))
 
     def _take(self, feed):
         with self.lock:

@@ -19,11 +19,7 @@ from rocket_sim_msgs.msg import FlightEvent, LandingStatistics
 from sensor_msgs.msg import NavSatFix
 
 from rocket_sim.io.profile import default_forecast_path
-from rocket_sim.ros.messages import EVENTS_QOS, LATCHED
-
-
-def _stamp(msg) -> float:
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+from rocket_sim.ros.messages import EVENTS_QOS, LATCHED, seconds
 
 
 def follow_flight_sim(factor: float = 10.0, publish_rate: float = 20.0, timeout: float = 600.0) -> dict:
@@ -41,7 +37,7 @@ def follow_flight_sim(factor: float = 10.0, publish_rate: float = 20.0, timeout:
     stats, events, fix_stamps, fix_walls = [], [], [], []
 
     def on_fix(msg):
-        fix_stamps.append(_stamp(msg))
+        fix_stamps.append(seconds(msg))
         fix_walls.append(time.monotonic())
     node.create_subscription(LandingStatistics, "/landing/statistics", lambda m: stats.append((time.monotonic(), m)),
                              LATCHED)
@@ -72,12 +68,12 @@ def follow_flight_sim(factor: float = 10.0, publish_rate: float = 20.0, timeout:
     apogee = next((e for e in events if e.name == "apogee"), None)
     lags, inside = [], []
     for wall, msg in stats[1:]:
-        k = bisect.bisect_left(fix_stamps, _stamp(msg))
+        k = bisect.bisect_left(fix_stamps, seconds(msg))
         if k < len(fix_walls):
             lags.append(wall - fix_walls[k])
-        if landed is not None and apogee is not None and _stamp(msg) > _stamp(apogee):
+        if landed is not None and apogee is not None and seconds(msg) > seconds(apogee):
             d = np.array([landed.position.x - msg.mean_east, landed.position.y - msg.mean_north])
             inside.append(float(d @ np.linalg.solve(np.reshape(msg.covariance, (2, 2)), d)) <= 4.0)
-    flight = _stamp(landed) if landed is not None else float("nan")
+    flight = seconds(landed) if landed is not None else float("nan")
     return {"factor": factor, "flight_s": flight, "updates": len(stats) - 1, "lags_s": lags, "inside": inside,
             "sim_status": None if sim is None else sim.returncode}

@@ -104,6 +104,12 @@ def stamp(t: float) -> Time:
     return Time(sec=int(sec), nanosec=int(nanosec))
 
 
+def seconds(msg: object) -> float:
+    """The time (s) of a stamped message's header: stamp's inverse."""
+    time = msg.header.stamp  # type: ignore[attr-defined]  # any message with a std_msgs/Header
+    return time.sec + time.nanosec * 1e-9
+
+
 def header(t: float, frame: str) -> Header:
     return Header(stamp=stamp(t), frame_id=frame)
 
