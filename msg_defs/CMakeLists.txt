@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FlightEvent.msg"
   "msg/Ellipse.msg"
   "msg/LandingStatistics.msg"
+  "msg/Altitude.msg"
   "srv/SampleWindProfiles.srv"
   "action/RunMonteCarlo.action"
   DEPENDENCIES std_msgs geometry_msgs builtin_interfaces action_msgs

@@ -196,7 +196,7 @@ WRITTEN_TYPES = ("sensor_msgs/msg/Imu", "std_msgs/msg/Float64", "geometry_msgs/m
                  "geometry_msgs/msg/TwistStamped", "nav_msgs/msg/Odometry", "sensor_msgs/msg/FluidPressure",
                  "sensor_msgs/msg/NavSatFix", "rosgraph_msgs/msg/Clock", "visualization_msgs/msg/MarkerArray",
                  "geometry_msgs/msg/PoseArray", "rocket_sim_msgs/msg/FlightEvent", "rocket_sim_msgs/msg/WindProfile",
-                 "rocket_sim_msgs/msg/LandingStatistics")
+                 "rocket_sim_msgs/msg/LandingStatistics", "rocket_sim_msgs/msg/Altitude")
 
 
 @pytest.mark.parametrize("full_type", WRITTEN_TYPES)

@@ -114,9 +114,36 @@ def test_log_to_bag_round_trip_with_an_independent_reader(tmp_path):
     np.testing.assert_array_equal([stamp for stamp, _ in imu], header_ns)
     np.testing.assert_allclose(header_ns * 1e-9, log.accel_time - log.accel_time[0], atol=1e-9)
     np.testing.assert_allclose([m.linear_acceleration.z for _, m in imu], log.specific_force[:, 2])
-    np.testing.assert_allclose([store.deserialize_cdr(raw, t).data for _, raw, t in messages["/altitude"]], log.altitude)
+    altitudes = [(stamp, store.deserialize_cdr(raw, t)) for stamp, raw, t in messages["/altitude"]]
+    np.testing.assert_allclose([m.altitude for _, m in altitudes], log.altitude)
+    # Stamped: a subscriber to several topics can put it in order with the others.
+    assert [stamp for stamp, _ in altitudes] == [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in altitudes]
+    np.testing.assert_allclose([stamp * 1e-9 for stamp, _ in altitudes], log.baro_time - log.accel_time[0], atol=1e-9)
     events = {store.deserialize_cdr(raw, t).name: stamp for stamp, raw, t in messages["/flight_events"]}
     assert events["liftoff"] * 1e-9 == pytest.approx(log.launch_time - log.accel_time[0], abs=1e-9)
+
+
+def test_a_bag_from_before_the_stamped_altitude_reads_the_same(tmp_path):
+    """Bags written before rocket_sim_msgs/Altitude carry std_msgs/Float64 on /altitude, its time the
+    bag's log time: read back as the same log as today's bag of it."""
+    pytest.importorskip("rocket_sim_msgs")
+    from std_msgs.msg import Float64
+
+    from rocket_sim.io.bag import BagWriter
+    from rocket_sim.ros.log_bag import bag_to_log, log_messages, log_to_bag
+    from rocket_sim.ros.messages import type_name
+    log = load_log(RAVEN)
+    with BagWriter(tmp_path / "old") as bag:
+        for t, topic, msg in log_messages(log):
+            if topic == "/altitude":
+                msg = Float64(data=msg.altitude)
+            if topic not in bag.topics:
+                bag.add_topic(topic, type_name(type(msg)))
+            bag.write(topic, msg, round(t * 1e9))
+    old, new = bag_to_log(tmp_path / "old"), bag_to_log(log_to_bag(log, tmp_path / "new"))
+    np.testing.assert_array_equal(old.altitude, new.altitude)
+    np.testing.assert_array_equal(old.baro_time, new.baro_time)
+    assert old.apogee() == new.apogee()
 
 
 @pytest.fixture(scope="module")

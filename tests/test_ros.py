@@ -204,6 +204,7 @@ def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros
         handle = run_goal(executor, client, RunMonteCarlo.Goal(n=20000, seed=3),
                           lambda f: feedback.append((time.monotonic(), f.feedback)))
         assert spin_until(executor, lambda: any(f.completed > 0 for _, f in feedback), 120), "no progress"
+        spin_until(executor, lambda: False, 3.0)  # a few periods of feedback to count
         cancel = handle.cancel_goal_async()
         asked = time.monotonic()
         assert spin_until(executor, cancel.done, 10) and cancel.result().goals_canceling
@@ -219,10 +220,13 @@ def test_montecarlo_goal_gives_feedback_with_eta_and_cancels_within_a_second(ros
         again = run_goal(executor, client, RunMonteCarlo.Goal(n=4, seed=3)).get_result_async()
         assert spin_until(executor, again.done, 120) and again.result().result.success
     assert ended < 1.0, f"the goal ended {ended:.2f} s after the cancel"
-    times = [t for t, _ in feedback]
-    # Feedback every 0.5 s (the node's timer; also as each slice of flights ends), with a quarter of a
-    # period for this busy test process to take it.
-    assert max(np.diff(times)) < 0.75, max(np.diff(times))
+    # Feedback on the node's timer (and as each slice of flights ends): by the node's own clock
+    # (elapsed_s) at least one a period, and as this process takes it never a stall a user would see (a
+    # tick may be late by either process's scheduling on busy cores; a missed one is a gap of two periods).
+    from rocket_sim.ros.montecarlo import FEEDBACK_PERIOD_S
+    elapsed = [f.elapsed_s for _, f in feedback]
+    assert len(elapsed) >= (elapsed[-1] - elapsed[0]) / FEEDBACK_PERIOD_S, np.diff(elapsed)
+    assert max(np.diff([t for t, _ in feedback])) < 2 * FEEDBACK_PERIOD_S, np.diff([t for t, _ in feedback])
     last = feedback[-1][1]
     assert last.total == 20000 and last.elapsed_s > 0 and np.isfinite(last.eta_s) and last.eta_s > 0
 

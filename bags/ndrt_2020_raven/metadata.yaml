@@ -13,7 +13,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 1819
         reliability: reliable
         durability: volatile
         deadline:
@@ -35,7 +35,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 100
         reliability: reliable
         durability: volatile
         deadline:
@@ -53,11 +53,11 @@ rosbag2_bagfile_information:
     message_count: 0
   - topic_metadata:
       name: /altitude
-      type: std_msgs/msg/Float64
+      type: rocket_sim_msgs/msg/Altitude
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 1819
         reliability: reliable
         durability: volatile
         deadline:
@@ -71,8 +71,30 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+      type_description_hash: RIHS01_e53497be03e09aff498c108ee17fcb34e1683ef14a9b5dffc7f08e7bcf064fb5
     message_count: 1819
+  - topic_metadata:
+      name: /navsat/fix
+      type: sensor_msgs/msg/NavSatFix
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404
+    message_count: 0
   - topic_metadata:
       name: /flight_events
       type: rocket_sim_msgs/msg/FlightEvent

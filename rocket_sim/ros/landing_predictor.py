@@ -1,7 +1,8 @@
 """``landing_predictor``: where will it land, from the telemetry, while it is still in the air.
 
-Subscribes to what flight_sim and avionics_replay publish (``navsat/fix``, ``pressure``, ``altitude``,
-``imu/data``, ``flight_events``; any may be missing or late), feeds rocket_sim.stochastic.receiver's
+Subscribes to what flight_sim and avionics_replay publish (``navsat/fix``, ``pressure``, ``altitude``
+(rocket_sim_msgs/Altitude: stamped, so that it can be put in time order with the rest), ``imu/data``,
+``flight_events``; any may be missing or late), feeds rocket_sim.stochastic.receiver's
 Receiver and Tracker, and at ``rate`` predictions a second of telemetry time runs
 rocket_sim.stochastic.live's Monte Carlo forward from the estimate in a worker thread. It publishes
 ``landing/statistics`` (LandingStatistics), ``landing/points`` (PoseArray), ``landing/markers``
@@ -23,9 +24,8 @@ from geometry_msgs.msg import Point, PointStamped, PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rocket_sim_msgs.msg import FlightEvent, LandingStatistics
+from rocket_sim_msgs.msg import Altitude, FlightEvent, LandingStatistics
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
-from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
 
 from rocket_sim.io.config import default_rocket_path, load_rocket
@@ -42,7 +42,7 @@ from rocket_sim.ros.messages import (
     seconds,
     statistics_message,
 )
-from rocket_sim.ros.params import declare, integer, nonempty, number, run_node
+from rocket_sim.ros.params import declare, fast_executor, integer, nonempty, number, run_node
 from rocket_sim.stochastic.live import N_ASCENT, N_DESCENT, LivePredictor, Prediction
 from rocket_sim.stochastic.receiver import REORDER_S, Receiver
 from rocket_sim.stochastic.tracking import Tracker
@@ -87,8 +87,7 @@ class LandingPredictor(Node):
         self.create_timer(0.05, lambda: self._take(self.receiver.due))
         self.stopping, self.idle = threading.Event(), threading.Event()
         self.idle.set()
-        self.next_at, self.skipped, self.baro_source, self.last_stamp = None, 0, None, None
-        self.unstamped_said = False
+        self.next_at, self.skipped, self.baro_source = None, 0, None
         self.out = {"statistics": self.create_publisher(LandingStatistics, "landing/statistics", LATCHED),
                     "points": self.create_publisher(PoseArray, "landing/points", LATCHED),
                     "markers": self.create_publisher(MarkerArray, "landing/markers", LATCHED),
@@ -98,7 +97,7 @@ class LandingPredictor(Node):
         self.estimate_at = -math.inf
         self.create_subscription(NavSatFix, "navsat/fix", self._on_fix, TELEMETRY_IN)
         self.create_subscription(FluidPressure, "pressure", self._on_pressure, TELEMETRY_IN)
-        self.create_subscription(Float64, "altitude", self._on_altitude, TELEMETRY_IN)
+        self.create_subscription(Altitude, "altitude", self._on_altitude, TELEMETRY_IN)
         self.create_subscription(Imu, "imu/data", self._on_imu, TELEMETRY_IN)
         self.create_subscription(FlightEvent, "flight_events", self._on_event, EVENTS_QOS)
         self._start(lambda: self.predictor.preflight(), 0.0)
@@ -106,32 +105,23 @@ class LandingPredictor(Node):
 
     # Telemetry in: each callback hands one sample to the receiver, then sees whether a prediction is due.
     def _on_fix(self, msg):
-        self.last_stamp = seconds(msg)
         self._take(lambda: self.receiver.fix(seconds(msg), msg.latitude, msg.longitude, msg.altitude))
 
     def _on_pressure(self, msg):
-        if self.baro_source in (None, "pressure"):
-            self.baro_source = "pressure"
+        if self._baro("pressure"):
             self._take(lambda: self.receiver.pressure(seconds(msg), msg.fluid_pressure))
 
     def _on_altitude(self, msg):
-        # A flight computer's altitude has no stamp: it is taken at the newest stamp of the same source's
-        # other topics, and only where no barometer's pressure comes (the same sensor twice would count
-        # it twice). Before any stamp it has no time on the telemetry's clock: ignored, and said once.
-        if self.baro_source not in (None, "altitude"):
-            return
-        self.baro_source = "altitude"
-        if self.last_stamp is None:
-            if not self.unstamped_said:
-                self.get_logger().warn("an altitude arrived before any stamped telemetry (imu/data, navsat/fix): "
-                                       "ignored until one gives it a time")
-                self.unstamped_said = True
-            return
-        now = self.last_stamp
-        self._take(lambda: self.receiver.altitude(now, msg.data))
+        if self._baro("altitude"):
+            self._take(lambda: self.receiver.altitude(seconds(msg), msg.altitude))
+
+    def _baro(self, source: str) -> bool:
+        """Whether this barometer topic is the one taken: the first to come (a flight computer's altitude
+        is its barometer's pressure again; the same sensor twice would count it twice)."""
+        self.baro_source = self.baro_source or source
+        return self.baro_source == source
 
     def _on_imu(self, msg):
-        self.last_stamp = seconds(msg)
         self._take(lambda: self.receiver.axial(seconds(msg), msg.linear_acceleration.z))
 
     def _on_event(self, msg):
@@ -211,7 +201,7 @@ class LandingPredictor(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(LandingPredictor, None, args)
+    return run_node(LandingPredictor, None, args, executor=fast_executor)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Flight logs as ROS 2 data: FlightLog <-> avionics topics.
 
 Topics: /imu/data (sensor_msgs/Imu: specific force on body axes, rates; NaN where an axis is not
-recorded), /pressure (sensor_msgs/FluidPressure), /altitude (std_msgs/Float64, m above the pad),
+recorded), /pressure (sensor_msgs/FluidPressure), /altitude (rocket_sim_msgs/Altitude, m above the pad;
+a bag written before it, with std_msgs/Float64 there, reads too),
 /navsat/fix (sensor_msgs/NavSatFix, where the log has its GNSS track: altitude NaN where the track has
 none), /flight_events (the detected launch and apogee). The clock starts at the log's first sample (a ROS
 time is never negative, and a log records the pad before the launch), and a bag's log time is each
@@ -15,9 +16,8 @@ from pathlib import Path
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from rocket_sim_msgs.msg import FlightEvent
+from rocket_sim_msgs.msg import Altitude, FlightEvent
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
-from std_msgs.msg import Float64
 
 from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.io.bag import BagWriter, open_bag
@@ -26,8 +26,9 @@ from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.logs.gnss import GnssTrack, attach_track
 from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, header, offered_qos, type_name
 
-AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Float64, "/navsat/fix": NavSatFix,
+AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Altitude, "/navsat/fix": NavSatFix,
                   "/flight_events": FlightEvent}
+OWN_TYPES = {type_name(kind): kind for kind in (Altitude, FlightEvent)}
 
 def replay_qos(messages: Sequence[tuple[float, str, object]], topic: str | None = None) -> QoSProfile:
     """The QoS a log's ``topic`` (None: /clock, one tick per message) is published with: reliable, with
@@ -67,7 +68,8 @@ def log_messages(log: FlightLog, frame: str = "base_link", world: str = "map") -
                 out.append((t - start, "/pressure", FluidPressure(header=header(t - start, frame),
                                                                     fluid_pressure=float(log.pressure[k]))))
             if log.altitude is not None:
-                out.append((t - start, "/altitude", Float64(data=float(log.altitude[k]))))
+                out.append((t - start, "/altitude", Altitude(header=header(t - start, frame),
+                                                             altitude=float(log.altitude[k]))))
     if log.gnss is not None:
         out += _fix_messages(log.gnss, start, frame)
     events = [Event("liftoff", launch, np.zeros(3), np.zeros(3), "rocket")]
@@ -118,8 +120,8 @@ def bag_to_log(directory: str | Path) -> FlightLog:
             if conn.topic not in ("/imu/data", "/pressure", "/altitude", "/pose", "/flight_events", "/navsat/fix"):
                 continue
             # rosbags' store knows the standard types only; rclpy knows this package's own
-            msg = (deserialize_message(raw, FlightEvent) if conn.topic == "/flight_events"
-                   else store.deserialize_cdr(raw, conn.msgtype))
+            own = OWN_TYPES.get(conn.msgtype)
+            msg = deserialize_message(raw, own) if own is not None else store.deserialize_cdr(raw, conn.msgtype)
             t = stamp * 1e-9
             if conn.topic == "/imu/data":
                 accel_t.append(t)
@@ -137,7 +139,7 @@ def bag_to_log(directory: str | Path) -> FlightLog:
                 fixes.append((t, msg.latitude, msg.longitude, msg.altitude))
             elif conn.topic == "/altitude":
                 alt_t.append(t)
-                altitude.append(msg.data)
+                altitude.append(msg.altitude if own is not None else msg.data)
             else:
                 alt_t.append(t)
                 altitude.append(msg.pose.position.z)

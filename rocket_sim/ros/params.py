@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable, Mapping
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -181,9 +181,25 @@ def start(node_class: type[Node], args: list[str] | None = None) -> tuple[Node |
     return node, stop
 
 
-def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None, args: list[str] | None = None) -> int:
-    """Create the node, spin it, and run ``work(node)`` (if given) beside the executor; ``work``
-    returning True shuts the node down. Exit status 0, or 2 on bad parameters or input.
+def fast_executor() -> Executor:
+    """The events executor where rclpy has it: it takes messages about five times faster than the
+    single-threaded one, which decides whether a 50x flight is recorded as it is published, and whether
+    a predictor keeps up with 10x telemetry beside its predictions (the multi-threaded one's dispatch
+    took 30 s of a 34 s replay there, and its queues dropped two samples in three)."""
+    try:
+        from rclpy.experimental.events_executor import EventsExecutor
+        return EventsExecutor()
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor()
+
+
+def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None, args: list[str] | None = None,
+             executor: Callable[[], Executor] = lambda: MultiThreadedExecutor(num_threads=4)) -> int:
+    """Create the node, spin it with ``executor()`` (callbacks that block each other need threads; a
+    node whose callbacks are short and hand long work to its own threads is faster on fast_executor),
+    and run ``work(node)`` (if given) beside it; ``work`` returning True shuts the node down. Exit
+    status 0, or 2 on bad parameters or input.
 
     SIGINT and SIGTERM are handled here rather than by rclpy, whose handler shuts the context down
     under running work: the node's ``stopping`` event (if it has one) is set, its ``wait_idle(timeout)``
@@ -191,8 +207,8 @@ def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None,
     node, done = start(node_class, args)
     if node is None:
         return 2
-    executor = MultiThreadedExecutor(num_threads=4)
-    executor.add_node(node)
+    spinner = executor()
+    spinner.add_node(node)
     status = [0]
 
     def run_work():
@@ -208,14 +224,14 @@ def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None,
         threading.Thread(target=run_work, daemon=True).start()
     try:
         while not done.is_set():
-            executor.spin_once(timeout_sec=0.1)
+            spinner.spin_once(timeout_sec=0.1)
     except ExternalShutdownException:
         pass
     finally:
         if hasattr(node, "stopping"):
             node.stopping.set()
         getattr(node, "wait_idle", lambda timeout: None)(SHUTDOWN_GRACE_S)
-        executor.shutdown()
+        spinner.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return status[0]

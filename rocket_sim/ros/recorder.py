@@ -28,7 +28,7 @@ from rclpy.topic_endpoint_info import TopicEndpointInfo
 
 from rocket_sim.io.bag import BagWriter
 from rocket_sim.ros.messages import offered_qos
-from rocket_sim.ros.params import NodeParameterError, declare, integer, number, start
+from rocket_sim.ros.params import NodeParameterError, declare, fast_executor, integer, number, start
 
 DEFAULT_TOPICS = ["/clock", "/pose", "/twist", "/odom", "/imu/data", "/pressure", "/navsat/fix", "/flight_events",
                   "/forecast", "/landing_statistics", "/landing_points", "/landing_markers"]
@@ -119,24 +119,13 @@ class Recorder(Node):
                 self.get_logger().info(f"bag complete: {self.bag.directory} ({counts})")
 
 
-def _executor():
-    """The events executor where rclpy has it: it takes messages about five times faster than the
-    single-threaded one, which decides whether a 50x flight is recorded as it is published."""
-    try:
-        from rclpy.experimental.events_executor import EventsExecutor
-        return EventsExecutor()
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor()
-
-
 def main(args: list[str] | None = None) -> int:
     # Signals are handled here, not by rclpy: its handler would shut the context down before the
     # messages already delivered are written.
     node, stopping = start(Recorder, args)
     if node is None:
         return 2
-    executor = _executor()
+    executor = fast_executor()
     executor.add_node(node)
     try:
         while not stopping.is_set():
