@@ -105,15 +105,21 @@ class Parachute:
 
 @dataclass(frozen=True)
 class DragDevice:
-    """Air brakes or another drag device of drag area ``cda`` (C_D A, m^2) acting along the rocket's
-    axis while open during the climb: opened at a flight time (``open_time``) or a time after the motor
-    burns out (``open_after_burnout``), closed likewise (never: open until apogee)."""
+    """Air brakes or another drag device of drag area ``cda`` (C_D A, m^2 fully open) acting along the
+    rocket's axis while open during the climb: opened at a flight time (``open_time``) or a time after
+    the motor burns out (``open_after_burnout``), closed likewise (never: open until apogee). A
+    ``commanded`` device opens only as a flight computer commands it (rocket_sim.flight.stepper), its
+    actuator moving the deployment fraction at most ``rate`` per second, ``latency`` s after a command;
+    in a flight without one it stays closed."""
     name: str
     cda: float
     open_time: float = None
     open_after_burnout: float = None
     close_time: float = None
     close_after_burnout: float = None
+    commanded: bool = False
+    rate: float = math.inf
+    latency: float = 0.0
 
     def window(self, burnout_time: float) -> tuple[float, float]:
         """(open, close) flight times (s) for a motor burning out at ``burnout_time``."""

@@ -132,6 +132,16 @@ def add_body(program: Program, prefix: str, rocket: RocketConfiguration, cfg: in
     return body.start(body.climb(descent, until), tower_length, on_pad)
 
 
+def add_commanded_canopies(program: Program, prefix: str, rocket: RocketConfiguration, cfg: int) -> dict[str, str]:
+    """A phase under each of ``rocket``'s parachutes, entered only when a flight computer commands it
+    (rocket_sim.flight.stepper): opened on entry, to the ground. Returns {parachute name: phase key}."""
+    body = _Body(program, prefix, rocket, cfg, math.inf)
+    return {chute.name: program.add(Phase(chute.name, CHUTE, cfg, {GROUND: LANDED}, deploy_cda=chute.c_d * chute.area,
+                                          deploy_name=chute.name, inflation=chute.inflation,
+                                          body_cda=body.body_cda(chute), key=f"{prefix}commanded:{chute.name}"))
+            for chute in rocket.recovery.parachutes}
+
+
 class _Body:
     """The phases of one body (configuration ``cfg`` of ``rocket``), added to ``program`` under keys
     that begin with ``prefix``."""
@@ -139,7 +149,7 @@ class _Body:
     def __init__(self, program, prefix, rocket, cfg, max_altitude):
         self.program, self.prefix, self.rocket, self.cfg = program, prefix, rocket, cfg
         self.ceiling = {CEILING: FAILED} if math.isfinite(max_altitude) else {}
-        self.windows = [(d, *d.window(rocket.burnout_time)) for d in rocket.drag_devices]
+        self.windows = [(d, *d.window(rocket.burnout_time)) for d in rocket.drag_devices if not d.commanded]
 
     def key(self, name):
         return f"{self.prefix}{name}"

@@ -234,6 +234,12 @@ def _after(status, p, pi, failed):
     return target, CONTINUE
 
 
+C_PHASE, C_ENTERED, C_DEADLINE, C_STEP, C_EXTRA_CDA, C_SIZE = range(6)
+"""Slots of a carry (rocket_sim.flight.program.advance): the phase flown, whether it has been entered
+(its canopy opened, its deadline set), that deadline (s), the last step size (s), and a drag area (m^2)
+added to every phase's devices (commanded air brakes)."""
+
+
 @njit(cache=True)
 def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step,
                 t_max, max_altitude, max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y):
@@ -244,9 +250,23 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
 
     Returns (status, t, y, n_hist, n_log, steps, derivative evaluations).
     """
-    p = first
+    carry = np.zeros(C_SIZE)
+    carry[C_PHASE] = first
+    cfg = cfgs[pi[first, P_CFG]].copy()
+    return advance(pi, pf, carry, cfg, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step,
+                   t_max, max_altitude, max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y)
+
+
+@njit(cache=True)
+def advance(pi, pf, carry, cfg, t0, y0, cfgs, floats, headers, thermo, wind, failed, xi_cd, rtol, atol, max_step,
+            t_max, max_altitude, max_steps, hist_t, hist_y, hist_p, log_e, log_p, log_t, log_y):
+    """run_program from where the last call left off, to ``t_max``: ``carry`` (C_SIZE) and ``cfg``
+    (CFG_SIZE, the phase's configuration with its canopy as it opens) are that flight's, updated here,
+    so that a flight flown in stretches (one control period at a time) is the flight flown at once. A
+    carry whose phase is not yet entered (C_ENTERED 0: a new flight, or a canopy commanded open) enters
+    it at (t0, y0). Returns as run_program; a stretch that ends at ``t_max`` returns S_TIME_LIMIT."""
+    p = int(carry[C_PHASE])
     t, y = t0, y0.copy()
-    cfg = cfgs[pi[p, P_CFG]].copy()
     aux = np.zeros(64)
     dy = np.zeros(STATE_SIZE)
     event_data = np.zeros(ED_SIZE)
@@ -256,17 +276,21 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
     direction = np.empty(N_EVENTS, dtype=np.int64)
     terminal = TERMINAL.copy()
     n_hist = n_log = steps = nfev = 0
-    h = 0.0
+    h = carry[C_STEP]
     while True:
-        entered, outcome, n_log, deadline = _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers, thermo,
-                                                   wind, dy, aux, log_e, log_p, log_t, log_y, n_log)
-        if outcome != CONTINUE:
-            return outcome, t, y, n_hist, n_log, steps, nfev
-        if entered != p:
-            p = entered
-            continue
+        if carry[C_ENTERED] == 0.0:
+            entered, outcome, n_log, deadline = _enter(p, t, y, cfg, cfgs, pi, pf, failed, xi_cd, floats, headers,
+                                                       thermo, wind, dy, aux, log_e, log_p, log_t, log_y, n_log)
+            carry[C_PHASE] = entered
+            if outcome != CONTINUE:
+                return outcome, t, y, n_hist, n_log, steps, nfev
+            if entered != p:
+                p = entered
+                continue
+            cfg[DEVICE_CDA] += carry[C_EXTRA_CDA]
+            carry[C_ENTERED], carry[C_DEADLINE] = 1.0, deadline
         nxt = pi[p, P_NEXT:]
-        event_data[E_DEADLINE], event_data[E_ALTITUDE] = deadline, pf[p, F_ALTITUDE]
+        event_data[E_DEADLINE], event_data[E_ALTITUDE] = carry[C_DEADLINE], pf[p, F_ALTITUDE]
         event_data[E_DESCENT] = pf[p, F_DESCENT]
         event_data[E_TOWER_LENGTH] = pf[p, F_TOWER_LENGTH]
         for e in range(N_EVENTS):
@@ -281,13 +305,17 @@ def run_program(pi, pf, first, t0, y0, cfgs, floats, headers, thermo, wind, fail
         status, t, y, h, n_hist, n_log, taken, evaluations = integrate(
             model, t, y, t_max, h, rtol, atol, max_step, max_steps - steps, direction, terminal, work, hist_t, hist_y,
             n_hist, log_e, log_t, log_y, n_log)
+        carry[C_STEP] = h
         steps += taken
         nfev += evaluations
         for k in range(first_row, min(n_hist, hist_p.size)):
             hist_p[k] = p
         for k in range(first_log, min(n_log, log_p.size)):
             log_p[k] = p
-        p, outcome = _after(status, p, pi, failed)
+        nxt_p, outcome = _after(status, p, pi, failed)
+        if nxt_p != p:
+            p = nxt_p
+            carry[C_PHASE], carry[C_ENTERED] = p, 0.0
         if outcome != CONTINUE:
             return outcome, t, y, n_hist, n_log, steps, nfev
 
@@ -310,4 +338,4 @@ def _log(log_e, log_p, log_t, log_y, n, kind, p, t, y):
     return n + 1
 
 
-__all__ = ["CFG_SIZE", "FlightModel", "run_program"]
+__all__ = ["CFG_SIZE", "FlightModel", "advance", "run_program"]

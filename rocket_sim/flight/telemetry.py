@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocket_sim.core import quaternion as quat
+from rocket_sim.core.parachute_model import ParachuteModel
 from rocket_sim.core.rocket_model import RocketModel, attitude
 from rocket_sim.flight.result import FlightResult
 
@@ -50,7 +51,6 @@ def hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: f
 
 def _segment_samples(segment, times, body):
     model, sol = segment.model, segment.solution
-    rocket = isinstance(model, RocketModel)
     derivatives = [np.asarray(model(t, y), dtype=float) for t, y in zip(sol.t, sol.y)]
     for t in times:
         k = int(np.clip(np.searchsorted(sol.t, t, side="right") - 1, 0, sol.t.size - 2)) if sol.t.size > 1 else 0
@@ -59,23 +59,29 @@ def _segment_samples(segment, times, body):
             y = hermite(sol.y[k], derivatives[k], sol.y[k + 1], derivatives[k + 1], h, (t - sol.t[k]) / h)
         else:
             y = sol.y[k]
-        z = float(y[2])
-        pressure = float(model.atmosphere(z)[2])
-        if rocket:
-            y = model.normalise(y)
-            f = model.forces(t, y)
-            accel = np.array(model.accelerometer(t, y, f))
-            yield Sample(t, body, segment.phase, y[0:3].copy(), np.array(f.velocity), attitude(y),
-                         np.array(f.omega_body), accel, pressure)
-        else:
-            d = np.asarray(model(t, y))
-            g = model.gravity(z + model.atmosphere.site_altitude)
-            specific = d[3:6] / model.mass + np.array([0.0, 0.0, g])
-            yield Sample(t, body, segment.phase, y[0:3].copy(), y[3:6] / model.mass, UPRIGHT.copy(), np.zeros(3),
-                         specific, pressure)
+        yield state_sample(model, t, y, body, segment.phase)
 
 
-def _pad_samples(first, times, gravity):
+def state_sample(model: RocketModel | ParachuteModel, t: float, y: np.ndarray, body: str, phase: str) -> Sample:
+    """The Sample of state ``y`` at time ``t`` (s) under ``model``: a RocketModel's full state, or a
+    ParachuteModel's (position, momentum)."""
+    z = float(y[2])
+    pressure = float(model.atmosphere(z)[2])
+    if isinstance(model, RocketModel):
+        y = model.normalise(y)
+        f = model.forces(t, y)
+        accel = np.array(model.accelerometer(t, y, f))
+        return Sample(t, body, phase, y[0:3].copy(), np.array(f.velocity), attitude(y), np.array(f.omega_body), accel,
+                      pressure)
+    d = np.asarray(model(t, y))
+    g = model.gravity(z + model.atmosphere.site_altitude)
+    specific = d[3:6] / model.mass + np.array([0.0, 0.0, g])
+    return Sample(t, body, phase, y[0:3].copy(), y[3:6] / model.mass, UPRIGHT.copy(), np.zeros(3), specific, pressure)
+
+
+def pad_samples(first: Sample, times, gravity: float) -> Iterator[Sample]:
+    """``first`` (a Sample of the rocket on its pad) at each of ``times``, at rest: the accelerometer reads
+    the reaction to gravity."""
     r = quat.rotation_matrix(*first.quaternion.tolist())
     at_rest = np.array(quat.rotate_inverse(r, 0.0, 0.0, gravity))
     for t in times:
@@ -95,7 +101,7 @@ def sample(result: FlightResult, rate_hz: float, body: str | None = None, pad_ti
         first = next(_segment_samples(segments[0], [t_start], name))
         model = segments[0].model
         g = model.gravity(float(first.position[2]) + model.atmosphere.site_altitude)
-        yield from _pad_samples(first, t_start - pad_time + np.arange(0.0, pad_time, 1.0 / rate_hz), g)
+        yield from pad_samples(first, t_start - pad_time + np.arange(0.0, pad_time, 1.0 / rate_hz), g)
     times = np.arange(t_start, t_end, 1.0 / rate_hz)
     times = np.append(times, t_end) if times.size == 0 or times[-1] < t_end else times
     for i, seg in enumerate(segments):

@@ -1,5 +1,6 @@
 """Recovery as described: parachutes (C_D and area or diameter, the airframe's drag under them, the
-trigger, the delay) and drag devices (air brakes: their window and drag area).
+trigger, the delay) and drag devices (air brakes: their window, or their actuator when a flight computer
+commands them, and their drag area).
 """
 from __future__ import annotations
 
@@ -20,6 +21,15 @@ def _drag_devices(sec):
         name = str(c.raw("name", f"device_{k + 1}"))
         cda = c.number("c_d", required=True, positive=True) * c.number("area", required=True, positive=True)
         times = {}
+        commanded = c.section("commanded")
+        if commanded is not None:
+            if c.has("open") or c.has("close"):
+                raise c.error("commanded", "a commanded device has no open or close of its own")
+            # The rate: deployment fraction per second (none given: the actuator is as fast as the commands).
+            rate = commanded.number("rate", positive=True)
+            times = {"commanded": True, "rate": math.inf if rate is None else rate,
+                     "latency": commanded.number("latency", default=0.0, minimum=0.0)}
+            commanded.finish()
         for when in ("open", "close"):
             sub = c.section(when)
             if sub is None:
