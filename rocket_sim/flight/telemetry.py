@@ -40,6 +40,9 @@ class Sample:
     """Accelerometer reading at its body position, m/s^2, body axes."""
     pressure: float
     """Static pressure, Pa."""
+    mach: float = 0.0
+    dynamic_pressure: float = 0.0
+    """Pa, of the flow past the body (its speed through the air)."""
 
 
 def hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: float, s: float | np.ndarray) -> np.ndarray:
@@ -66,17 +69,20 @@ def state_sample(model: RocketModel | ParachuteModel, t: float, y: np.ndarray, b
     """The Sample of state ``y`` at time ``t`` (s) under ``model``: a RocketModel's full state, or a
     ParachuteModel's (position, momentum)."""
     z = float(y[2])
-    pressure = float(model.atmosphere(z)[2])
+    rho, temperature, pressure, *wind = model.atmosphere(z)
     if isinstance(model, RocketModel):
         y = model.normalise(y)
         f = model.forces(t, y)
         accel = np.array(model.accelerometer(t, y, f))
         return Sample(t, body, phase, y[0:3].copy(), np.array(f.velocity), attitude(y), np.array(f.omega_body), accel,
-                      pressure)
+                      float(pressure), f.mach, f.dynamic_pressure)
     d = np.asarray(model(t, y))
     g = model.gravity(z + model.atmosphere.site_altitude)
     specific = d[3:6] / model.mass + np.array([0.0, 0.0, g])
-    return Sample(t, body, phase, y[0:3].copy(), y[3:6] / model.mass, UPRIGHT.copy(), np.zeros(3), specific, pressure)
+    airspeed = float(np.linalg.norm(y[3:6] / model.mass - np.asarray(wind, float)))
+    return Sample(t, body, phase, y[0:3].copy(), y[3:6] / model.mass, UPRIGHT.copy(), np.zeros(3), specific,
+                  float(pressure), airspeed / float(model.atmosphere.speed_of_sound(temperature)),
+                  0.5 * float(rho) * airspeed**2)
 
 
 def pad_samples(first: Sample, times, gravity: float) -> Iterator[Sample]:
