@@ -63,5 +63,6 @@ setup(
         f"avionics_replay = {PACKAGE}.ros.avionics_replay:main",
         f"landing_predictor = {PACKAGE}.ros.landing_predictor:main",
         f"ground_station = {PACKAGE}.ros.ground_station:main",
+        f"avionics_example = {PACKAGE}.ros.avionics_example:main",
     ]},
 )

@@ -14,6 +14,10 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Ellipse.msg"
   "msg/LandingStatistics.msg"
   "msg/Altitude.msg"
+  "msg/DeployCommand.msg"
+  "msg/AirBrakesCommand.msg"
+  "msg/LoopTick.msg"
+  "msg/LoopAck.msg"
   "srv/SampleWindProfiles.srv"
   "action/RunMonteCarlo.action"
   DEPENDENCIES std_msgs geometry_msgs builtin_interfaces action_msgs

@@ -12,6 +12,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
 from rocket_sim_msgs.msg import FlightEvent, WindProfile
@@ -24,6 +25,7 @@ from rocket_sim.flight.scenarios import fly
 from rocket_sim.flight.telemetry import MAX_RATE_HZ, sample
 from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.io.profile import load_atmosphere
+from rocket_sim.io.sensors import load_sensors
 from rocket_sim.ros.messages import (
     ACK_TIMEOUT,
     EVENTS_QOS,
@@ -40,6 +42,7 @@ from rocket_sim.ros.params import (
     SHARED,
     NodeParameterError,
     declare,
+    fast_executor,
     integer,
     nonempty,
     number,
@@ -47,6 +50,8 @@ from rocket_sim.ros.params import (
     shared_scenario,
     vector,
 )
+from rocket_sim.ros.sil import Loop, summary_line
+from rocket_sim.stochastic.sensors import SensorSuite
 
 MAX_REAL_TIME_FACTOR = 1000.0
 
@@ -85,6 +90,15 @@ class FlightSim(Node):
             "wait_for_subscribers": (0, "before publishing, wait (up to 10 s) until every topic has this many "
                                         "reliable subscribers (a recorder that must miss nothing)", integer(0, 1000)),
             "ack_timeout": (*ACK_TIMEOUT, number(0.0, 3600.0)),
+            "in_the_loop": (False, "fly one control period at a time, obeying recovery/deploy and air_brakes/command "
+                                   "(rocket_sim.ros.sil); lockstep and external_recovery imply it"),
+            "lockstep": (False, "advance each control period only once sil/ack has answered it"),
+            "external_recovery": (False, "the description's parachute triggers off: only commands open them"),
+            "control_rate": (100.0, "control ticks per second of simulation time, in the loop", number(1.0, 2000.0)),
+            "sensors": ("", "sensors file (YAML) of the loop's sensor models; empty: the defaults"),
+            "lockstep_timeout": (5.0, "s (wall) the flight computer has to answer a tick in lockstep",
+                                 number(0.0, 3600.0, above=True)),
+            "bag": ("", "in the loop: write every message published and received to this bag directory"),
         }, dynamic=("scenario", "real_time_factor", "accel_noise", "accel_bias", "gyro_noise", "noise_seed",
                     "pad_time", "weather_timeout", "wait_for_subscribers", "ack_timeout"),
             refuse={"use_sim_time": "flight_sim publishes /clock itself and runs on the wall clock"})
@@ -93,9 +107,14 @@ class FlightSim(Node):
                                      "the wall clock")
         self.p = p
         self.config = load_rocket(p["rocket"] or default_rocket_path())
-        qos = telemetry_qos(p["publish_rate"])
-        self.streams = {key: self.create_publisher(kind, TOPICS[key], qos) for key, kind in TELEMETRY_TYPES.items()}
-        self.events = self.create_publisher(FlightEvent, TOPICS["events"], EVENTS_QOS)
+        self.loop = None
+        if p["in_the_loop"] or p["lockstep"] or p["external_recovery"]:
+            suite = load_sensors(p["sensors"]) if p["sensors"] else SensorSuite()
+            self.loop = Loop(self, self.config, suite, p)
+        else:
+            qos = telemetry_qos(p["publish_rate"])
+            self.streams = {key: self.create_publisher(kind, TOPICS[key], qos) for key, kind in TELEMETRY_TYPES.items()}
+            self.events = self.create_publisher(FlightEvent, TOPICS["events"], EVENTS_QOS)
         self.forecast = None
         self._forecast_arrived = threading.Event()
         self.create_subscription(WindProfile, "forecast", self._on_forecast, LATCHED)
@@ -131,6 +150,12 @@ class FlightSim(Node):
         self.get_logger().warn(f"no weather node within {timeout:g} s: flying in "
                                f"{source or 'still air (standard atmosphere)'}")
         return load_atmosphere(source, site)
+
+    def fly_in_the_loop(self) -> dict:
+        with self._busy:
+            measured = self.loop.run(self.atmosphere(), self.stopping)
+            self.get_logger().info(f"in the loop: {summary_line(measured)}")
+            return measured
 
     def fly_and_publish(self) -> FlightResult:
         with self._busy:
@@ -211,13 +236,16 @@ class FlightSim(Node):
         if self._busy.locked():
             response.success, response.message = False, "a flight is being published"
             return response
-        threading.Thread(target=self.fly_and_publish, daemon=True).start()
+        threading.Thread(target=self.fly_and_publish if self.loop is None else self.fly_in_the_loop, daemon=True).start()
         response.success, response.message = True, "flying"
         return response
 
 
 def main(args: list[str] | None = None) -> int:
     def work(node):
+        if node.p["autostart"] and node.loop is not None:
+            node.fly_in_the_loop()
+            return node.p["exit_when_done"]
         if node.p["autostart"]:
             node.fly_and_publish()
             if node.jitter:
@@ -226,7 +254,10 @@ def main(args: list[str] | None = None) -> int:
                                        f"p99 {np.percentile(j, 99):.3f} ms over {j.size} periods")
             return node.p["exit_when_done"]
         return False
-    return run_node(FlightSim, work, args)
+    # In the loop every tick waits on a round trip through the executor: the events executor's (the
+    # multi-threaded one's dispatch starved the loop's thread of the GIL, 30 ms a tick).
+    return run_node(FlightSim, work, args,
+                    executor=lambda node: fast_executor() if node.loop is not None else MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == "__main__":

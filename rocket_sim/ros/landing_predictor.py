@@ -201,7 +201,7 @@ class LandingPredictor(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(LandingPredictor, None, args, executor=fast_executor)
+    return run_node(LandingPredictor, None, args, executor=lambda node: fast_executor())
 
 
 if __name__ == "__main__":

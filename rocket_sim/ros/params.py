@@ -195,8 +195,8 @@ def fast_executor() -> Executor:
 
 
 def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None, args: list[str] | None = None,
-             executor: Callable[[], Executor] = lambda: MultiThreadedExecutor(num_threads=4)) -> int:
-    """Create the node, spin it with ``executor()`` (callbacks that block each other need threads; a
+             executor: Callable[[Node], Executor] = lambda node: MultiThreadedExecutor(num_threads=4)) -> int:
+    """Create the node, spin it with ``executor(node)`` (callbacks that block each other need threads; a
     node whose callbacks are short and hand long work to its own threads is faster on fast_executor),
     and run ``work(node)`` (if given) beside it; ``work`` returning True shuts the node down. Exit
     status 0, or 2 on bad parameters or input.
@@ -207,7 +207,7 @@ def run_node(node_class: type[Node], work: Callable[[Node], bool] | None = None,
     node, done = start(node_class, args)
     if node is None:
         return 2
-    spinner = executor()
+    spinner = executor(node)
     spinner.add_node(node)
     status = [0]
 
