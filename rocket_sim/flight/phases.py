@@ -134,12 +134,16 @@ def add_body(program: Program, prefix: str, rocket: RocketConfiguration, cfg: in
 
 def add_commanded_canopies(program: Program, prefix: str, rocket: RocketConfiguration, cfg: int) -> dict[str, str]:
     """A phase under each of ``rocket``'s parachutes, entered only when a flight computer commands it
-    (rocket_sim.flight.stepper): opened on entry, to the ground. Returns {parachute name: phase key}."""
-    body = _Body(program, prefix, rocket, cfg, math.inf)
-    return {chute.name: program.add(Phase(chute.name, CHUTE, cfg, {GROUND: LANDED}, deploy_cda=chute.c_d * chute.area,
-                                          deploy_name=chute.name, inflation=chute.inflation,
-                                          body_cda=body.body_cda(chute), key=f"{prefix}commanded:{chute.name}"))
-            for chute in rocket.recovery.parachutes}
+    (rocket_sim.flight.stepper): opened on entry, to the ground. One opened on the way up logs the
+    apogee under it (and falls on in a twin of it that opens nothing). Returns {parachute name: phase key}."""
+    body, keys = _Body(program, prefix, rocket, cfg, math.inf), {}
+    for chute in rocket.recovery.parachutes:
+        key = f"{prefix}commanded:{chute.name}"
+        falling = program.add(Phase(chute.name, CHUTE, cfg, {GROUND: LANDED}, key=f"{key}:after_apogee"))
+        keys[chute.name] = program.add(Phase(chute.name, CHUTE, cfg, {GROUND: LANDED, APOGEE: falling},
+                                             deploy_cda=chute.c_d * chute.area, deploy_name=chute.name,
+                                             inflation=chute.inflation, body_cda=body.body_cda(chute), key=key))
+    return keys
 
 
 class _Body:

@@ -85,7 +85,7 @@ def state_sample(model: RocketModel | ParachuteModel, t: float, y: np.ndarray, b
                   0.5 * float(rho) * airspeed**2)
 
 
-def pad_samples(first: Sample, times, gravity: float) -> Iterator[Sample]:
+def pad_samples(first: Sample, times: np.ndarray | list[float], gravity: float) -> Iterator[Sample]:
     """``first`` (a Sample of the rocket on its pad) at each of ``times``, at rest: the accelerometer reads
     the reaction to gravity."""
     r = quat.rotation_matrix(*first.quaternion.tolist())

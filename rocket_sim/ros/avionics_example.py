@@ -31,6 +31,8 @@ LIFTOFF_G, LIFTOFF_S = 3.0, 0.1
 APOGEE_SPEED = 0.0
 """m/s: the apogee is the filtered vertical speed falling through this, after burnout."""
 PAD_SAMPLES = 20
+BRAKES_BELOW, BRAKES_FROM = 250.0, 1.0
+"""m/s of the filtered climb between which the air brakes are flown."""
 
 
 def altitude_of(pressure: float, ground: float) -> float:
@@ -41,8 +43,9 @@ def altitude_of(pressure: float, ground: float) -> float:
 class FlightComputer:
     """The decisions, without ROS: ``baro(t, p)`` and ``accel(t, a_axial)`` in time order, then ``commands``."""
 
-    def __init__(self, main_altitude: float, target_apogee: float = 0.0, gain: float = 4.0):
-        self.main_altitude, self.target, self.gain = main_altitude, target_apogee, gain
+    def __init__(self, main_altitude: float, target_apogee: float = 0.0, gain: float = 20.0, ki: float = 30.0):
+        self.main_altitude, self.target, self.gain, self.ki = main_altitude, target_apogee, gain, ki
+        self.brake_t = None
         self.pad: list[float] = []
         self.ground = None
         self.h, self.v, self.P = 0.0, 0.0, [[4.0, 0.0], [0.0, 1.0]]
@@ -111,13 +114,15 @@ class FlightComputer:
 
     def _brake(self, t: float) -> None:
         """The apogee the present drag would give (a = -g - k v^2: h + ln(1 + k v^2 / g) / 2k), and the
-        brakes moved to bring it to the target."""
-        if self.v <= 1.0:
+        brakes moved by a proportional-integral law to bring it to the target; from BRAKES_BELOW m/s
+        (faster, the transonic drag falls as the rocket slows: the prediction is low)."""
+        if not BRAKES_FROM < self.v < BRAKES_BELOW:
             return
+        dt, self.brake_t = (0.0 if self.brake_t is None else t - self.brake_t), t
         k = max(-self.axial, 1e-6) / (self.v * self.v)
         predicted = self.h + math.log1p(k * self.v * self.v / G) / (2.0 * k)
         error = (predicted - self.target) / self.target
-        self.integral = min(max(self.integral + error * 0.02, -0.5), 0.5)
+        self.integral = min(max(self.integral + self.ki * error * dt, 0.0), 1.0)
         wanted = min(max(self.gain * error + self.integral, 0.0), 1.0)
         if abs(wanted - self.brakes) >= 0.01:
             self.brakes = wanted

@@ -29,6 +29,7 @@ from rocket_sim_msgs.msg import AirBrakesCommand, DeployCommand, FlightEvent, Lo
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix, NavSatStatus
 
+from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.flight.stepper import Stepper
 from rocket_sim.io.bag import BagWriter
@@ -94,15 +95,19 @@ class Loop:
         publisher.publish(msg)
         self._write(publisher.topic_name, msg, t)
 
-    def run(self, atmosphere, stopping: threading.Event) -> dict:
+    def run(self, atmosphere: Atmosphere, stopping: threading.Event) -> dict:
         """Fly in ``atmosphere`` to the landing (or a stop); returns what the loop measured."""
         self.stepper = Stepper(self.config, atmosphere, external_recovery=self.p["external_recovery"])
         self.sensors = SensorModel(self.suite, seed=self.p["noise_seed"])
         self.latencies, self.late = [], 0
-        if self.p["bag"]:
-            with BagWriter(self.p["bag"]) as self.bag:
+        if not self.p["bag"]:
+            return self._fly(stopping)
+        with BagWriter(self.p["bag"]) as self.bag:
+            try:
                 return self._fly(stopping)
-        return self._fly(stopping)
+            except LoopStopped:
+                self.bag.close()  # the flight's record up to the stop is whole: a bag, not a wreck
+                raise
 
     def _fly(self, stopping):
         if self.p["lockstep"]:

@@ -92,7 +92,8 @@ class Reading:
     truth: object
 
 
-def quantised(value, step: float):
+def quantised(value: float | np.ndarray, step: float) -> float | np.ndarray:
+    """``value`` on a grid of ``step`` (0: as it is)."""
     return value if step <= 0 else np.round(np.asarray(value) / step) * step
 
 
