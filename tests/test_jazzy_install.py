@@ -23,7 +23,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 ROOT = Path(__file__).resolve().parent.parent
 VENV = Path(sys.prefix)
 CLI = ROOT.parent / "shared" / "tools" / "ros2_jazzy_cli" / "install.sh"
-NODES = {"flight_sim", "weather", "montecarlo", "recorder", "avionics_replay", "landing_predictor", "ground_station"}
+NODES = {"flight_sim", "weather", "montecarlo", "recorder", "avionics_replay", "landing_predictor", "ground_station",
+         "avionics_example"}
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "rocket_sim"
 RANK = {"core": 0, "aero": 0, "flight": 1, "stochastic": 2, "io": 3, "analysis": 4, "api": 5, "cli": 6, "ros": 6}
 """Physics (core, aero) -> flight scenarios -> stochastic -> I/O -> analysis -> the API, the commands and
 the ROS nodes."""
-ROS_NODES = {"flight_sim", "weather", "montecarlo", "recorder", "avionics_replay"}
+ROS_NODES = {"flight_sim", "weather", "montecarlo", "recorder", "avionics_replay", "landing_predictor", "ground_station",
+             "avionics_example"}
 FORBIDDEN = {
     "core": {"pathlib", "os", "io", "csv", "json", "yaml", "rclpy", "matplotlib", "tqdm", "sys", "warnings"},
     "aero": {"pathlib", "os", "io", "csv", "json", "yaml", "rclpy", "matplotlib", "tqdm", "sys"},

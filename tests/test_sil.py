@@ -15,7 +15,7 @@ from rocket_sim.io.config import default_rocket_path, load_rocket
 from rocket_sim.stochastic.sensors import SensorModel, SensorSuite
 
 ROOT = Path(__file__).resolve().parent.parent
-BRAKED = ROOT / "launch_configs" / "rockets" / "paper_l730_air_brakes.yaml"
+BRAKED = ROOT / "rocket_sim" / "data" / "rockets" / "paper_l730_air_brakes.yaml"
 PERIOD, PAD = 0.01, 1.0
 
 

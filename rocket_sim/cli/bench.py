@@ -435,6 +435,9 @@ def _bench(args):
         return compile_kernels()
     if args.live:
         return run_live(factor=args.real_time_factor)
+    if args.sil:
+        from rocket_sim.ros.sil_bench import run as run_sil
+        return run_sil((args.real_time_factor, 1.0))
     if args.accuracy:
         return run_accuracy(args.accuracy, args.rtol)
     if args.montecarlo:
@@ -455,12 +458,14 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--compile", action="store_true", help="instead: compile the flight kernels (setup does it)")
     p.add_argument("--live", action="store_true", help="instead: seconds a live landing prediction takes along a "
                                                         "flight, and the node following flight_sim at 10x (needs rclpy)")
+    p.add_argument("--sil", action="store_true", help="instead: flight_sim in the loop with avionics_example, in "
+                                                       "lockstep, at --real-time-factor and at 1x (4 min; needs rclpy)")
     p.add_argument("--accuracy", type=bounded(int, 2, 1_000_000), metavar="N",
                    help="instead: N Monte Carlo flights at --rtol against the same flights at rtol 1e-10 (landing, "
                         "apogee, ellipse)")
     p.add_argument("--workers", type=bounded(int, 1, 1024), default=2)
     p.add_argument("--real-time-factor", type=bounded(float, 0.5, 100.0), default=10.0,
-                   help="with --live: flight_sim's speed (default 10)")
+                   help="with --live or --sil: flight_sim's speed (default 10)")
     p.add_argument("--rtol", type=bounded(float, 1e-12, 0.1),
                    help="Monte Carlo tolerance (default that of rocket-sim montecarlo)")
     p.set_defaults(func=_bench)
