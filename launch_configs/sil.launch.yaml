@@ -21,6 +21,7 @@ launch:
     pkg: rocket_sim
     exec: flight_sim
     name: flight_sim
+    on_exit: shutdown
     param:
     - {name: rocket, value: "$(var rocket)"}
     - {name: lockstep, value: true}

@@ -187,3 +187,16 @@ def test_garbage_commands_are_refused_and_a_computer_gone_silent_stops_the_fligh
     refused = sorted(m.name for _, m in messages["/flight_events"] if m.name.endswith("_refused"))
     assert refused == ["air_brakes_refused", "main_refused", "reserve_refused"]
     assert answered == list(range(100))
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_the_readmes_launch_file_flies_the_loop_to_its_bag(tmp_path):
+    pytest.importorskip("rocket_sim_msgs")
+    out = subprocess.run([sys.executable, "-m", "rocket_sim.cli", "launch", str(ROOT / "launch_configs" / "sil.launch.yaml"),
+                          f"rocket:={BRAKED}", "target_apogee:=3500.0", f"bag:={tmp_path / 'sil'}"], env=_env(),
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    events = {m.name: m for _, m in bag_messages(tmp_path / "sil")["/flight_events"]}
+    assert events["apogee"].position.z == pytest.approx(3500.0, rel=0.01)
+    assert {"drogue", "main", "landed"} <= set(events) and "main_trigger" not in events
