@@ -17,14 +17,14 @@ import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rocket_sim_msgs.msg import Altitude, FlightEvent
-from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.io.bag import BagWriter, open_bag
 from rocket_sim.io.errors import InputError
 from rocket_sim.io.logs.flight_log import FlightLog
 from rocket_sim.io.logs.gnss import GnssTrack, attach_track
-from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, header, offered_qos, type_name
+from rocket_sim.ros.messages import EVENTS_QOS, MAX_DEPTH, event_message, gnss_fix, header, offered_qos, type_name
 
 AVIONICS_TYPES = {"/imu/data": Imu, "/pressure": FluidPressure, "/altitude": Altitude, "/navsat/fix": NavSatFix,
                   "/flight_events": FlightEvent}
@@ -87,10 +87,7 @@ def _fix_messages(track: GnssTrack, start: float, frame: str) -> list[tuple[floa
     for t, lat, lon, alt in zip(track.time, track.latitude, track.longitude, altitude):
         if t < start:
             continue
-        fix = NavSatFix(header=header(t - start, frame), latitude=float(lat), longitude=float(lon), altitude=float(alt),
-                        position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
-        fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
-        out.append((t - start, "/navsat/fix", fix))
+        out.append((t - start, "/navsat/fix", gnss_fix(t - start, frame, lat, lon, alt)))
     return out
 
 

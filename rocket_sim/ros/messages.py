@@ -126,6 +126,14 @@ def _point(v):
     return Point(x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
+def gnss_fix(t: float, frame: str, latitude: float, longitude: float, altitude: float) -> NavSatFix:
+    """A GNSS receiver's fix (a GPS fix, its covariance not reported) at time ``t`` s."""
+    fix = NavSatFix(header=header(t, frame), latitude=float(latitude), longitude=float(longitude),
+                    altitude=float(altitude), position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
+    fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
+    return fix
+
+
 def geodetic(positions: np.ndarray, site: LaunchSite) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(latitude, longitude, altitude) arrays of ENU positions (n, 3) about the launch site."""
     p = np.atleast_2d(np.asarray(positions, dtype=float))
@@ -168,8 +176,7 @@ def telemetry_streams(samples: Sequence[Sample], fixes: tuple[np.ndarray, np.nda
         gyro = gyro + gyro_sd * noise[3:]
         imu.linear_acceleration_covariance = list(np.diag([accel_sd ** 2] * 3).ravel())
         imu.angular_velocity_covariance = list(np.diag([gyro_sd ** 2] * 3).ravel())
-    fix = NavSatFix(header=Header(frame_id=body), position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
-    fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
+    fix = gnss_fix(0.0, body, 0.0, 0.0, 0.0)
     sec, nanosec = stamp_parts(t)
     header_stamp = _stamped("header.stamp", sec, nanosec)
     pose = {**_xyz("position", p), **_xyzw("orientation", q)}

@@ -27,13 +27,13 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rocket_sim_msgs.msg import AirBrakesCommand, DeployCommand, FlightEvent, LoopAck, LoopTick
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix, NavSatStatus
+from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix
 
 from rocket_sim.core.atmosphere import Atmosphere
 from rocket_sim.flight.result import FlightEvent as Event
 from rocket_sim.flight.stepper import Stepper
 from rocket_sim.io.bag import BagWriter
-from rocket_sim.ros.messages import EVENTS_QOS, event_message, geodetic, header, seconds, stamp, type_name
+from rocket_sim.ros.messages import EVENTS_QOS, event_message, geodetic, gnss_fix, header, seconds, stamp, type_name
 from rocket_sim.stochastic.sensors import SensorModel, SensorSuite
 
 LOOP_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -165,10 +165,7 @@ class Loop:
 
     def _fix(self, t, world, position):
         lat, lon, alt = geodetic(np.array([position]), self.config.site)
-        fix = NavSatFix(header=header(t, world), latitude=float(lat[0]), longitude=float(lon[0]), altitude=float(alt[0]),
-                        position_covariance_type=NavSatFix.COVARIANCE_TYPE_UNKNOWN)
-        fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
-        return fix
+        return gnss_fix(t, world, lat[0], lon[0], alt[0])
 
     def _await_computer(self, stopping: threading.Event) -> None:
         """Until a flight computer reads the ticks and answers them (the graph polled: rclpy has no
