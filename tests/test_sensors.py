@@ -113,3 +113,30 @@ def test_the_same_seed_the_same_readings():
         runs.append([(r.kind, r.t, np.array(r.value, dtype=object).tolist()) for k in range(100)
                      for r in model.read(sample(k * 0.01))])
     assert runs[0] == runs[1] and runs[0] != runs[2]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("imu: {rate: 20}\n", "imu.rate: unknown key (known here: accel_bias"),
+    ("imu: {rate_hz: 0}\n", "imu.rate_hz: must be positive, got 0"),
+    ("barometer: {noise_pa: -1}\n", "barometer.noise_pa: must be at least 0, got -1"),
+    ("gnss: 3\n", "gnss: expected a mapping of the gnss's fields, or false for none; got 3"),
+    ("magnetometer: {field_enu: [1, 2]}\n", "magnetometer.field_enu: expected 3 numbers"),
+    ("lidar: {}\n", "lidar: unknown key (known here: barometer, gnss, imu, magnetometer)"),
+])
+def test_a_bad_sensors_file_names_the_file_and_the_key(tmp_path, text, message):
+    from rocket_sim.io.errors import InputError
+    from rocket_sim.io.sensors import load_sensors
+    path = tmp_path / "sensors.yaml"
+    path.write_text(text)
+    with pytest.raises(InputError) as error:
+        load_sensors(path)
+    assert str(error.value).startswith(f"{path}: {message}")
+
+
+def test_a_sensors_file_reads_as_written(tmp_path):
+    from rocket_sim.io.sensors import load_sensors
+    path = tmp_path / "sensors.yaml"
+    path.write_text("barometer: {rate_hz: 20, static_error: -0.02}\nmagnetometer: {}\ngnss: false\n")
+    suite = load_sensors(path)
+    assert suite.barometer == Barometer(rate_hz=20.0, static_error=-0.02) and suite.gnss is None
+    assert suite.imu == Imu() and suite.magnetometer == Magnetometer()

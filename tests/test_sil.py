@@ -200,3 +200,12 @@ def test_the_readmes_launch_file_flies_the_loop_to_its_bag(tmp_path):
     events = {m.name: m for _, m in bag_messages(tmp_path / "sil")["/flight_events"]}
     assert events["apogee"].position.z == pytest.approx(3500.0, rel=0.01)
     assert {"drogue", "main", "landed"} <= set(events) and "main_trigger" not in events
+
+
+@pytest.mark.ros
+def test_a_missing_sensors_file_is_one_line_and_status_2():
+    pytest.importorskip("rocket_sim_msgs")
+    out = subprocess.run([_bin("flight_sim"), "--ros-args", "-p", "lockstep:=true", "-p", "sensors:=/nonexistent.yaml"],
+                         env=_env(), capture_output=True, text=True, timeout=120)
+    said = out.stdout + out.stderr
+    assert out.returncode == 2 and "/nonexistent.yaml" in said and "Traceback" not in said, said[-2000:]
